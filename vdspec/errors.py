@@ -1,0 +1,86 @@
+"""One exception family for everything a user can get wrong (DESIGN.md section 4).
+
+Every error carries a message, an optional location (``file:line:col``) and an optional hint
+telling how to fix it. The CLI prints ``str(error)`` and exits 2; the pytest plugin shows it as
+a collection error. A traceback is only ever shown for a bug in vdspec itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Location:
+    """A place in a file: 1-based line and column (0 = unknown)."""
+
+    file: str
+    line: int = 0
+    column: int = 0
+
+    def __str__(self) -> str:
+        if self.line:
+            return f"{self.file}:{self.line}:{self.column}"
+        return self.file
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One finding of ``vdspec check``: where, what, and how to fix it."""
+
+    location: Location | None
+    message: str
+    hint: str | None = None
+    severity: str = "error"  # "error" or "warning"
+
+    def __str__(self) -> str:
+        where = f"{self.location}: " if self.location else ""
+        text = f"{where}{self.severity}: {self.message}"
+        if self.hint:
+            text += f"\n    hint: {self.hint}"
+        return text
+
+
+class VdspecError(Exception):
+    """Base of every error vdspec raises for bad input."""
+
+    def __init__(self, message: str, location: Location | None = None, hint: str | None = None):
+        super().__init__(message)
+        self.message = message
+        self.location = location
+        self.hint = hint
+
+    @property
+    def problems(self) -> list[Problem]:
+        return [Problem(self.location, self.message, self.hint)]
+
+    def __str__(self) -> str:
+        return "\n".join(str(p) for p in self.problems)
+
+
+class SpecError(VdspecError):
+    """The requirements document is malformed or inconsistent.
+
+    May carry several problems at once (``vdspec check`` reports all of them).
+    """
+
+    def __init__(self, problems: list[Problem]):
+        first = problems[0]
+        super().__init__(first.message, first.location, first.hint)
+        self._problems = list(problems)
+
+    @property
+    def problems(self) -> list[Problem]:
+        return list(self._problems)
+
+
+class DataError(VdspecError):
+    """A measurement file is missing, unreadable, or its content is unusable."""
+
+
+class ModelError(VdspecError):
+    """The model under test cannot be loaded, has no such variable, or crashed."""
+
+
+class AnalysisError(VdspecError):
+    """A run cannot be analysed (no steady state found, too few runs for an interval, ...)."""

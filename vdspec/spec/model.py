@@ -1,0 +1,146 @@
+"""Frozen dataclasses of a loaded simulation requirements document (DESIGN.md section 3).
+
+The loader (`vdspec.spec.loader`) builds these from YAML; everything downstream reads only
+these objects. All quantities are already converted to SI; every object keeps its `loc`
+so later errors can point back into the YAML file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from vdspec.errors import Location
+
+COMPARISONS = ("average_of_metrics", "metrics_of_average")
+
+
+@dataclass(frozen=True)
+class Allowance:
+    """A declared error allowance added on top of the confidence interval (seed 3.4).
+
+    kind "absolute": `value` is in SI units of the metric (e.g. 0.05 for "0.05 s").
+    kind "percent":  `value` is a fraction (0.05 for "5 %") of the reference value the
+    criterion layer chooses (the experimental value; for overshoot_ratio the part above 1).
+    """
+
+    kind: str  # "absolute" | "percent"
+    value: float
+    text: str  # as written, e.g. "5 %"
+
+    def width(self, reference: float) -> float:
+        """Half-width added to each side of the interval for a given reference value."""
+        if self.kind == "percent":
+            return abs(reference) * self.value
+        return self.value
+
+
+@dataclass(frozen=True)
+class Project:
+    name: str
+    purpose: str
+    confidence: float = 0.95
+
+
+@dataclass(frozen=True)
+class RealEvent:
+    id: str
+    title: str
+    text: str
+    loc: Location
+
+
+@dataclass(frozen=True)
+class Requirement:
+    id: str
+    title: str
+    text: str
+    derived_from: tuple[str, ...]
+    waived: str | None
+    loc: Location
+
+
+@dataclass(frozen=True)
+class ChannelMap:
+    """Where a vdspec signal lives in a measurement file."""
+
+    signal: str           # vdspec signal name, e.g. "yaw_rate"
+    column: str           # column / variable name in the file
+    unit: str             # unit as written, e.g. "deg/s"
+    time: str | None      # name of this channel's own time column, None = the common one
+    scale: float          # multiply file values by this to get SI
+    offset: float         # then add this (SI)
+    loc: Location
+
+
+@dataclass(frozen=True)
+class ModelVariable:
+    """A vdspec signal mapped to a variable of the model under test."""
+
+    signal: str
+    variable: str
+    unit: str             # the unit the model uses for this variable ("" = SI)
+    scale: float          # model value = SI value / scale  (SI = model * scale)
+    loc: Location
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    kind: str                              # "fmu" | "python"
+    path: Path                             # absolute path of the .fmu or .py file
+    function: str | None                   # for kind "python"
+    fmu_source: Path | None                # C source tree the FMU is built from when missing/stale
+    inputs: tuple[ModelVariable, ...]
+    outputs: tuple[ModelVariable, ...]
+    parameters: Mapping[str, float]        # start values handed to the model
+    step_size: float | None                # communication step for co-simulation (None = data dt)
+    loc: Location
+
+
+@dataclass(frozen=True)
+class Criterion:
+    id: str
+    maneuver: str                          # id of the maneuver it belongs to
+    verifies: tuple[str, ...]
+    metric: str                            # a key of vdspec.metrics.METRICS or "edz"
+    signals: tuple[str, ...]
+    compare: tuple[str, ...]               # subset of COMPARISONS; ("edz",) for metric edz
+    allowance: Mapping[str, Allowance | None]  # comparison -> allowance (None = CI only)
+    exclude: tuple[float, float] | None    # EDZ exclusion window (s, relative to reference time)
+    options: Mapping[str, Any]             # metric options (thresholds, band), SI
+    title: str
+    loc: Location
+
+
+@dataclass(frozen=True)
+class Maneuver:
+    id: str
+    type: str                              # a catalog entry, e.g. "iso7401-step"
+    title: str
+    runs_pattern: str                      # as written
+    runs: tuple[Path, ...]                 # resolved, sorted
+    channels: Mapping[str, ChannelMap]     # signal -> mapping; "time" is the common time column
+    analysis: Mapping[str, Any]            # catalog defaults merged with the spec's `analysis:`
+    criteria: tuple[Criterion, ...]
+    loc: Location
+
+
+@dataclass(frozen=True)
+class Spec:
+    path: Path                             # absolute path of the YAML file
+    display_path: str                      # as the user gave it (used in node ids and messages)
+    sha256: str
+    version: int
+    project: Project
+    real_events: tuple[RealEvent, ...]
+    requirements: tuple[Requirement, ...]
+    model: ModelSpec
+    maneuvers: tuple[Maneuver, ...]
+    options: Mapping[str, Any] = field(default_factory=dict)   # e.g. {"sample_time": 0.01}
+
+    def requirement(self, rid: str) -> Requirement:
+        return next(r for r in self.requirements if r.id == rid)
+
+    def criteria(self) -> tuple[Criterion, ...]:
+        return tuple(c for m in self.maneuvers for c in m.criteria)
