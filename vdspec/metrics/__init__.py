@@ -1,0 +1,76 @@
+"""Registry of metric functions on plain arrays (DESIGN.md section 4; seed 4.3.1, ISO 7401).
+
+``METRICS[name]`` describes how to call a metric: ``kind == "response"`` means
+``func(t, y, y0, yss, **options)`` on the aligned output; ``kind == "gain"`` means
+``func(y0, yss, u0, uss)``. ``unit`` is the unit of the value given the output signal:
+``"s"`` for times, ``"output"`` for the output's own unit, ``"1"`` for ratios and ``"gain"`` for
+output unit per input unit. The MVW pairing (seed fig. 4.7) is ``peak_time <-> peak_value``:
+``extremum_value_metric`` on the time metric, ``extremum_time_metric`` on the value metric.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Callable, Mapping
+
+from vdspec.metrics.step import (
+    delay_time,
+    overshoot_ratio,
+    peak_time,
+    peak_value,
+    response_time,
+    rise_time,
+    settling_time,
+    steady_state_gain,
+)
+
+
+@dataclass(frozen=True)
+class MetricDef:
+    """How to call one metric, its unit, default options and MVW pairing."""
+
+    name: str
+    func: Callable[..., float]
+    unit: str  # "s" | "output" | "1" | "gain"
+    options: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
+    title: str = ""
+    # "response": func(t, y, y0, yss, **options); "gain": func(y0, yss, u0, uss)
+    kind: str = "response"
+    extremum_time_metric: str | None = None  # on an extremum's value: the metric giving its time
+    extremum_value_metric: str | None = None  # on an extremum's time: the metric giving its value
+
+
+def _def(name, func, unit, title, options=None, **kw) -> MetricDef:
+    return MetricDef(name=name, func=func, unit=unit, title=title,
+                     options=MappingProxyType(dict(options or {})), **kw)
+
+
+METRICS: dict[str, MetricDef] = {
+    m.name: m
+    for m in (
+        _def("steady_state_gain", steady_state_gain, "gain", "Steady-state gain", kind="gain"),
+        _def("response_time", response_time, "s", "Response time", {"level": 0.9}),
+        _def("rise_time", rise_time, "s", "Rise time", {"low": 0.1, "high": 0.9}),
+        _def("delay_time", delay_time, "s", "Delay time", {"level": 0.5}),
+        _def("peak_time", peak_time, "s", "Peak response time",
+             extremum_value_metric="peak_value"),
+        _def("peak_value", peak_value, "output", "Peak value",
+             extremum_time_metric="peak_time"),
+        _def("overshoot_ratio", overshoot_ratio, "1", "Overshoot ratio"),
+        _def("settling_time", settling_time, "s", "Settling time", {"band": 0.05}),
+    )
+}
+
+__all__ = [
+    "METRICS",
+    "MetricDef",
+    "delay_time",
+    "overshoot_ratio",
+    "peak_time",
+    "peak_value",
+    "response_time",
+    "rise_time",
+    "settling_time",
+    "steady_state_gain",
+]

@@ -1,0 +1,204 @@
+"""Statistical steady-state detection (seed 4.3.2, "Determining the Reference Time", steps 1-7).
+
+A test interval of ``window`` seconds is started every ``increment`` seconds and split into two
+halves of ``N1`` samples each. With ``C = t.ppf(confidence, N1 - 1)`` (eq. 4.1, one-sided) each
+half gets the bounds ``mu_i -/+ C * sigma_i / sqrt(N1)`` (eq. 4.2, sample std, ddof=1). The
+interval is steady when the mean of each half lies inside the bounds of the other half (eq. 4.3,
+applied both ways, step 7). Samples covered by at least one steady interval form the mask.
+
+Window sums come from cumulative sums of ``y`` and ``y**2``, so the cost is O(n) whatever the
+window length.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import stats as _stats
+
+from vdspec.errors import AnalysisError
+
+#: Relative deviation of the sample interval tolerated by the uniform-sampling check.
+UNIFORM_RTOL = 1e-6
+
+
+def check_record(t, y, name: str = "y", uniform: bool = True,
+                 finite_y: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Validate a sampled record: 1-D, same length, finite, ``t`` strictly increasing.
+
+    With ``uniform`` the sample interval must be constant within ``UNIFORM_RTOL`` (relative);
+    with ``finite_y=False`` NaN in ``y`` is allowed.
+    Returns float arrays. Used by every function of ``vdspec.signals``.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if t.ndim != 1 or y.ndim != 1:
+        raise AnalysisError(
+            f"t and {name} must be 1-D arrays, got shapes {t.shape} and {y.shape}",
+            hint="pass one time vector and one signal sampled on it",
+        )
+    if t.size != y.size:
+        raise AnalysisError(
+            f"t and {name} must have the same length, got {t.size} and {y.size} samples",
+            hint=f"pass {name} sampled on the time vector t (resample it first if it has its own)",
+        )
+    if t.size < 2:
+        raise AnalysisError(
+            f"a record needs at least 2 samples, got {t.size}",
+            hint="check that the run file holds data",
+        )
+    for arr, label in ((t, "t"), (y, name))[: 2 if finite_y else 1]:
+        bad = np.count_nonzero(~np.isfinite(arr))
+        if bad:
+            first = int(np.flatnonzero(~np.isfinite(arr))[0])
+            raise AnalysisError(
+                f"{label} contains {bad} NaN/inf value(s) (first at index {first}); "
+                "a finite value is expected at every sample",
+                hint="fill or cut the gaps in the measurement before the analysis",
+            )
+    dts = np.diff(t)
+    if np.any(dts <= 0):
+        k = int(np.flatnonzero(dts <= 0)[0])
+        raise AnalysisError(
+            f"t must be strictly increasing, but t[{k}] = {t[k]!r} is followed by "
+            f"t[{k + 1}] = {t[k + 1]!r}",
+            hint="sort the samples by time and drop duplicated time stamps",
+        )
+    if uniform:
+        dt = (t[-1] - t[0]) / (t.size - 1)
+        dev = float(np.max(np.abs(dts - dt)))
+        if dev > UNIFORM_RTOL * dt:
+            raise AnalysisError(
+                f"t must be uniformly sampled (sample interval constant within "
+                f"{UNIFORM_RTOL:g} relative), but it varies between {dts.min():.6g} s and "
+                f"{dts.max():.6g} s; window and increment are converted to sample counts, which "
+                "is only meaningful on a uniform grid",
+                hint="resample the record to a uniform grid first (vdspec.data does this when "
+                "loading runs; np.interp for plain arrays); if t is an absolute time stamp, "
+                "subtract its first value",
+            )
+    return t, y
+
+
+def _sample_counts(t, window: float, increment: float, confidence: float) -> tuple[float, int, int]:
+    """dt, half-interval length N1 (samples) and start step (samples); checks the options."""
+    n = t.size
+    dt = (t[-1] - t[0]) / (n - 1)
+    if not 0.0 < confidence < 1.0:
+        raise AnalysisError(
+            f"confidence must lie strictly between 0 and 1, got {confidence!r}",
+            hint="use e.g. 0.95 for a 95 % level",
+        )
+    if not (np.isfinite(window) and np.isfinite(increment)) or increment <= 0:
+        raise AnalysisError(
+            f"window and increment must be positive finite durations in s, got window={window!r}, "
+            f"increment={increment!r}",
+            hint="the seed uses window = 1 s and increment = 0.1 s",
+        )
+    w = int(round(window / dt))
+    if w <= 4:
+        raise AnalysisError(
+            f"window {window:g} s is only {max(w, 0)} samples at dt = {dt:g} s; the steady-state "
+            "test needs a window longer than 4 samples (two halves of at least 2 samples each)",
+            hint=f"use a window of at least {5 * dt:g} s (the seed uses 1 s)",
+        )
+    if w > n:
+        raise AnalysisError(
+            f"window {window:g} s ({w} samples) is longer than the record "
+            f"({n * dt:g} s, {n} samples); a test interval must fit into the record",
+            hint="use a shorter window or a longer record",
+        )
+    n1 = w // 2
+    step = max(1, int(round(increment / dt)))
+    return dt, n1, step
+
+
+def _accepted_starts(y: np.ndarray, n1: int, step: int,
+                     confidence: float) -> tuple[np.ndarray, np.ndarray]:
+    """Start indices of all test intervals (2*N1 samples) and whether each is steady."""
+    n = y.size
+    w = 2 * n1
+    starts = np.arange(0, n - w + 1, step)
+    if starts[-1] != n - w:
+        # one more interval flush with the end, so the tail of the record is tested as well
+        starts = np.append(starts, n - w)
+    # Subtracting the record mean keeps the cumulative sums small (less cancellation).
+    d = y - y.mean()
+    c1 = np.concatenate(([0.0], np.cumsum(d)))
+    c2 = np.concatenate(([0.0], np.cumsum(d * d)))
+    mid = starts + n1
+    end = starts + w
+    s_a, s_b = c1[mid] - c1[starts], c1[end] - c1[mid]
+    q_a, q_b = c2[mid] - c2[starts], c2[end] - c2[mid]
+    mu_a, mu_b = s_a / n1, s_b / n1
+    var_a = np.maximum((q_a - s_a * mu_a) / (n1 - 1), 0.0)
+    var_b = np.maximum((q_b - s_b * mu_b) / (n1 - 1), 0.0)
+    c = _stats.t.ppf(confidence, n1 - 1)  # eq. 4.1 (one-sided)
+    half_a = c * np.sqrt(var_a / n1)  # eq. 4.2
+    half_b = c * np.sqrt(var_b / n1)
+    # A (numerically) constant half has zero width: then the means must agree to rounding.
+    # The rounding error of a mean taken from cumulative sums grows like n * eps * max|d|.
+    tol = 4.0 * n * np.finfo(float).eps * float(np.max(np.abs(d)))
+    diff = np.abs(mu_b - mu_a)
+    ok = (diff <= half_a + tol) & (diff <= half_b + tol)  # eq. 4.3, both ways (step 7)
+    return starts, ok
+
+
+def _mask_from(y: np.ndarray, n1: int, step: int, confidence: float) -> np.ndarray:
+    starts, ok = _accepted_starts(y, n1, step, confidence)
+    cover = np.zeros(y.size + 1, dtype=np.int64)
+    acc = starts[ok]
+    cover[acc] += 1  # start indices are unique, so fancy-index increments are safe
+    cover[acc + 2 * n1] -= 1
+    return np.cumsum(cover[:-1]) > 0
+
+
+def steady_state_mask(t, y, window: float = 1.0, increment: float = 0.1,
+                      confidence: float = 0.95) -> np.ndarray:
+    """Boolean mask of the samples of ``y`` that lie in a steady test interval (seed 4.3.2).
+
+    ``window`` (s) is rounded to an even number ``2*N1`` of samples, ``increment`` (s) to a whole
+    number of samples (at least 1); one extra interval flush with the end of the record is tested
+    so the tail is covered. ``confidence`` is the one-sided level of eq. 4.1.
+    Raises AnalysisError for records that are not 1-D, finite, strictly increasing and uniformly
+    sampled, or a window that is not longer than 4 samples and shorter than the record.
+    """
+    t, y = check_record(t, y)
+    _, n1, step = _sample_counts(t, window, increment, confidence)
+    return _mask_from(y, n1, step, confidence)
+
+
+def _runs_from(y: np.ndarray, n1: int, step: int, confidence: float) -> np.ndarray:
+    """Unions of overlapping accepted test intervals as half-open ``[i0, i1)``, shape (k, 2).
+
+    Accepted intervals that merely touch (no shared sample) stay separate: an instantaneous
+    jump between two samples is covered on both sides but must still split the intervals.
+    """
+    starts, ok = _accepted_starts(y, n1, step, confidence)
+    acc = starts[ok]
+    if acc.size == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    ends = acc + 2 * n1
+    new = np.concatenate(([True], acc[1:] >= ends[:-1]))  # equal lengths: previous end is max
+    first = np.flatnonzero(new)
+    last = np.concatenate((first[1:] - 1, [acc.size - 1]))
+    return np.column_stack((acc[first], ends[last]))
+
+
+def steady_runs(t, y, window: float = 1.0, increment: float = 0.1,
+                confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Checked ``t``, ``y`` and the steady runs as half-open index ranges, shape (k, 2).
+
+    The index form of `steady_state_intervals`, for callers that need the samples of each run.
+    """
+    t, y = check_record(t, y)
+    _, n1, step = _sample_counts(t, window, increment, confidence)
+    return t, y, _runs_from(y, n1, step, confidence)
+
+
+def steady_state_intervals(t, y, window: float = 1.0, increment: float = 0.1,
+                           confidence: float = 0.95) -> list[tuple[float, float]]:
+    """Steady intervals as ``(t_start, t_end)`` of their first and last sample (seed 4.3.2,
+    fig. 4.6): the True runs of `steady_state_mask`, except that two accepted test intervals
+    that only touch are not merged (a jump between two samples splits the intervals)."""
+    t, _, runs = steady_runs(t, y, window, increment, confidence)
+    return [(float(t[a]), float(t[b - 1])) for a, b in runs]
