@@ -1,0 +1,253 @@
+"""Runs: one measurement file, mapped to vdspec signals, in SI units, on one uniform time grid.
+
+`load_run` reads the mapped columns (:mod:`vdspec.data.readers`), converts them to SI
+(``value * scale + offset``), checks every time vector and resamples every signal by linear
+interpolation onto ``t0 + k * sample_time`` over the time span all channels share (seed,
+section 4.3.3 "Data Handling": 0.01 s). See docs/data.md.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+from vdspec.data.readers import MissingColumnError, read_table_lines
+from vdspec.errors import DataError, Location
+from vdspec.spec.model import ChannelMap, Maneuver
+
+# grid points within this fraction of a step past the shared end still count (float noise)
+_GRID_TOL = 1e-6
+
+
+@dataclass(frozen=True, eq=False)
+class Run:
+    """One measured run on a uniform time grid.
+
+    `t` and every array in `signals` are read-only (runs are shared by every test item of a
+    session); copy before modifying.
+    """
+
+    name: str                         # file stem, e.g. "run01"
+    path: Path
+    t: np.ndarray                     # uniform grid (s), t[0] = latest start of all channels
+    signals: dict[str, np.ndarray]    # vdspec signal name -> SI values on t (no "time" key)
+
+    @property
+    def sample_time(self) -> float:
+        return float(self.t[1] - self.t[0]) if len(self.t) > 1 else float("nan")
+
+
+def _loc(path: Path, index: int | None = None, line_of=None) -> Location:
+    """The file, and the line of sample `index` when the file is text."""
+    if index is not None and line_of is not None:
+        return Location(str(path), line_of(index))
+    return Location(str(path))
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def _mapped_at(cm: ChannelMap | None) -> str:
+    if cm is None or cm.loc is None or not cm.loc.file:
+        return ""
+    return f" (mapped at {cm.loc})"
+
+
+class _TimeGroup:
+    """A time column and the signals sampled on it."""
+
+    def __init__(self, column: str):
+        self.column = column
+        self.signals: list[tuple[str, ChannelMap]] = []
+
+
+def load_run(path: Path, channels: Mapping[str, ChannelMap], sample_time: float) -> Run:
+    """Read one measurement file and return it as a :class:`Run` (see module docstring).
+
+    ``channels["time"]`` maps the common time column; a ChannelMap with ``.time`` set is
+    sampled on that column instead. Every time column is in the unit of ``channels["time"]``
+    (seconds when there is no ``"time"`` mapping, which is allowed only when every channel
+    has its own time column).
+    """
+    path = Path(path)
+    try:
+        dt = float(sample_time)
+    except (TypeError, ValueError):
+        dt = float("nan")
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"sample_time must be a positive number of seconds, got {sample_time!r}")
+
+    common = channels.get("time")
+    t_scale = float(common.scale) if common is not None else 1.0
+    t_offset = float(common.offset) if common is not None else 0.0
+    t_unit = (common.unit or "s") if common is not None else "s"
+
+    groups: dict[str, _TimeGroup] = {}
+    if common is not None:
+        groups[common.column] = _TimeGroup(common.column)
+    for signal, cm in channels.items():
+        if signal == "time":
+            continue
+        tcol = cm.time if cm.time else (common.column if common is not None else None)
+        if tcol is None:
+            raise DataError(
+                f"signal '{signal}' has no time vector{_mapped_at(cm)}",
+                cm.loc,
+                "map the common time column ('time: {column: t, unit: s}') or give the "
+                "channel its own 'time:' column",
+            )
+        groups.setdefault(tcol, _TimeGroup(tcol)).signals.append((signal, cm))
+    if not groups:
+        raise DataError("no channels are mapped", _loc(path), "map at least 'time' and one signal")
+
+    columns = list(groups)
+    for g in groups.values():
+        columns.extend(cm.column for _, cm in g.signals)
+    try:
+        data, line_of = read_table_lines(path, columns)
+    except MissingColumnError as exc:
+        # point back at the mapping too
+        owners = [cm for cm in channels.values() if cm.column == exc.column]
+        owners += [cm for cm in channels.values() if cm.time == exc.column]
+        where = _mapped_at(owners[0]) if owners else ""
+        raise DataError(exc.message + where, exc.location, exc.hint) from None
+
+    spans: list[tuple[str, float, float]] = []
+    signals_raw: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    for g in groups.values():
+        traw = data[g.column]
+        vals = [(signal, cm, data[cm.column]) for signal, cm in g.signals]
+        for signal, cm, v in vals:
+            if len(v) != len(traw):
+                raise DataError(
+                    f"column '{cm.column}' ({signal}) has {len(v)} samples but its time "
+                    f"column '{g.column}' has {len(traw)}",
+                    _loc(path),
+                    "a channel and its time vector must have the same length",
+                )
+        # trailing rows where the time and all its signals are empty: padding of a shorter
+        # (lower-rate) channel in a text file that holds several time vectors
+        n = len(traw)
+        filled = ~np.isnan(traw)
+        for _, _, v in vals:
+            filled |= ~np.isnan(v)
+        last = np.flatnonzero(filled)
+        n = int(last[-1]) + 1 if len(last) else 0
+        traw = traw[:n]
+        t = _check_time(path, g.column, traw, t_scale, t_offset, t_unit, line_of)
+        spans.append((g.column, float(t[0]), float(t[-1])))
+        for signal, cm, v in vals:
+            v = v[:n]
+            bad = ~np.isfinite(v)
+            if bad.any():
+                first = int(np.flatnonzero(bad)[0])
+                count = int(bad.sum())
+                kind = ("NaN" if np.isnan(v[bad]).all() else "NaN/infinite") + " sample"
+                kind += "s" if count != 1 else ""
+                raise DataError(
+                    f"column '{cm.column}' ({signal}) has {count} {kind} (empty, 'NaN' or "
+                    "'inf' cells), the first at "
+                    f"t = {_fmt(t[first])} s ({_where(first, line_of)})",
+                    _loc(path, first, line_of),
+                    "fill or interpolate the gaps in the file, or cut the run to the part "
+                    "where every channel was recorded",
+                )
+            signals_raw[signal] = (t, v * float(cm.scale) + float(cm.offset))
+
+    t0 = max(s[1] for s in spans)
+    t1 = min(s[2] for s in spans)
+    n_grid = int(np.floor((t1 - t0) / dt + _GRID_TOL)) + 1 if t1 >= t0 else 0
+    if n_grid < 2:
+        covered = ", ".join(f"'{c}' {_fmt(a)}..{_fmt(b)} s" for c, a, b in spans)
+        overlap = f"{_fmt(t1 - t0)} s" if t1 >= t0 else "nothing"
+        raise DataError(
+            f"the time vectors share {overlap}, less than 2 samples of {_fmt(dt)} s "
+            f"({covered})",
+            _loc(path),
+            "the channels must be recorded over a common time span; check the time columns "
+            "and their unit",
+        )
+    grid = t0 + dt * np.arange(n_grid)
+    grid.setflags(write=False)
+    signals: dict[str, np.ndarray] = {}
+    for signal in channels:  # in the order of the mapping
+        if signal not in signals_raw:
+            continue
+        t, v = signals_raw[signal]
+        y = np.interp(grid, t, v)
+        y.setflags(write=False)
+        signals[signal] = y
+    return Run(name=path.stem, path=path, t=grid, signals=signals)
+
+
+def _where(index: int, line_of) -> str:
+    """'sample index 12' or, for text files, 'sample index 12, line 15'."""
+    return f"sample index {index}" + (f", line {line_of(index)}" if line_of else "")
+
+
+def _check_time(path: Path, column: str, traw: np.ndarray, scale: float, offset: float,
+                unit: str, line_of=None) -> np.ndarray:
+    """SI time vector after checking: finite, >= 2 samples, strictly increasing."""
+    bad = ~np.isfinite(traw)
+    if bad.any():
+        first = int(np.flatnonzero(bad)[0])
+        raise DataError(
+            f"time column '{column}' has {int(bad.sum())} NaN/empty sample"
+            f"{'s' if bad.sum() != 1 else ''}, the first at {_where(first, line_of)}"
+            + (f" (after {_fmt(traw[first - 1])} {unit})" if first > 0 else ""),
+            _loc(path, first, line_of),
+            "every sample needs a time stamp; remove the rows without one",
+        )
+    if len(traw) < 2:
+        raise DataError(
+            f"time column '{column}' has {len(traw)} sample{'s' if len(traw) != 1 else ''}; "
+            "a run needs at least 2",
+            _loc(path),
+        )
+    t = traw * scale + offset
+    steps = np.diff(t)
+    bad_steps = np.flatnonzero(steps <= 0)
+    if len(bad_steps):
+        i = int(bad_steps[0]) + 1
+        what = "repeats" if t[i] == t[i - 1] else "goes back"
+        raise DataError(
+            f"time column '{column}' is not strictly increasing: at {_where(i, line_of)} it "
+            f"{what} ({_fmt(traw[i - 1])} {unit} -> {_fmt(traw[i])} {unit}); "
+            f"{len(bad_steps)} such step{'s' if len(bad_steps) != 1 else ''} in the column",
+            _loc(path, i, line_of),
+            "sort the file or remove duplicated samples",
+        )
+    return t
+
+
+def load_runs(maneuver: Maneuver, sample_time: float, max_workers: int = 1) -> list[Run]:
+    """`load_run` for every file of ``maneuver.runs``, in order.
+
+    `max_workers` > 1 reads files in a thread pool. The default is sequential: measured with
+    benchmarks/bench_readers.py, threads gain at most ~1.3x for many large CSV files on an
+    idle 2-core machine, nothing for MAT files or typical runs, and lose under load (see
+    docs/data.md). Results keep the order of ``maneuver.runs``; with threads, too, the first
+    failing file in that order raises.
+    """
+    paths = list(maneuver.runs)
+    if not paths:
+        raise DataError(
+            f"maneuver '{maneuver.id}': the runs pattern '{maneuver.runs_pattern}' matches "
+            "no files",
+            maneuver.loc,
+            "check the pattern; it is resolved relative to the requirements file",
+        )
+    workers = min(max(1, int(max_workers)), len(paths))
+    if workers == 1:
+        return [load_run(p, maneuver.channels, sample_time) for p in paths]
+    pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="vdspec-load")
+    try:
+        futures = [pool.submit(load_run, p, maneuver.channels, sample_time) for p in paths]
+        return [f.result() for f in futures]
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
