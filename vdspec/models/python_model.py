@@ -1,0 +1,204 @@
+"""A Python function as the model under test.
+
+The spec names a file and a function (``python: ../models/single_track.py:simulate``). The file is
+imported once from its path (it need not be on ``sys.path``); every ``simulate`` call runs
+
+    outputs = function(t, inputs, parameters)
+
+with ``t`` the time grid (s), ``inputs`` a dict keyed by the MODEL variable names of the spec's
+``model.inputs`` (values in the model's units: SI / scale), ``parameters`` a dict copy of
+``model.parameters``. The function returns a mapping keyed by the model output variable names,
+each an array of ``len(t)`` on ``t``; vdspec converts them to SI (model value * scale) and keys
+them by vdspec signal names. Anything wrong is a ``ModelError`` that names the file and line.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import inspect
+import sys
+import traceback
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+from vdspec.errors import Location, ModelError
+from vdspec.models import ModelRunner, check_time, display_path, first_nonfinite, model_inputs
+from vdspec.spec.model import ModelSpec
+
+__all__ = ["PythonModel"]
+
+_SIGNATURE_HINT = "the model function is called as function(t, inputs, parameters) and returns {output_variable: array}"
+
+
+class PythonModel(ModelRunner):
+    """The model under test as ``function(t, inputs, parameters) -> {variable: array}``."""
+
+    def __init__(self, spec: ModelSpec):
+        self.spec = spec
+        self.path = Path(spec.path).resolve()
+        self.name = display_path(spec.path)
+        self.function_name = spec.function or "simulate"
+        self._module = None
+        self.function = self._load()
+
+    # ---------------------------------------------------------------------------------------
+
+    def _load(self):
+        spec, name, fname = self.spec, self.name, self.function_name
+        if not self.path.is_file():
+            raise ModelError(
+                f"model.python: the model file {name} does not exist",
+                location=spec.loc,
+                hint="write it as 'python: path/to/model.py:function', the path relative to the spec file",
+            )
+        digest = hashlib.sha1(str(self.path).encode()).hexdigest()[:10]
+        module_name = f"vdspec_model_{self.path.stem}_{digest}"
+        try:
+            mod_spec = importlib.util.spec_from_file_location(module_name, self.path)
+            if mod_spec is None or mod_spec.loader is None:
+                raise ImportError(f"not a Python source file: {self.path}")
+            module = importlib.util.module_from_spec(mod_spec)
+            sys.modules[module_name] = module  # dataclasses, pickling and relative lookups need it
+            mod_spec.loader.exec_module(module)
+        except SyntaxError as exc:
+            sys.modules.pop(module_name, None)
+            raise ModelError(
+                f"model.python: the model file {name} has a syntax error at line {exc.lineno}: {exc.msg}",
+                location=Location(name, exc.lineno or 0, exc.offset or 0),
+                hint="fix the Python syntax of the model file",
+            ) from None
+        except Exception as exc:
+            sys.modules.pop(module_name, None)
+            line, where = self._raising_line(exc)
+            raise ModelError(
+                f"model.python: importing the model file {name} raised {type(exc).__name__}: {exc}{where}",
+                location=Location(name, line) if line else spec.loc,
+                hint="the module code of the model file must run without error (imports available?)",
+            ) from None
+        self._module = module
+        function = getattr(module, fname, None)
+        if function is None:
+            defined = sorted(
+                n for n, v in vars(module).items()
+                if inspect.isfunction(v) and getattr(v, "__module__", None) == module_name
+            )
+            raise ModelError(
+                f"model.python: the model file {name} has no function '{fname}'; "
+                f"functions defined there: {', '.join(defined) or '(none)'}",
+                location=spec.loc,
+                hint=f"write 'python: {name}:<function>' with one of them",
+            )
+        if not callable(function):
+            raise ModelError(
+                f"model.python: '{fname}' in {name} is a {type(function).__name__}, not a function",
+                location=spec.loc,
+                hint=_SIGNATURE_HINT,
+            )
+        try:
+            inspect.signature(function).bind(None, None, None)
+        except TypeError:
+            raise ModelError(
+                f"model.python: the model function {fname}{inspect.signature(function)} in {name} cannot be "
+                "called with three arguments (t, inputs, parameters)",
+                location=self._def_location(function),
+                hint=_SIGNATURE_HINT,
+            ) from None
+        except ValueError:  # builtins without a signature: trust them
+            pass
+        return function
+
+    def _def_location(self, function) -> Location:
+        try:
+            return Location(self.name, inspect.getsourcelines(function)[1])
+        except (OSError, TypeError):
+            return self.spec.loc
+
+    def _raising_line(self, exc: BaseException) -> tuple[int, str]:
+        """(line in the model file of the deepest frame there, ' at line N [(raised in f:l)]')."""
+        frames = traceback.extract_tb(exc.__traceback__)
+        mine = [f for f in frames if _same_file(f.filename, self.path)]
+        if not mine:
+            if frames:
+                last = frames[-1]
+                return 0, f" in {display_path(last.filename)}:{last.lineno}"
+            return 0, ""
+        line = mine[-1].lineno or 0
+        where = f" at line {line}"
+        last = frames[-1]
+        if not _same_file(last.filename, self.path):
+            where += f" (raised in {display_path(last.filename)}:{last.lineno})"
+        return line, where
+
+    # ---------------------------------------------------------------------------------------
+
+    def simulate(self, t: np.ndarray, inputs: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        spec, name, fname = self.spec, self.name, self.function_name
+        who = f"the model function {fname} in {name}"
+        t = check_time(t, who)
+        u = model_inputs(spec, t, inputs, who)
+        try:
+            returned = self.function(t.copy(), u, dict(spec.parameters))
+        except Exception as exc:
+            line, where = self._raising_line(exc)
+            raise ModelError(
+                f"{who} raised {type(exc).__name__}: {exc}{where}",
+                location=Location(name, line) if line else spec.loc,
+                hint="fix the model function; " + _SIGNATURE_HINT,
+            ) from None
+        if not isinstance(returned, Mapping):
+            raise ModelError(
+                f"{who} returned {type(returned).__name__}; expected a dict of arrays keyed by the "
+                f"output variables {', '.join(mv.variable for mv in spec.outputs)}",
+                location=self._def_location(self.function),
+                hint=_SIGNATURE_HINT,
+            )
+        result: dict[str, np.ndarray] = {}
+        for mv in spec.outputs:
+            key = mv.variable
+            if key not in returned:
+                got = ", ".join(repr(k) for k in returned) or "nothing"
+                raise ModelError(
+                    f"model.outputs.{mv.signal}: {who} returned no '{key}'; it returned: {got}",
+                    location=mv.loc,
+                    hint=f"return '{key}' from the model function, or map {mv.signal} to one of the returned keys",
+                )
+            try:
+                y = np.asarray(returned[key], dtype=float)
+            except (TypeError, ValueError) as exc:
+                raise ModelError(
+                    f"model.outputs.{mv.signal}: {who} returned '{key}' that is not numeric: {exc}",
+                    location=mv.loc,
+                ) from None
+            if y.shape != t.shape:
+                raise ModelError(
+                    f"model.outputs.{mv.signal}: {who} returned '{key}' with shape {y.shape} (length "
+                    f"{y.size}); expected length {t.size}, one value per time sample",
+                    location=mv.loc,
+                    hint="return the output sampled on the t the function was given",
+                )
+            bad = first_nonfinite(t, y)
+            if bad is not None:
+                what = "NaN" if np.isnan(bad[1]) else f"a non-finite value ({bad[1]})"
+                raise ModelError(
+                    f"model.outputs.{mv.signal}: {who} returned {what} for '{key}' at t = {bad[0]:.6g} s",
+                    location=mv.loc,
+                    hint="check the model equations and the inputs around that time",
+                )
+            result[mv.signal] = y * mv.scale
+        return result
+
+    def close(self) -> None:
+        """Nothing to release; the imported module stays cached."""
+
+    def __repr__(self) -> str:
+        return f"PythonModel('{self.name}:{self.function_name}')"
+
+
+def _same_file(a: str, b: Path) -> bool:
+    try:
+        return Path(a).resolve() == b
+    except (OSError, ValueError):
+        return False
