@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from vdspec.errors import Location
+from vdspec.errors import Location, Problem
 
 COMPARISONS = ("average_of_metrics", "metrics_of_average")
 
@@ -96,6 +96,7 @@ class ModelSpec:
     parameters: Mapping[str, float]        # start values handed to the model
     step_size: float | None                # communication step for co-simulation (None = data dt)
     loc: Location
+    interface: str | None = None           # "co-simulation" | "model-exchange" | None = FMU's choice
 
 
 @dataclass(frozen=True)
@@ -138,6 +139,7 @@ class Spec:
     model: ModelSpec
     maneuvers: tuple[Maneuver, ...]
     options: Mapping[str, Any] = field(default_factory=dict)   # e.g. {"sample_time": 0.01}
+    warnings: tuple[Problem, ...] = ()     # warnings of the loader/checks (errors raise SpecError)
 
     def requirement(self, rid: str) -> Requirement:
         return next(r for r in self.requirements if r.id == rid)

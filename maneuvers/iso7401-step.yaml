@@ -1,0 +1,65 @@
+# Step steer input (ISO 7401), the maneuver of Kutluay (2012) section 4.3.
+type: iso7401-step
+title: Step steer input
+standard: ISO 7401:2011 Road vehicles - Lateral transient response test methods - Open-loop test methods (step input)
+validation_standard: ISO 22140 (validation of simulation against physical tests, lateral transient response)
+seed: Kutluay (2012), section 4.3
+status: implemented
+description: >
+  From straight-line driving at constant speed the steering wheel is turned as fast as
+  possible to a fixed angle and held. All runs are aligned at the reference time (the 50 %
+  point between the steady steering-wheel angle before and after the step) and resampled to a
+  common grid; steady states are found with the sliding Student-t test of eq. 4.1-4.3.
+classification:
+  input: [open-loop]
+  domain: [time]
+  application: [fundamental]
+  response: [steady-state, transient]
+  performed_by: {driver: primary, robot: secondary}
+signals:
+  input: steering_wheel_angle          # gains are taken per this signal
+  required: [time, steering_wheel_angle]
+  optional: [yaw_rate, lateral_acceleration, speed, road_wheel_angle, side_slip_angle,
+             longitudinal_acceleration, lateral_velocity]
+defaults:
+  sample_time: 0.01 s                  # common resampling grid
+  window: [-1 s, 4 s]                  # analysis window around the reference time
+  steady_after: 1 s                    # outputs' final values: mean over the steering's final
+                                       # steady interval from this time after the reference on
+                                       # (the seed's transitional zone ends at 0.8 s)
+  steady_state:                        # sliding test interval of eq. 4.1-4.3
+    window: 1 s
+    increment: 0.1 s
+    confidence: 0.95
+metrics:
+  steady_state_gain:
+    title: Steady-state gain (steady response per steady steering-wheel angle)
+    unit: signal/input
+  response_time:
+    title: Response time (reference time to first reaching the level of the steady value)
+    unit: s
+    options: {level: 90 %}
+  rise_time:
+    title: Rise time (from the low to the high fraction of the steady value)
+    unit: s
+    options: {low: 10 %, high: 90 %}
+  delay_time:
+    title: Delay time (reference time to the level of the steady value, 50 % by default)
+    unit: s
+    options: {level: 50 %}
+  peak_time:
+    title: Peak response time (reference time to the first maximum)
+    unit: s
+  peak_value:
+    title: Peak value of the response
+    unit: signal
+  overshoot_ratio:
+    title: Overshoot ratio (peak value / steady value)
+    unit: "1"
+  settling_time:
+    title: Settling time (reference time until the response stays in the band around the steady value)
+    unit: s
+    options: {band: 5 %}
+  edz:
+    title: Experimental data zone (per-sample mean and Student-t interval over the aligned runs)
+    unit: signal

@@ -1,0 +1,651 @@
+"""Semantic checks of a simulation requirements document (DESIGN.md sections 2-3, 6).
+
+Two-phase, like Doorstop and sphinx-needs: first every id is registered (real events,
+requirements, maneuvers, criteria -- one namespace), then every link is resolved and the
+V-model coverage is checked (seed 3.3-3.4): every requirement is verified by at least one
+criterion (or explicitly waived), every criterion verifies at least one requirement, every
+requirement derives from a real event. Then the catalog (maneuver type, metrics, signals), the
+model interface, the files (model, parameters, runs) and the measurement channels in every run.
+
+All findings go into a ``Context`` as ``Problem`` objects with the ``file:line:col`` of the
+offending key or value, a message starting with the key path (``maneuvers[0].criteria[2]...``),
+what was expected, and a hint with a corrected example. Nothing here raises for a user mistake.
+"""
+
+from __future__ import annotations
+
+import ast
+import difflib
+import glob
+import os
+import re
+from collections import defaultdict
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+from vdspec.errors import DataError, Location, Problem, VdspecError
+from vdspec.units import (
+    SIGNALS,
+    format_dimension,
+)
+
+ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$")
+
+# column names used in the examples of hints
+COLUMN_EXAMPLES = {"time": "t", "steering_wheel_angle": "SWA", "yaw_rate": "YawRate",
+                   "lateral_acceleration": "Ay", "speed": "vx", "road_wheel_angle": "RWA",
+                   "side_slip_angle": "beta", "longitudinal_acceleration": "Ax",
+                   "lateral_velocity": "vy"}
+
+
+# --------------------------------------------------------------------------------------------
+# the problem collector shared by loader and checks
+
+
+class Context:
+    """Collects problems while one spec file is loaded and checked."""
+
+    def __init__(self, display: str, base: Path):
+        self.display = display            # the spec path as the user gave it
+        self.base = base                  # folder of the spec file (relative paths start here)
+        self.problems: list[Problem] = []
+        self.values: dict[str, Location] = {}   # key path -> location of the value
+        self.keys: dict[str, Location] = {}     # key path -> location of the key
+        self.paths: dict[int, str] = {}         # id(dataclass object) -> its key path
+        self.bad: set[str] = set()              # key paths that already have an error
+        self.links_complete = True              # False if some verifies/derived_from did not parse
+        self._objects: list[Any] = []           # keep objects alive so their ids stay unique
+
+    # -- recording ------------------------------------------------------------------------
+
+    def _add(self, severity: str, loc: Location | None, path: str | None, message: str,
+             hint: str | None) -> None:
+        text = f"{path}: {message}" if path else message
+        self.problems.append(Problem(loc, text, hint, severity))
+        if severity == "error" and path:
+            self.bad.add(path)
+
+    def error(self, path: str | None, message: str, hint: str | None = None,
+              loc: Location | None = None, key: bool = False) -> None:
+        """An error at ``path`` (the value's location, or the key's with ``key=True``)."""
+        if loc is None and path is not None:
+            loc = self.key_at(path) if key else self.at(path)
+        self._add("error", loc, path, message, hint)
+
+    def warning(self, path: str | None, message: str, hint: str | None = None,
+                loc: Location | None = None, key: bool = False) -> None:
+        if loc is None and path is not None:
+            loc = self.key_at(path) if key else self.at(path)
+        self._add("warning", loc, path, message, hint)
+
+    def extend(self, problems: Iterable[Problem], path: str | None = None) -> None:
+        for p in problems:
+            self.problems.append(p)
+            if path and p.severity == "error":
+                self.bad.add(path)
+
+    def register(self, obj: Any, path: str) -> Any:
+        self.paths[id(obj)] = path
+        self._objects.append(obj)
+        return obj
+
+    def path_of(self, obj: Any) -> str:
+        return self.paths.get(id(obj), "")
+
+    def is_bad(self, path: str) -> bool:
+        """True if ``path`` or anything below it already has an error."""
+        return any(b == path or b.startswith(path + ".") or b.startswith(path + "[")
+                   for b in self.bad)
+
+    # -- locations ----------------------------------------------------------------------
+
+    def at(self, path: str) -> Location:
+        """Location of the value at ``path``, else of the nearest parent that has one."""
+        p = path
+        while True:
+            if p in self.values:
+                return self.values[p]
+            if p in self.keys:
+                return self.keys[p]
+            if not p:
+                return Location(self.display, 1, 1)
+            p = _parent(p)
+
+    def key_at(self, path: str) -> Location:
+        if path in self.keys:
+            return self.keys[path]
+        return self.at(path)
+
+    # -- result ---------------------------------------------------------------------------
+
+    def sorted_problems(self) -> list[Problem]:
+        def key(p: Problem):
+            loc = p.location
+            if loc is None:
+                return (0, "", 0, 0)
+            return (0 if loc.file == self.display else 1, loc.file, loc.line, loc.column)
+
+        return sorted(self.problems, key=key)
+
+    @property
+    def has_errors(self) -> bool:
+        return any(p.severity == "error" for p in self.problems)
+
+
+def _parent(path: str) -> str:
+    if path.endswith("]"):
+        return path[: path.rindex("[")]
+    if "." in path:
+        return path[: path.rindex(".")]
+    return ""
+
+
+def suggest(word: str, choices: Iterable[str], n: int = 3) -> list[str]:
+    """Close matches (case-insensitive), best first; only those nearly as close as the best."""
+    choices = list(choices)
+    lower = {c.lower(): c for c in choices}
+    w = str(word).lower()
+    scored = sorted(((difflib.SequenceMatcher(None, w, c).ratio(), c) for c in lower),
+                    key=lambda x: -x[0])
+    scored = [(r, c) for r, c in scored if r >= 0.6]
+    if not scored:
+        return []
+    best = scored[0][0]
+    return [lower[c] for r, c in scored[:n] if r >= best - 0.1]
+
+
+def did_you_mean(word: str, choices: Iterable[str], what: str = "") -> str:
+    choices = list(choices)
+    close = suggest(word, choices)
+    text = f"did you mean {' or '.join(repr(c) for c in close)}? " if close else ""
+    if choices:
+        text += f"{what or 'known'}: {', '.join(choices)}"
+    return text.strip()
+
+
+# --------------------------------------------------------------------------------------------
+# phase 1 and 2: ids, links and V-model coverage
+
+
+KIND_NAMES = {
+    "real_event": "a real event",
+    "requirement": "a requirement",
+    "maneuver": "a maneuver",
+    "criterion": "a criterion",
+}
+
+
+def check_ids(ctx: Context, real_events, requirements, maneuvers) -> dict[str, tuple[str, Any]]:
+    """Register every id (one namespace); report invalid and duplicate ids.
+
+    Returns id -> (kind, object) for the first definition of every id.
+    """
+    registry: dict[str, tuple[str, Any]] = {}
+    items: list[tuple[str, Any]] = [("real_event", e) for e in real_events]
+    items += [("requirement", r) for r in requirements]
+    for m in maneuvers:
+        items.append(("maneuver", m))
+        items += [("criterion", c) for c in m.criteria]
+    for kind, obj in items:
+        if not obj.id:
+            continue  # missing or malformed: already reported
+        path = join(ctx.path_of(obj), "id")
+        if not ID_PATTERN.match(obj.id):
+            ctx.error(path, f"{obj.id!r} is not a valid id: use letters, digits, '-', '_' and '.', "
+                            "starting with a letter or digit (ids become parts of pytest node ids)",
+                      "e.g. id: REQ-1")
+        if obj.id in registry:
+            first_kind, first = registry[obj.id]
+            where = ctx.at(join(ctx.path_of(first), "id"))
+            ctx.error(path, f"duplicate id {obj.id!r}: already used by {KIND_NAMES[first_kind]} at "
+                            f"{where}",
+                      "every real event, requirement, maneuver and criterion needs its own id, "
+                      f"e.g. {_next_id(obj.id, registry)}")
+        else:
+            registry[obj.id] = (kind, obj)
+    return registry
+
+
+def _next_id(rid: str, registry: Mapping[str, Any]) -> str:
+    m = re.match(r"^(.*?)(\d+)$", rid)
+    if m:
+        stem, n = m.group(1), int(m.group(2))
+        while f"{stem}{n}" in registry:
+            n += 1
+        return f"{stem}{n}"
+    n = 2
+    while f"{rid}-{n}" in registry:
+        n += 1
+    return f"{rid}-{n}"
+
+
+def _link_items(ctx: Context, owner_path: str, key: str, ids: Sequence[str]):
+    """(id, key path of the item) for every entry of a link list."""
+    base = join(owner_path, key)
+    for i, rid in enumerate(ids):
+        p = f"{base}[{i}]"
+        yield rid, (p if p in ctx.values else base)
+
+
+def check_links(ctx: Context, registry, real_events, requirements, maneuvers) -> None:
+    """Resolve derived_from and verifies; check the V-model coverage both ways."""
+    events = {e.id: e for e in real_events if e.id}
+    reqs = {r.id: r for r in requirements if r.id}
+    verified_by: dict[str, list[str]] = defaultdict(list)
+    derived: dict[str, list[str]] = defaultdict(list)
+
+    for r in requirements:
+        rpath = ctx.path_of(r)
+        if not r.derived_from and not ctx.is_bad(join(rpath, "derived_from")) and r.id:
+            ctx.warning(rpath, f"requirement {r.id} derives from no real event; the V-model starts "
+                               "at the real event the model must predict",
+                        "add derived_from: [RE-1] naming an entry of real_events" if events
+                        else "add a real_events: section and derived_from: [RE-1]",
+                        loc=ctx.at(join(rpath, "id")))
+        for rid, p in _link_items(ctx, rpath, "derived_from", r.derived_from):
+            if rid in events:
+                derived[rid].append(r.id)
+                continue
+            if rid in registry:
+                kind = registry[rid][0]
+                ctx.error(p, f"derived_from names {rid!r}, which is {KIND_NAMES[kind]}, not a real "
+                             "event", _choices_hint(rid, events, "real events"))
+            else:
+                ctx.error(p, f"dangling link: no real event {rid!r}",
+                          _choices_hint(rid, events, "real events"))
+
+    for m in maneuvers:
+        for c in m.criteria:
+            cpath = ctx.path_of(c)
+            if not c.verifies:
+                if not ctx.is_bad(join(cpath, "verifies")) and c.id:
+                    example = next(iter(reqs), "REQ-1")
+                    ctx.error(cpath, f"criterion {c.id} verifies no requirement; every test must trace "
+                                     "back to at least one requirement",
+                              f"add verifies: [{example}]", loc=ctx.at(join(cpath, "id")))
+                continue
+            for rid, p in _link_items(ctx, cpath, "verifies", c.verifies):
+                if rid in reqs:
+                    verified_by[rid].append(c.id)
+                    continue
+                if rid in registry:
+                    kind = registry[rid][0]
+                    ctx.error(p, f"verifies names {rid!r}, which is {KIND_NAMES[kind]}, not a "
+                                 "requirement", _choices_hint(rid, reqs, "requirements"))
+                else:
+                    ctx.error(p, f"dangling link: no requirement {rid!r}",
+                              _choices_hint(rid, reqs, "requirements"))
+
+    for r in requirements:
+        if not r.id:
+            continue
+        rpath = ctx.path_of(r)
+        if r.waived is not None:
+            if verified_by.get(r.id):
+                ctx.warning(join(rpath, "waived"),
+                            f"requirement {r.id} is waived but verified by "
+                            f"{', '.join(verified_by[r.id])}; its verdict is reported but not rolled up",
+                            "remove waived: or the verifying criteria")
+            continue
+        if not verified_by.get(r.id) and ctx.links_complete:
+            ctx.error(rpath, f"requirement {r.id} is verified by no criterion; add a criterion with "
+                             f"verifies: [{r.id}] or declare waived: <reason>",
+                      f"e.g. in a maneuver's criteria:  - {{id: C-{r.id}, verifies: [{r.id}], "
+                      "metric: steady_state_gain, signals: [yaw_rate], allowance: 5 %}; or in the "
+                      "requirement:  waived: <why it is not verified in this release>",
+                      loc=ctx.at(join(rpath, "id")))
+
+    for e in real_events:
+        if e.id and not derived.get(e.id) and ctx.links_complete:
+            ctx.warning(ctx.path_of(e), f"real event {e.id} has no requirement derived from it",
+                        f"add derived_from: [{e.id}] to the requirements that serve it",
+                        loc=ctx.at(join(ctx.path_of(e), "id")))
+
+
+def _choices_hint(rid: str, known: Mapping[str, Any], what: str) -> str:
+    if not known:
+        return f"the document declares no {what}"
+    return did_you_mean(rid, list(known), what)
+
+
+# --------------------------------------------------------------------------------------------
+# files
+
+
+def resolve(ctx: Context, text: str) -> Path:
+    """A path from the spec, relative to the spec's folder, as an absolute normalized path."""
+    p = Path(os.path.expanduser(text))
+    if not p.is_absolute():
+        p = ctx.base / p
+    return Path(os.path.normpath(p))
+
+
+def resolve_runs(ctx: Context, patterns: Sequence[tuple[str, str]]) -> tuple[Path, ...]:
+    """Glob every (pattern, key path) relative to the spec; report patterns matching nothing.
+
+    Returns the matched files, sorted and without duplicates.
+    """
+    found: set[Path] = set()
+    for pattern, path in patterns:
+        if not pattern.strip():
+            ctx.error(path, "empty run pattern", "e.g. runs: ../data/step_70kph/run*.csv")
+            continue
+        full = resolve(ctx, pattern)
+        if glob.has_magic(pattern):
+            matches = [Path(m) for m in glob.glob(str(full), recursive=True)]
+            files = [m for m in matches if m.is_file()]
+            if not files:
+                folder = _static_folder(full)
+                ctx.error(path, f"the pattern {pattern!r} matches no file in {folder}",
+                          _folder_hint(folder, None))
+            found.update(Path(os.path.normpath(f)) for f in files)
+        elif full.is_file():
+            found.add(full)
+        elif full.is_dir():
+            ctx.error(path, f"{pattern!r} is a folder, not a measurement file",
+                      f"use a glob, e.g. runs: {pattern.rstrip('/')}/*.csv")
+        else:
+            ctx.error(path, f"run file not found: {pattern!r} (looked for {full})",
+                      _folder_hint(full.parent, full.name))
+    return tuple(sorted(found))
+
+
+def _static_folder(full: Path) -> Path:
+    """The deepest folder of a glob pattern without wildcards."""
+    parts = full.parts
+    out = Path(parts[0])
+    for part in parts[1:-1]:
+        if glob.has_magic(part):
+            break
+        out = out / part
+    return out
+
+
+def _folder_hint(folder: Path, name: str | None) -> str:
+    if not folder.is_dir():
+        return f"the folder {folder} does not exist; paths are relative to the spec file"
+    entries = sorted(p.name for p in folder.iterdir() if not p.name.startswith("."))
+    if not entries:
+        return f"the folder {folder} is empty"
+    shown = ", ".join(entries[:8]) + (f", ... ({len(entries)} entries)" if len(entries) > 8 else "")
+    close = suggest(name, entries) if name else []
+    prefix = f"did you mean {close[0]!r}? " if close else ""
+    return f"{prefix}the folder holds: {shown}"
+
+
+def check_model_files(ctx: Context, model) -> None:
+    """The model file (or the FMU source tree it is built from) must exist."""
+    if model is None or not model.kind:
+        return
+    mpath = ctx.path_of(model)
+    if model.kind == "fmu":
+        fmu_key = join(mpath, "fmu")
+        src_key = join(mpath, "fmu_source")
+        if model.fmu_source is not None and not ctx.is_bad(src_key):
+            if not model.fmu_source.exists():
+                ctx.error(src_key, f"FMU source folder not found: {model.fmu_source}",
+                          _folder_hint(model.fmu_source.parent, model.fmu_source.name))
+            elif not model.fmu_source.is_dir():
+                ctx.error(src_key, f"fmu_source must be a folder of C sources, got the file "
+                                   f"{model.fmu_source}")
+        if not ctx.is_bad(fmu_key) and model.path != Path():
+            if model.path.is_dir():
+                ctx.error(fmu_key, f"{model.path} is a folder, not an .fmu file",
+                          "to build from sources use fmu_source: <folder> and fmu: <where to write>")
+            elif not model.path.exists() and model.fmu_source is None:
+                ctx.error(fmu_key, f"FMU not found: {model.path}",
+                          "build it first, or add fmu_source: <folder with the model's C sources> "
+                          "so vdspec builds it; " + _folder_hint(model.path.parent, model.path.name))
+            elif model.path.suffix.lower() != ".fmu":
+                ctx.warning(fmu_key, f"{model.path.name} does not end in .fmu")
+    elif model.kind == "python":
+        key = join(mpath, "python")
+        if ctx.is_bad(key) or model.path == Path():
+            return
+        if not model.path.is_file():
+            ctx.error(key, f"Python model file not found: {model.path}",
+                      _folder_hint(model.path.parent, model.path.name))
+            return
+        try:
+            tree = ast.parse(model.path.read_text(encoding="utf-8"), filename=str(model.path))
+        except SyntaxError as exc:
+            ctx.error(key, f"cannot parse {model.path.name}: {exc.msg} (line {exc.lineno})")
+            return
+        except (OSError, UnicodeDecodeError) as exc:
+            ctx.error(key, f"cannot read {model.path}: {exc}")
+            return
+        names = [n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))]
+        assigned = [t.id for n in tree.body if isinstance(n, ast.Assign)
+                    for t in n.targets if isinstance(t, ast.Name)]
+        imported = [a.asname or a.name for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))
+                    for a in n.names]
+        if model.function and model.function not in names + assigned + imported:
+            ctx.error(key, f"{model.path.name} defines no function {model.function!r}",
+                      did_you_mean(model.function, names, "functions in the file"))
+
+
+# --------------------------------------------------------------------------------------------
+# catalog, signals, metrics
+
+
+def check_maneuver(ctx: Context, m, entry, model, catalog: Mapping[str, Any],
+                   metrics_registry: Mapping[str, Any] | None) -> None:
+    """Type, channels, signals, criteria of one maneuver against catalog and model."""
+    mpath = ctx.path_of(m)
+    type_key = join(mpath, "type")
+    if m.type and not ctx.is_bad(type_key):
+        if entry is None:
+            from vdspec.catalog import unknown_type_hint
+
+            ctx.error(type_key, f"unknown maneuver type {m.type!r}", unknown_type_hint(m.type, catalog))
+        elif not entry.implemented:
+            impl = [t for t, e in catalog.items() if e.implemented]
+            ctx.error(type_key, f"maneuver type {m.type!r} is in the catalog but has no analysis yet",
+                      f"implemented types: {', '.join(impl)}; the catalog entry "
+                      f"({entry.title}, {entry.standard}) is listed so the name is reserved")
+
+    channels_key = join(mpath, "channels")
+    usable = entry is not None and entry.implemented
+    if not ctx.is_bad(channels_key) or m.channels:
+        required = entry.required_signals if usable else ("time",)
+        for sig in required:
+            if sig not in m.channels and not ctx.is_bad(join(channels_key, sig)):
+                ctx.error(channels_key, f"maneuver {m.id} has no channel for {sig!r}"
+                                        + (f", which maneuver type {m.type} needs" if usable else ""),
+                          f"add e.g.  {sig}: {_channel_example(sig)}", key=True)
+        children = [k[len(channels_key) + 1:] for k in ctx.keys if k.startswith(channels_key + ".")]
+        typo = any(c not in SIGNALS for c in children if "." not in c and "[" not in c)
+        if model is not None and model.kind and not typo:
+            for mv in model.inputs:
+                if mv.signal in SIGNALS and mv.signal not in m.channels:
+                    ctx.error(channels_key, f"the model input {mv.signal!r} is not mapped in the "
+                                            f"channels of maneuver {m.id}; the measured input drives "
+                                            "the simulation (trace-driven)",
+                              f"add e.g.  {mv.signal}: {_channel_example(mv.signal)}", key=True)
+
+    outputs = {mv.signal for mv in model.outputs} if model is not None else set()
+    for c in m.criteria:
+        check_criterion(ctx, c, m, entry if usable else None, outputs,
+                        model is not None and bool(model.kind), metrics_registry)
+
+    check_analysis(ctx, m)
+
+
+def _channel_example(sig: str) -> str:
+    from vdspec.units import SIGNAL_DIMENSIONS, dimension_examples
+
+    unit = dimension_examples(SIGNAL_DIMENSIONS.get(sig, (0, 0, 0)))[0]
+    column = COLUMN_EXAMPLES.get(sig, sig)
+    return f"{{column: {column}, unit: {unit}}}"
+
+
+def check_criterion(ctx: Context, c, m, entry, outputs: set[str], have_model: bool,
+                    metrics_registry: Mapping[str, Any] | None) -> None:
+    cpath = ctx.path_of(c)
+    metric_key = join(cpath, "metric")
+    if c.metric and entry is not None and not ctx.is_bad(metric_key):
+        if c.metric not in entry.metrics:
+            ctx.error(metric_key, f"metric {c.metric!r} is not available for maneuver type {m.type!r}",
+                      did_you_mean(c.metric, list(entry.metrics), "available metrics"))
+        elif (metrics_registry is not None and c.metric != "edz"
+              and c.metric not in metrics_registry):
+            ctx.error(metric_key, f"metric {c.metric!r} is listed for {m.type!r} but not implemented "
+                                  "in vdspec.metrics yet",
+                      did_you_mean(c.metric, [k for k in entry.metrics
+                                              if k == "edz" or k in metrics_registry],
+                                   "implemented metrics"))
+
+    sig_key = join(cpath, "signals")
+    if not c.signals and not ctx.is_bad(sig_key) and c.id:
+        ctx.error(sig_key, f"criterion {c.id} names no signal", "e.g. signals: [yaw_rate]")
+    for i, sig in enumerate(c.signals):
+        p = f"{sig_key}[{i}]" if f"{sig_key}[{i}]" in ctx.values else sig_key
+        if sig not in SIGNALS:
+            ctx.error(p, f"unknown signal {sig!r}", did_you_mean(sig, SIGNALS, "signals"))
+            continue
+        if sig == "time":
+            ctx.error(p, "'time' is the time base, not a signal a metric is computed for")
+            continue
+        if sig not in m.channels and not ctx.is_bad(join(ctx.path_of(m), "channels")):
+            ctx.error(p, f"signal {sig!r} is not mapped in the channels of maneuver {m.id}",
+                      f"add under channels:  {sig}: {_channel_example(sig)}")
+        if have_model and sig not in outputs:
+            ctx.error(p, f"signal {sig!r} is not an output of the model",
+                      f"add it to model.outputs, e.g. outputs: {{{sig}: <model variable>}}")
+
+    if c.exclude is not None and not ctx.is_bad(join(cpath, "exclude")) \
+            and not ctx.is_bad(metric_key):
+        if c.metric != "edz":
+            ctx.error(join(cpath, "exclude"), "exclude applies only to metric edz",
+                      "remove exclude: or use metric: edz")
+        elif not c.exclude[0] < c.exclude[1]:
+            ctx.error(join(cpath, "exclude"),
+                      f"the exclude window must be [start, end] with start < end, got "
+                      f"[{c.exclude[0]:g} s, {c.exclude[1]:g} s]", "e.g. exclude: [-0.1 s, 0.8 s]")
+
+    opts = c.options
+    if "low" in opts and "high" in opts and isinstance(opts["low"], float) \
+            and isinstance(opts["high"], float) and not opts["low"] < opts["high"]:
+        ctx.error(join(cpath, "options"), f"options.low ({opts['low']:g}) must be below options.high "
+                                          f"({opts['high']:g})", "e.g. options: {low: 10 %, high: 90 %}")
+    for name, value in opts.items():
+        if name in ("low", "high", "level", "band") and isinstance(value, float) \
+                and not 0.0 < value <= 1.0:
+            ctx.error(join(cpath, f"options.{name}"),
+                      f"expected a fraction of the steady value in (0, 100 %], got {value:g}",
+                      f"e.g. {name}: 90 %")
+
+    if "metrics_of_average" in c.compare and c.allowance.get("metrics_of_average") is None \
+            and not ctx.is_bad(cpath) and c.metric != "edz":
+        ctx.warning(cpath, f"criterion {c.id} has no allowance for metrics_of_average; that comparison "
+                           "has no confidence interval, so only an exact match passes",
+                    "add allowance: 5 % (or a mapping per comparison)",
+                    loc=ctx.at(join(cpath, "id")))
+
+
+def check_analysis(ctx: Context, m) -> None:
+    """Sanity of the merged analysis settings: positive times, confidence levels, windows."""
+    base = join(ctx.path_of(m), "analysis")
+
+    def walk(value: Any, path: str, name: str) -> None:
+        if ctx.is_bad(path):
+            return
+        if isinstance(value, Mapping):
+            for k, v in value.items():
+                walk(v, join(path, k), k)
+        elif isinstance(value, tuple) and name == "window" and len(value) == 2 \
+                and all(isinstance(v, float) for v in value):
+            if not value[0] < value[1]:
+                ctx.error(path, f"the window must be [start, end] with start < end, got "
+                                f"[{value[0]:g} s, {value[1]:g} s]", "e.g. window: [-1 s, 4 s]")
+        elif isinstance(value, float):
+            if "confidence" in name and not 0.0 < value < 1.0:
+                ctx.error(path, f"expected a confidence level between 0 and 1, got {value:g}",
+                          "e.g. confidence: 0.95")
+            elif name in ("window", "increment", "sample_time") and value <= 0:
+                ctx.error(path, f"expected a positive duration, got {value:g} s", f"e.g. {name}: 0.1 s")
+
+    walk(m.analysis, base, "")
+
+
+# --------------------------------------------------------------------------------------------
+# runs and channels in the files
+
+
+def check_runs(ctx: Context, m, channel_names=None) -> None:
+    """At least 2 runs for an interval; every mapped column exists in every run file.
+
+    ``channel_names(path) -> list[str]`` comes from ``vdspec.data.readers`` (imported lazily;
+    the check is skipped while that module does not exist).
+    """
+    mpath = ctx.path_of(m)
+    runs_key = join(mpath, "runs")
+    if ctx.is_bad(runs_key):
+        return
+    if len(m.runs) < 2:
+        ctx.error(runs_key, f"{m.runs_pattern!r} matched {len(m.runs)} run"
+                            f"{'' if len(m.runs) == 1 else 's'}; a confidence interval needs at "
+                            "least 2 repeated runs",
+                  "measure the maneuver again or widen the pattern, e.g. runs: ../data/step_70kph/run*.csv")
+    if channel_names is None:
+        channel_names = _channel_names_function()
+        if channel_names is None:
+            return
+    # (column, kind) -> (key path, list of runs missing it)
+    missing: dict[tuple[str, str], tuple[str, list[str]]] = {}
+    available: dict[tuple[str, str], list[str]] = {}
+    for run in m.runs:
+        try:
+            names = list(channel_names(run))
+        except DataError as exc:
+            ctx.error(runs_key, f"cannot read run {run.name}: {exc.message}", exc.hint)
+            continue
+        except VdspecError as exc:
+            ctx.error(runs_key, f"cannot read run {run.name}: {exc.message}", exc.hint)
+            continue
+        except OSError as exc:
+            ctx.error(runs_key, f"cannot read run {run.name}: {exc}")
+            continue
+        for sig, ch in m.channels.items():
+            cpath = join(join(mpath, "channels"), sig)
+            wanted = [("column", ch.column)]
+            if ch.time:
+                wanted.append(("time", ch.time))
+            for kind, col in wanted:
+                if col and col not in names:
+                    entry = missing.setdefault((col, kind), (join(cpath, kind), []))
+                    entry[1].append(run.name)
+                    available[(col, kind)] = names
+    for (col, kind), (path, runs) in missing.items():
+        names = available[(col, kind)]
+        n = len(m.runs)
+        where = runs[0] if len(runs) == 1 else f"{len(runs)} of {n} runs ({', '.join(runs[:5])}" \
+                                                  f"{', ...' if len(runs) > 5 else ''})"
+        what = "column" if kind == "column" else "time column"
+        ctx.error(path, f"{what} {col!r} not found in {where}",
+                  did_you_mean(col, names, "columns in the file"))
+
+
+def _channel_names_function():
+    try:
+        from vdspec.data.readers import channel_names  # written by the data engineer
+    except ImportError:
+        return None
+    return channel_names
+
+
+def metrics_registry() -> Mapping[str, Any] | None:
+    """``vdspec.metrics.METRICS`` if the registry exists yet, else None."""
+    try:
+        from vdspec.metrics import METRICS
+    except ImportError:
+        return None
+    return METRICS
+
+
+def join(path: str, key: str) -> str:
+    return f"{path}.{key}" if path else key
+
+
+def describe_dims(dims: Mapping[str, Any]) -> str:
+    return ", ".join(f"{s}: {format_dimension(d)}" for s, d in dims.items())

@@ -1,0 +1,1069 @@
+"""Load a simulation requirements document into the frozen dataclasses of ``model.py``.
+
+``load_spec(path) -> Spec`` raises ``SpecError`` carrying every problem found (errors sorted by
+location, then warnings); ``check_spec(path) -> list[Problem]`` returns the same problems sorted
+by location and never raises for a user mistake. The schema (version 1) is documented in
+docs/spec-schema.md.
+
+The loader is lenient while it builds: a bad value is reported and replaced by a placeholder
+(empty text, empty tuple), so one mistake does not hide the others and the semantic checks of
+``checks.py`` still run on everything that could be read.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import os
+import re
+from pathlib import Path
+from typing import Any, Mapping
+
+from vdspec.errors import Location, Problem, SpecError
+from vdspec.spec import checks
+from vdspec.spec.checks import Context, did_you_mean, join
+from vdspec.spec.model import (
+    COMPARISONS,
+    Allowance,
+    ChannelMap,
+    Criterion,
+    Maneuver,
+    ModelSpec,
+    ModelVariable,
+    Project,
+    RealEvent,
+    Requirement,
+    Spec,
+)
+from vdspec.spec.yaml_loader import (
+    MarkedDict,
+    MarkedList,
+    index_locations,
+    load_yaml_file,
+    load_yaml_text,
+    read_text,
+)
+from vdspec.units import (
+    DIMENSIONLESS,
+    SIGNAL_DIMENSIONS,
+    SIGNALS,
+    TIME,
+    Dimension,
+    describe_expected,
+    dimension_examples,
+    format_dimension,
+    parse_quantity,
+    parse_unit,
+    UnitSyntaxError,
+)
+
+SCHEMA_VERSION = 1
+
+INTERFACES = ("co-simulation", "model-exchange")
+
+_FLOAT_TEXT = re.compile(r"^\s*[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\s*$")
+
+# key -> example used in the hint when the key is missing or malformed
+TOP_KEYS = {
+    "vdspec": "vdspec: 1",
+    "project": "project: {name: Compact car, purpose: Predict yaw rate in lane changes}",
+    "options": "options: {sample_time: 0.01 s}",
+    "real_events": "real_events: [{id: RE-1, title: Emergency obstacle avoidance}]",
+    "requirements": "requirements: [{id: REQ-1, title: Steady-state gains, derived_from: [RE-1]}]",
+    "model": "model: {fmu: ../build/model.fmu, inputs: {steering_wheel_angle: swa}, "
+             "outputs: {yaw_rate: r}}",
+    "maneuvers": "maneuvers: [{id: STEP-70, type: iso7401-step, runs: ../data/run*.csv, ...}]",
+}
+TOP_REQUIRED = ("vdspec", "project", "requirements", "model", "maneuvers")
+PROJECT_KEYS = {"name": "name: Compact car, lateral dynamics",
+                "purpose": "purpose: Predict yaw rate and lateral acceleration in lane changes",
+                "confidence": "confidence: 0.95"}
+OPTIONS_KEYS = {"sample_time": "sample_time: 0.01 s"}
+EVENT_KEYS = {"id": "id: RE-1", "title": "title: Emergency obstacle avoidance on dry asphalt",
+              "text": "text: ..."}
+REQUIREMENT_KEYS = {"id": "id: REQ-1", "title": "title: Steady-state gains at 70 km/h",
+                    "text": "text: ...", "derived_from": "derived_from: [RE-1]",
+                    "waived": "waived: Roll dynamics are not modelled in this release."}
+MODEL_KEYS = {"fmu": "fmu: ../build/single_track.fmu",
+              "python": "python: ../models/single_track.py:simulate",
+              "fmu_source": "fmu_source: ../models/single_track",
+              "interface": "interface: co-simulation",
+              "step_size": "step_size: 1 ms",
+              "inputs": "inputs: {steering_wheel_angle: swa, speed: {variable: vx, unit: m/s}}",
+              "outputs": "outputs: {yaw_rate: r, lateral_acceleration: ay}",
+              "parameters": "parameters: ../models/single_track_parameters.yaml"}
+VARIABLE_KEYS = {"variable": "variable: vx", "unit": "unit: m/s"}
+MANEUVER_KEYS = {"id": "id: STEP-70", "type": "type: iso7401-step",
+                 "title": "title: Step steer 40 deg at 70 km/h",
+                 "runs": "runs: ../data/step_70kph/run*.csv",
+                 "channels": "channels: {time: {column: t, unit: s}, "
+                             "steering_wheel_angle: {column: SWA, unit: deg}}",
+                 "analysis": "analysis: {steady_state: {window: 1 s}}",
+                 "criteria": "criteria: [{id: C-GAIN, verifies: [REQ-1], metric: steady_state_gain, "
+                             "signals: [yaw_rate], allowance: 5 %}]"}
+CHANNEL_KEYS = {"column": "column: YawRate", "unit": "unit: deg/s", "time": "time: t_yaw"}
+CRITERION_KEYS = {"id": "id: C-GAIN", "title": "title: Steady-state gains",
+                  "verifies": "verifies: [REQ-1]", "metric": "metric: steady_state_gain",
+                  "signals": "signals: [yaw_rate, lateral_acceleration]",
+                  "compare": "compare: [average_of_metrics, metrics_of_average]",
+                  "allowance": "allowance: 5 %", "options": "options: {low: 10 %, high: 90 %}",
+                  "exclude": "exclude: [-0.1 s, 0.8 s]"}
+
+
+# --------------------------------------------------------------------------------------------
+# public API
+
+
+def load_spec(path: str | os.PathLike) -> Spec:
+    """Load and check a requirements document; ``SpecError`` with every problem on failure."""
+    spec, ctx = _load(path)
+    if spec is None or ctx.has_errors:
+        problems = ctx.sorted_problems()
+        errors = [p for p in problems if p.severity == "error"]
+        warnings = [p for p in problems if p.severity != "error"]
+        raise SpecError(errors + warnings)
+    return spec
+
+
+def check_spec(path: str | os.PathLike) -> list[Problem]:
+    """Every problem of a requirements document, sorted by location (errors and warnings)."""
+    _, ctx = _load(path)
+    return ctx.sorted_problems()
+
+
+# --------------------------------------------------------------------------------------------
+# reading values
+
+
+def _what(value: Any) -> str:
+    if value is None:
+        return "nothing (null)"
+    if isinstance(value, bool):
+        return f"the boolean {str(value).lower()}"
+    if isinstance(value, (int, float)):
+        return f"the number {value!r}"
+    if isinstance(value, str):
+        return f"the text {value!r}"
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return "a list"
+    return f"a {type(value).__name__}"
+
+
+class _View:
+    """A marked mapping of the document together with its key path."""
+
+    def __init__(self, ctx: Context, data: MarkedDict, path: str):
+        self.ctx = ctx
+        self.data = data
+        self.path = path
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.data
+
+    def get(self, key: str, default: Any = None) -> Any:
+        return self.data.get(key, default)
+
+    def p(self, key: str | int) -> str:
+        return f"{self.path}[{key}]" if isinstance(key, int) else join(self.path, key)
+
+    def check_keys(self, allowed: Mapping[str, str], required: Iterable[str] = ()) -> None:
+        for key in self.data:
+            if key not in allowed:
+                close = checks.suggest(key, allowed)
+                hint = f"did you mean {close[0]!r}? " if close else ""
+                hint += f"allowed keys here: {', '.join(allowed)}"
+                self.ctx.error(self.p(key), f"unknown key {key!r}", hint, key=True)
+        for key in required:
+            if key not in self.data:
+                where = self.path or "the document"
+                self.ctx.error(None, f"{where}: missing required key {key!r}",
+                               f"add  {allowed[key]}", loc=self.data.loc)
+                self.ctx.bad.add(self.p(key))
+
+    def raw(self, key: str) -> str | None:
+        return self.data.raw.get(key)
+
+    def text(self, key: str, default: str = "", example: str | None = None) -> str:
+        """A text value; numbers and booleans are read back as the text they were written as."""
+        if key not in self.data:
+            return default
+        value = self.data[key]
+        if isinstance(value, str):
+            return value.strip()
+        if isinstance(value, (dict, list)) or value is None:
+            self.ctx.error(self.p(key), f"expected a text, got {_what(value)}",
+                           f"e.g. {key}: {example}" if example else None)
+            return default
+        raw = self.raw(key)
+        return raw.strip() if raw is not None else str(value)
+
+    def ident(self, key: str = "id") -> str:
+        if key not in self.data:
+            return ""
+        value = self.data[key]
+        if value is None or isinstance(value, (dict, list)):
+            self.ctx.error(self.p(key), f"expected an id such as REQ-1, got {_what(value)}",
+                           "e.g. id: REQ-1")
+            return ""
+        return self.text(key)
+
+    def text_list(self, key: str, what: str, example: str) -> tuple[str, ...] | None:
+        """A list of texts (a single text is accepted as a list of one). None if malformed."""
+        if key not in self.data:
+            return ()
+        value = self.data[key]
+        if isinstance(value, str):
+            return (value.strip(),)
+        if value is None:
+            return ()
+        if not isinstance(value, list):
+            self.ctx.error(self.p(key), f"expected a list of {what}, got {_what(value)}",
+                           f"e.g. {example}")
+            return None
+        out = []
+        ok = True
+        for i, item in enumerate(value):
+            if isinstance(item, (dict, list)) or item is None or isinstance(item, bool):
+                self.ctx.error(f"{self.p(key)}[{i}]", f"expected {what[:-1] if what.endswith('s') else what}, "
+                                                      f"got {_what(item)}", f"e.g. {example}")
+                ok = False
+                continue
+            raw = value.raw[i] if isinstance(value, MarkedList) and i < len(value.raw) else None
+            out.append(item.strip() if isinstance(item, str) else (raw or str(item)).strip())
+        return tuple(out) if ok else None
+
+    def mapping(self, key: str, example: str | None = None) -> "_View | None":
+        if key not in self.data:
+            return None
+        value = self.data[key]
+        if value is None:
+            value = MarkedDict(loc=self.data.value_loc(key))
+        if not isinstance(value, MarkedDict):
+            self.ctx.error(self.p(key), f"expected a mapping, got {_what(value)}",
+                           f"e.g. {example}" if example else None)
+            return None
+        return _View(self.ctx, value, self.p(key))
+
+    def items_list(self, key: str, example: str) -> list["_View"]:
+        """A list of mappings (list items that are not mappings are reported)."""
+        if key not in self.data:
+            return []
+        value = self.data[key]
+        if value is None:
+            return []
+        if not isinstance(value, MarkedList):
+            self.ctx.error(self.p(key), f"expected a list of entries (each starting with '- '), "
+                                        f"got {_what(value)}", f"e.g. {example}")
+            return []
+        out = []
+        for i, item in enumerate(value):
+            if not isinstance(item, MarkedDict):
+                self.ctx.error(f"{self.p(key)}[{i}]", f"expected an entry with keys (a mapping), "
+                                                      f"got {_what(item)}", f"e.g. {example}")
+                continue
+            out.append(_View(self.ctx, item, f"{self.p(key)}[{i}]"))
+        return out
+
+    def quantity(self, key: str, dim: Dimension, default: float | None = None,
+                 positive: bool = False) -> float | None:
+        if key not in self.data:
+            return default
+        value = self.data[key]
+        try:
+            q = parse_quantity(value, self.p(key), self.data.value_loc(key), dim)
+        except SpecError as exc:
+            self.ctx.extend(exc.problems, self.p(key))
+            return default
+        if positive and not q.value_si > 0:
+            self.ctx.error(self.p(key), f"expected a positive {format_dimension(dim)}, got {q.text!r}",
+                           f"e.g. {key}: 1 {dimension_examples(dim)[0]}")
+            return default
+        return q.value_si
+
+
+# --------------------------------------------------------------------------------------------
+# the document
+
+
+def _load(path: str | os.PathLike) -> tuple[Spec | None, Context]:
+    display = os.fspath(path)
+    if isinstance(display, bytes):
+        display = os.fsdecode(display)
+    abspath = Path(os.path.normpath(Path(display).absolute()))
+    ctx = Context(display, abspath.parent)
+    try:
+        data_bytes, text = read_text(abspath, display)
+    except SpecError as exc:
+        ctx.extend(exc.problems)
+        return None, ctx
+    sha = hashlib.sha256(data_bytes).hexdigest()
+    try:
+        root, problems = load_yaml_text(text, display)
+    except SpecError as exc:
+        ctx.extend(exc.problems)
+        return None, ctx
+    ctx.extend(problems)
+    if root is None:
+        ctx.error(None, "the document is empty", "start with  vdspec: 1", loc=Location(display, 1, 1))
+        return None, ctx
+    if not isinstance(root, MarkedDict):
+        ctx.error(None, f"the document must be a mapping of sections (vdspec, project, ...), got "
+                        f"{_what(root)}", "start with  vdspec: 1", loc=Location(display, 1, 1))
+        return None, ctx
+    ctx.values, ctx.keys = index_locations(root)
+    top = _View(ctx, root, "")
+
+    version = _version(ctx, top)
+    if version is None:
+        return None, ctx
+    top.check_keys(TOP_KEYS, TOP_REQUIRED)
+
+    from vdspec.catalog import load_catalog
+
+    try:
+        catalog = load_catalog()
+    except SpecError as exc:
+        ctx.extend(exc.problems)
+        catalog = {}
+
+    project = _project(ctx, top)
+    options, explicit = _options(ctx, top)
+    real_events = tuple(_real_event(ctx, v) for v in top.items_list("real_events", TOP_KEYS["real_events"]))
+    requirements = tuple(_requirement(ctx, v) for v in
+                         top.items_list("requirements", TOP_KEYS["requirements"]))
+    model = _model(ctx, top)
+    registry = checks.metrics_registry()
+    maneuver_views = top.items_list("maneuvers", TOP_KEYS["maneuvers"])
+    if "maneuvers" in top and not maneuver_views and not ctx.is_bad("maneuvers"):
+        ctx.error("maneuvers", "the document declares no maneuver; every requirement needs a test",
+                  f"e.g. {TOP_KEYS['maneuvers']}")
+    maneuvers = tuple(_maneuver(ctx, v, catalog, options, explicit, registry)
+                      for v in maneuver_views)
+
+    # semantic checks (two-phase links, catalog, files, runs)
+    id_registry = checks.check_ids(ctx, real_events, requirements, maneuvers)
+    checks.check_links(ctx, id_registry, real_events, requirements, maneuvers)
+    checks.check_model_files(ctx, model)
+    for m in maneuvers:
+        checks.check_maneuver(ctx, m, catalog.get(m.type), model, catalog, registry)
+        checks.check_runs(ctx, m)
+
+    spec = Spec(
+        path=abspath,
+        display_path=display,
+        sha256=sha,
+        version=version,
+        project=project,
+        real_events=real_events,
+        requirements=requirements,
+        model=model,
+        maneuvers=maneuvers,
+        options=options,
+        warnings=tuple(p for p in ctx.sorted_problems() if p.severity != "error"),
+    )
+    return spec, ctx
+
+
+def _version(ctx: Context, top: _View) -> int | None:
+    root = top.data
+    if "vdspec" not in root:
+        ctx.error(None, "this is not a vdspec requirements document: the first key must be the "
+                        "schema version 'vdspec: 1'", "add  vdspec: 1  as the first line",
+                  loc=Location(ctx.display, 1, 1))
+        return None
+    value = root["vdspec"]
+    if next(iter(root)) != "vdspec":
+        ctx.error("vdspec", "the schema version must be the first key of the document",
+                  "move  vdspec: 1  to the first line", key=True)
+    if isinstance(value, bool) or not isinstance(value, int):
+        ctx.error("vdspec", f"expected the schema version as a whole number, got {_what(value)}",
+                  "vdspec: 1")
+        return None
+    if value != SCHEMA_VERSION:
+        ctx.error("vdspec", f"unsupported schema version {value}; this vdspec reads version "
+                            f"{SCHEMA_VERSION}", "vdspec: 1 (or upgrade vdspec)")
+        return None
+    return value
+
+
+def _confidence(ctx: Context, view: _View, key: str, default: float) -> float:
+    if key not in view:
+        return default
+    value = view.get(key)
+    try:
+        q = parse_quantity(value, view.p(key), view.data.value_loc(key), DIMENSIONLESS)
+    except SpecError as exc:
+        ctx.extend(exc.problems, view.p(key))
+        return default
+    if not 0.0 < q.value_si < 1.0:
+        ctx.error(view.p(key), f"expected a confidence level between 0 and 1 (exclusive), got {q.text!r}",
+                  "e.g. confidence: 0.95  (or 95 %)")
+        return default
+    return q.value_si
+
+
+def _project(ctx: Context, top: _View) -> Project:
+    view = top.mapping("project", TOP_KEYS["project"])
+    if view is None:
+        return Project(name="", purpose="")
+    view.check_keys(PROJECT_KEYS, ("name", "purpose"))
+    return ctx.register(Project(
+        name=view.text("name", example="Compact car, lateral dynamics"),
+        purpose=view.text("purpose", example="Predict yaw rate in emergency lane changes"),
+        confidence=_confidence(ctx, view, "confidence", 0.95),
+    ), "project")
+
+
+def _options(ctx: Context, top: _View) -> tuple[dict[str, Any], set[str]]:
+    """Document-wide options (SI), only those the document sets, and their names.
+
+    Defaults are not filled in here: each maneuver's ``analysis`` holds the resolved values
+    (catalog default < options < the maneuver's analysis:)."""
+    view = top.mapping("options", TOP_KEYS["options"])
+    out: dict[str, Any] = {}
+    explicit: set[str] = set()
+    if view is None:
+        return out, explicit
+    view.check_keys(OPTIONS_KEYS)
+    if "sample_time" in view:
+        st = view.quantity("sample_time", TIME, positive=True)
+        if st is not None:
+            out["sample_time"] = st
+            explicit.add("sample_time")
+    return out, explicit
+
+
+def _real_event(ctx: Context, view: _View) -> RealEvent:
+    view.check_keys(EVENT_KEYS, ("id", "title"))
+    return ctx.register(RealEvent(
+        id=view.ident(),
+        title=view.text("title", example="Emergency obstacle avoidance"),
+        text=view.text("text"),
+        loc=view.data.loc,
+    ), view.path)
+
+
+def _requirement(ctx: Context, view: _View) -> Requirement:
+    view.check_keys(REQUIREMENT_KEYS, ("id", "title"))
+    derived = view.text_list("derived_from", "real event ids", "derived_from: [RE-1]")
+    if derived is None:
+        ctx.links_complete = False
+        derived = ()
+    waived = None
+    if "waived" in view:
+        value = view.get("waived")
+        if isinstance(value, str) and value.strip():
+            waived = value.strip()
+        else:
+            ctx.error(view.p("waived"), f"expected the reason of the waiver as a text, got {_what(value)}",
+                      "e.g. waived: Roll dynamics are not modelled in this release.")
+            waived = ""
+    return ctx.register(Requirement(
+        id=view.ident(),
+        title=view.text("title", example="Steady-state gains at 70 km/h"),
+        text=view.text("text"),
+        derived_from=derived,
+        waived=waived,
+        loc=view.data.loc,
+    ), view.path)
+
+
+# --------------------------------------------------------------------------------------------
+# model
+
+
+def _split_python(text: str) -> tuple[str, str | None]:
+    head, sep, tail = text.rpartition(":")
+    if sep and tail.isidentifier():
+        return head, tail
+    return text, None
+
+
+def _model(ctx: Context, top: _View) -> ModelSpec:
+    empty = ModelSpec(kind="", path=Path(), function=None, fmu_source=None, inputs=(), outputs=(),
+                      parameters={}, step_size=None, loc=Location(ctx.display))
+    view = top.mapping("model", TOP_KEYS["model"])
+    if view is None:
+        return empty
+    view.check_keys(MODEL_KEYS, ("inputs", "outputs"))
+    kind, path, function, fmu_source, interface = "", Path(), None, None, None
+    has_fmu, has_py = "fmu" in view, "python" in view
+    if has_fmu and has_py:
+        ctx.error(view.p("python"), "give either fmu: or python:, not both",
+                  "remove one of them", key=True)
+    elif not has_fmu and not has_py:
+        ctx.error(None, "model: needs the model under test, either fmu: or python:",
+                  "e.g.  fmu: ../build/single_track.fmu   or   python: ../models/single_track.py:simulate",
+                  loc=view.data.loc)
+    if has_fmu:
+        text = view.text("fmu", example="../build/single_track.fmu")
+        if text:
+            kind, path = "fmu", checks.resolve(ctx, text)
+        elif not ctx.is_bad(view.p("fmu")):
+            ctx.error(view.p("fmu"), "expected the path of an .fmu file", f"e.g. {MODEL_KEYS['fmu']}")
+    elif has_py:
+        text = view.text("python", example="../models/single_track.py:simulate")
+        if text:
+            file, function = _split_python(text)
+            if function is None:
+                ctx.error(view.p("python"), f"expected 'path/to/file.py:function', got {text!r}",
+                          f"e.g. python: {text}:simulate")
+            kind, path = "python", checks.resolve(ctx, file)
+        elif not ctx.is_bad(view.p("python")):
+            ctx.error(view.p("python"), "expected 'path/to/file.py:function'", f"e.g. {MODEL_KEYS['python']}")
+    if "fmu_source" in view:
+        text = view.text("fmu_source", example="../models/single_track")
+        if has_py:
+            ctx.error(view.p("fmu_source"), "fmu_source applies only to an fmu: model", key=True)
+        elif text:
+            fmu_source = checks.resolve(ctx, text)
+    if "interface" in view:
+        text = view.text("interface")
+        if text not in INTERFACES:
+            ctx.error(view.p("interface"), f"expected one of {', '.join(INTERFACES)}, got {text!r}",
+                      did_you_mean(text, INTERFACES, "interfaces"))
+        elif has_py:
+            ctx.error(view.p("interface"), "interface applies only to an fmu: model", key=True)
+        else:
+            interface = text
+    step = view.quantity("step_size", TIME, positive=True)
+    inputs = _variables(ctx, view, "inputs")
+    outputs = _variables(ctx, view, "outputs")
+    parameters = _parameters(ctx, view)
+    return ctx.register(ModelSpec(
+        kind=kind, path=path, function=function, fmu_source=fmu_source, inputs=inputs,
+        outputs=outputs, parameters=parameters, step_size=step, loc=view.data.loc,
+        interface=interface,
+    ), "model")
+
+
+def _variables(ctx: Context, model: _View, key: str) -> tuple[ModelVariable, ...]:
+    view = model.mapping(key, MODEL_KEYS[key])
+    if view is None:
+        return ()
+    if not view.data and not ctx.is_bad(view.path):
+        ctx.error(view.path, f"the model needs at least one {key[:-1]}", f"e.g. {MODEL_KEYS[key]}")
+    out = []
+    for signal, value in view.data.items():
+        p = view.p(signal)
+        if signal not in SIGNALS or signal == "time":
+            ctx.error(p, f"unknown signal {signal!r}",
+                      did_you_mean(signal, [s for s in SIGNALS if s != "time"], "signals"), key=True)
+            continue
+        unit, scale = "", 1.0
+        if isinstance(value, MarkedDict):
+            sub = _View(ctx, value, p)
+            sub.check_keys(VARIABLE_KEYS, ("variable",))
+            variable = sub.text("variable", example="vx")
+            if "unit" in sub:
+                unit = sub.text("unit")
+                scale = _unit_for_signal(ctx, sub.p("unit"), unit, signal) or 1.0
+        elif isinstance(value, (str, int, float)) and not isinstance(value, bool):
+            variable = value.strip() if isinstance(value, str) else (view.data.raw.get(signal) or str(value))
+        else:
+            ctx.error(p, f"expected a model variable name or {{variable, unit}}, got {_what(value)}",
+                      f"e.g. {signal}: {{variable: x, unit: {dimension_examples(SIGNAL_DIMENSIONS[signal])[0]}}}")
+            continue
+        if not variable:
+            if not ctx.is_bad(p):
+                ctx.error(p, "expected the name of a model variable", f"e.g. {signal}: r")
+            continue
+        out.append(ctx.register(ModelVariable(signal, variable, unit, scale, view.data.key_loc(signal)), p))
+    return tuple(out)
+
+
+def _unit_for_signal(ctx: Context, path: str, unit: str, signal: str) -> float | None:
+    """SI scale of a unit for a signal; reports an unknown unit, a wrong dimension or an offset."""
+    expected = SIGNAL_DIMENSIONS[signal]
+    if not unit:
+        ctx.error(path, f"expected a unit of {describe_expected(expected)}, got nothing",
+                  f"e.g. unit: {dimension_examples(expected)[0]}")
+        return None
+    try:
+        u = parse_unit(unit)
+    except UnitSyntaxError as exc:
+        from vdspec.units import _known_units_hint
+
+        ctx.error(path, f"unknown unit {unit!r}: {exc.message}", exc.hint or _known_units_hint())
+        return None
+    if u.dimension != expected:
+        ctx.error(path, f"expected a unit of {describe_expected(expected)} for {signal}, got {unit!r} "
+                        f"({format_dimension(u.dimension)})",
+                  f"e.g. unit: {dimension_examples(expected)[0]}")
+        return None
+    return u.scale
+
+
+def _parameters(ctx: Context, model: _View) -> dict[str, float]:
+    if "parameters" not in model:
+        return {}
+    value = model.get("parameters")
+    p = model.p("parameters")
+    if value is None:
+        return {}
+    if isinstance(value, MarkedDict):
+        return _parameter_values(ctx, value, p, None)
+    if isinstance(value, str):
+        file = checks.resolve(ctx, value.strip())
+        if not file.is_file():
+            ctx.error(p, f"parameters file not found: {value!r} (looked for {file})",
+                      checks._folder_hint(file.parent, file.name))
+            return {}
+        display = os.path.relpath(file) if not os.path.isabs(value) else str(file)
+        try:
+            data, found = load_yaml_file(file, display)
+        except SpecError as exc:
+            ctx.extend(exc.problems, p)
+            return {}
+        ctx.extend(found, p)
+        if data is None:
+            return {}
+        if not isinstance(data, MarkedDict):
+            ctx.error(None, f"{display}: expected a mapping of parameter name: number, got {_what(data)}",
+                      "e.g.  m: 1450.0", loc=Location(display, 1, 1))
+            ctx.bad.add(p)
+            return {}
+        return _parameter_values(ctx, data, p, display)
+    ctx.error(p, f"expected a parameters file or a mapping name: number, got {_what(value)}",
+              "e.g. parameters: {m: 1450.0, Iz: 2600.0}  or  parameters: ../models/params.yaml")
+    return {}
+
+
+def _parameter_values(ctx: Context, data: MarkedDict, path: str, file: str | None) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for name, value in data.items():
+        if isinstance(value, str) and _FLOAT_TEXT.match(value):
+            value = float(value)  # YAML 1.1 reads 8.0e4 (no exponent sign) as text
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            message = f"parameter {name!r}: expected a number, got {_what(value)}"
+            hint = f"e.g. {name}: 1.5  (parameters are handed to the model as they are, no units)"
+            if file is None:
+                ctx.error(join(path, name), message, hint)
+            else:
+                ctx.error(None, f"{file}: {message}", hint, loc=data.value_loc(name))
+                ctx.bad.add(path)
+            continue
+        out[name] = float(value)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# maneuvers
+
+
+def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Mapping[str, Any],
+              explicit: set[str], registry: Mapping[str, Any] | None) -> Maneuver:
+    view.check_keys(MANEUVER_KEYS, ("id", "type", "runs", "channels", "criteria"))
+    mid = view.ident()
+    mtype = view.text("type", example="iso7401-step")
+    entry = catalog.get(mtype)
+
+    # runs
+    patterns: list[tuple[str, str]] = []
+    runs_value = view.get("runs")
+    if "runs" in view:
+        if isinstance(runs_value, str):
+            patterns.append((runs_value.strip(), view.p("runs")))
+        elif isinstance(runs_value, list) and runs_value:
+            for i, item in enumerate(runs_value):
+                if isinstance(item, str):
+                    patterns.append((item.strip(), f"{view.p('runs')}[{i}]"))
+                else:
+                    ctx.error(f"{view.p('runs')}[{i}]", f"expected a file path or glob, got {_what(item)}",
+                              "e.g. - ../data/step_70kph/run01.csv")
+        else:
+            ctx.error(view.p("runs"), f"expected a glob or a list of files/globs, got {_what(runs_value)}",
+                      f"e.g. {MANEUVER_KEYS['runs']}")
+    runs = checks.resolve_runs(ctx, patterns)
+    if any(ctx.is_bad(p) for _, p in patterns):
+        ctx.bad.add(view.p("runs"))
+
+    channels = _channels(ctx, view)
+    analysis = _analysis(ctx, view, entry, options, explicit)
+    criteria = tuple(_criterion(ctx, cv, mid, entry, registry)
+                     for cv in view.items_list("criteria", MANEUVER_KEYS["criteria"]))
+    if "criteria" in view and not criteria and not ctx.is_bad(view.p("criteria")):
+        ctx.warning(view.p("criteria"), f"maneuver {mid} has no criteria; it verifies nothing",
+                    f"e.g. {MANEUVER_KEYS['criteria']}")
+    return ctx.register(Maneuver(
+        id=mid,
+        type=mtype,
+        title=view.text("title"),
+        runs_pattern=", ".join(p for p, _ in patterns),
+        runs=runs,
+        channels=channels,
+        analysis=analysis,
+        criteria=criteria,
+        loc=view.data.loc,
+    ), view.path)
+
+
+def _channels(ctx: Context, man: _View) -> dict[str, ChannelMap]:
+    view = man.mapping("channels", MANEUVER_KEYS["channels"])
+    if view is None:
+        if "channels" in man:
+            ctx.bad.add(man.p("channels"))
+        return {}
+    out: dict[str, ChannelMap] = {}
+    for signal, value in view.data.items():
+        p = view.p(signal)
+        if signal not in SIGNALS:
+            ctx.error(p, f"unknown signal {signal!r}", did_you_mean(signal, SIGNALS, "signals"),
+                      key=True)
+            continue
+        unit_ex = dimension_examples(SIGNAL_DIMENSIONS[signal])[0]
+        col_ex = checks.COLUMN_EXAMPLES.get(signal, "name")
+        if not isinstance(value, MarkedDict):
+            ctx.error(p, f"expected {{column, unit}}, got {_what(value)}",
+                      f"e.g. {signal}: {{column: {value if _plain_name(value) else col_ex}, "
+                      f"unit: {unit_ex}}}  (a unit is never guessed)")
+            continue
+        sub = _View(ctx, value, p)
+        sub.check_keys({"column": f"column: {col_ex}", "unit": f"unit: {unit_ex}",
+                        "time": f"time: t_{col_ex}"}, ("column", "unit"))
+        column = sub.text("column", example=col_ex)
+        unit = sub.text("unit", example=unit_ex) if "unit" in sub else ""
+        time = sub.text("time", example="t_yaw") or None if "time" in sub else None
+        if time and signal == "time":
+            ctx.error(sub.p("time"), "the time channel cannot have its own time column", key=True)
+            time = None
+        scale, offset = 1.0, 0.0
+        if "unit" in sub:
+            s = _unit_scale_offset(ctx, sub.p("unit"), unit, signal)
+            if s is not None:
+                scale, offset = s
+        if not column and "column" in sub and not ctx.is_bad(sub.p("column")):
+            ctx.error(sub.p("column"), "expected the name of a column in the measurement files",
+                      "e.g. column: YawRate")
+        out[signal] = ctx.register(ChannelMap(signal, column, unit, time, scale, offset,
+                                              view.data.key_loc(signal)), p)
+    return out
+
+
+def _plain_name(value: Any) -> bool:
+    return isinstance(value, str) and bool(re.match(r"^[A-Za-z_][A-Za-z0-9_.\-]*$", value))
+
+
+def _unit_scale_offset(ctx: Context, path: str, unit: str, signal: str) -> tuple[float, float] | None:
+    scale = _unit_for_signal(ctx, path, unit, signal)
+    if scale is None:
+        return None
+    return scale, parse_unit(unit).offset
+
+
+# -- analysis ------------------------------------------------------------------------------
+
+
+def _analysis(ctx: Context, man: _View, entry, options: Mapping[str, Any],
+              explicit: set[str]) -> dict[str, Any]:
+    """Catalog defaults < document options (sample_time) < the maneuver's analysis:, in SI."""
+    if entry is None or not entry.implemented:
+        man.mapping("analysis")  # reports a wrong type; the settings cannot be checked
+        return {}
+    result = copy.deepcopy(_plain(entry.defaults))
+    if "sample_time" in explicit and "sample_time" in result:
+        result["sample_time"] = options["sample_time"]
+    view = man.mapping("analysis", "analysis: {steady_state: {window: 1 s}}")
+    if view is not None:
+        _merge(ctx, view, entry.defaults_text, result)
+    return result
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
+
+
+def _merge(ctx: Context, view: _View, defaults_text: Mapping[str, Any], result: dict[str, Any]) -> None:
+    """Deep-merge user analysis settings over the catalog defaults, converting to SI."""
+    for key, value in view.data.items():
+        p = view.p(key)
+        if key not in defaults_text:
+            close = checks.suggest(key, defaults_text)
+            hint = f"did you mean {close[0]!r}? " if close else ""
+            ctx.error(p, f"unknown analysis setting {key!r}",
+                      hint + f"settings of this maneuver type: {', '.join(defaults_text)}", key=True)
+            continue
+        default = defaults_text[key]
+        if isinstance(default, Mapping):
+            if not isinstance(value, MarkedDict):
+                ctx.error(p, f"expected a mapping, got {_what(value)}",
+                          f"e.g. {key}: {_flow(default)}")
+                continue
+            sub = result.setdefault(key, {})
+            _merge(ctx, _View(ctx, value, p), default, sub)
+        else:
+            converted = _convert_like(ctx, p, value, default, view.data.value_loc(key))
+            if converted is not _INVALID:
+                result[key] = converted
+
+
+_INVALID = object()
+
+
+def _flow(value: Any) -> str:
+    if isinstance(value, Mapping):
+        return "{" + ", ".join(f"{k}: {_flow(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, list):
+        return "[" + ", ".join(_flow(v) for v in value) + "]"
+    return str(value)
+
+
+def _default_dimension(default: Any) -> Dimension | None:
+    if isinstance(default, bool):
+        return None
+    if isinstance(default, (int, float)):
+        return DIMENSIONLESS
+    if isinstance(default, str):
+        from vdspec.catalog import looks_like_quantity
+
+        if looks_like_quantity(default):
+            try:
+                return parse_quantity(default).dimension
+            except SpecError:
+                return None
+    return None
+
+
+def _convert_like(ctx: Context, path: str, value: Any, default: Any, loc: Location) -> Any:
+    """Convert a user value the way its catalog default is written (quantity, list, text, bool)."""
+    if isinstance(default, list):
+        if not isinstance(value, list) or len(value) != len(default):
+            ctx.error(path, f"expected a list of {len(default)} values like {_flow(default)}, got "
+                            f"{_what(value)}", f"e.g. {path.rsplit('.', 1)[-1]}: {_flow(default)}")
+            return _INVALID
+        out = []
+        for i, (v, d) in enumerate(zip(value, default)):
+            item_loc = value.item_loc(i) if isinstance(value, MarkedList) else loc
+            c = _convert_like(ctx, f"{path}[{i}]", v, d, item_loc)
+            if c is _INVALID:
+                return _INVALID
+            out.append(c)
+        return tuple(out)
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            ctx.error(path, f"expected true or false, got {_what(value)}")
+            return _INVALID
+        return value
+    dim = _default_dimension(default)
+    if dim is not None:
+        try:
+            return parse_quantity(value, path, loc, dim).value_si
+        except SpecError as exc:
+            ctx.extend(exc.problems, path)
+            return _INVALID
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            ctx.error(path, f"expected a text like {default!r}, got {_what(value)}")
+            return _INVALID
+        return value.strip()
+    return value
+
+
+# -- criteria ------------------------------------------------------------------------------
+
+
+def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry) -> Criterion:
+    view.check_keys(CRITERION_KEYS, ("id", "metric", "signals"))
+    cid = view.ident()
+    verifies = view.text_list("verifies", "requirement ids", "verifies: [REQ-1]")
+    if verifies is None:
+        ctx.links_complete = False
+        verifies = ()
+    metric = view.text("metric", example="steady_state_gain")
+    signals = view.text_list("signals", "signal names", "signals: [yaw_rate]") or ()
+    metric_info = entry.metrics.get(metric) if entry is not None else None
+    input_signal = entry.input_signal if entry is not None else None
+
+    # compare
+    if metric == "edz":
+        compare: tuple[str, ...] = ("edz",)
+        if "compare" in view:
+            ctx.error(view.p("compare"), "compare does not apply to metric edz (the experimental "
+                                         "data zone is checked sample by sample)",
+                      "remove compare:", key=True)
+    else:
+        compare = COMPARISONS
+        if "compare" in view:
+            given = view.text_list("compare", "comparisons", "compare: [average_of_metrics]")
+            if given is not None:
+                chosen = []
+                for i, name in enumerate(given):
+                    if name not in COMPARISONS:
+                        ip = view.p("compare") + (f"[{i}]" if isinstance(view.get("compare"), list) else "")
+                        ctx.error(ip, f"unknown comparison {name!r}",
+                                  did_you_mean(name, COMPARISONS, "comparisons"))
+                    elif name not in chosen:
+                        chosen.append(name)
+                if not given:
+                    ctx.error(view.p("compare"), "expected at least one comparison",
+                              "e.g. compare: [average_of_metrics, metrics_of_average]")
+                if chosen:
+                    compare = tuple(c for c in COMPARISONS if c in chosen)
+
+    allowance = _allowances(ctx, view, compare, metric_info, signals, input_signal)
+    options = _metric_options(ctx, view, metric, metric_info, registry)
+
+    exclude = None
+    if "exclude" in view:
+        value = view.get("exclude")
+        p = view.p("exclude")
+        if isinstance(value, list) and len(value) == 2:
+            try:
+                a = parse_quantity(value[0], f"{p}[0]", value.item_loc(0), TIME).value_si
+                b = parse_quantity(value[1], f"{p}[1]", value.item_loc(1), TIME).value_si
+                exclude = (a, b)
+            except SpecError as exc:
+                ctx.extend(exc.problems, p)
+        elif value is not None:
+            ctx.error(p, f"expected [start, end] relative to the reference time, got {_what(value)}",
+                      "e.g. exclude: [-0.1 s, 0.8 s]")
+
+    return ctx.register(Criterion(
+        id=cid,
+        maneuver=maneuver_id,
+        verifies=verifies,
+        metric=metric,
+        signals=signals,
+        compare=compare,
+        allowance=allowance,
+        exclude=exclude,
+        options=options,
+        title=view.text("title"),
+        loc=view.data.loc,
+    ), view.path)
+
+
+def _allowances(ctx: Context, view: _View, compare: tuple[str, ...], metric_info, signals,
+                input_signal) -> dict[str, Allowance | None]:
+    out: dict[str, Allowance | None] = {c: None for c in compare}
+    if "allowance" not in view:
+        return out
+    value = view.get("allowance")
+    p = view.p("allowance")
+    loc = view.data.value_loc("allowance")
+    if isinstance(value, MarkedDict):
+        if compare == ("edz",):
+            ctx.error(p, "metric edz takes one allowance, not a mapping per comparison",
+                      "e.g. allowance: 5 %")
+            return out
+        for key, v in value.items():
+            kp = join(p, key)
+            if key not in COMPARISONS:
+                ctx.error(kp, f"unknown comparison {key!r}", did_you_mean(key, COMPARISONS, "comparisons"),
+                          key=True)
+                continue
+            if key not in compare:
+                ctx.error(kp, f"allowance for {key!r}, but compare does not include it",
+                          f"add {key} to compare: or remove this allowance", key=True)
+                continue
+            out[key] = _allowance(ctx, kp, v, value.value_loc(key), metric_info, signals, input_signal)
+        return out
+    single = _allowance(ctx, p, value, loc, metric_info, signals, input_signal)
+    return {c: single for c in compare}
+
+
+def _allowance(ctx: Context, path: str, value: Any, loc: Location, metric_info, signals,
+               input_signal) -> Allowance | None:
+    if value is None:
+        return None
+    if isinstance(value, str) and value.strip().endswith("%"):
+        try:
+            q = parse_quantity(value, path, loc, DIMENSIONLESS)
+        except SpecError as exc:
+            ctx.extend(exc.problems, path)
+            return None
+        if q.value_si < 0:
+            ctx.error(path, f"an allowance cannot be negative, got {q.text!r}", "e.g. allowance: 5 %")
+            return None
+        return Allowance("percent", q.value_si, q.text)
+    # absolute: the metric's dimension, per signal
+    expected: Dimension | None = None
+    if metric_info is not None:
+        dims = {s: metric_info.dimension(s, input_signal) for s in signals if s in SIGNAL_DIMENSIONS}
+        known = {s: d for s, d in dims.items() if d is not None}
+        if len(set(known.values())) > 1:
+            ctx.error(path, f"an absolute allowance {_text(value)!r} cannot apply to signals of different "
+                            f"dimensions ({checks.describe_dims(known)})",
+                      "use a percent allowance (e.g. allowance: 5 %) or one criterion per signal")
+            return None
+        if known:
+            expected = next(iter(known.values()))
+        elif metric_info.unit not in ("signal", "signal/input"):
+            expected = metric_info.dimension("", None)
+    try:
+        q = parse_quantity(value, path, loc, expected)
+    except SpecError as exc:
+        problems = exc.problems
+        if expected is not None and isinstance(value, (int, float)) and not isinstance(value, bool):
+            problems = [Problem(pr.location, pr.message,
+                                (pr.hint or "") + "; or a percent of the reference value, e.g. 5 %")
+                        for pr in problems]
+        ctx.extend(problems, path)
+        return None
+    if q.value_si < 0:
+        ctx.error(path, f"an allowance cannot be negative, got {q.text!r}", "e.g. allowance: 0.05 s")
+        return None
+    return Allowance("absolute", q.value_si, q.text)
+
+
+def _text(value: Any) -> str:
+    return value if isinstance(value, str) else str(value)
+
+
+def _metric_options(ctx: Context, view: _View, metric: str, metric_info, registry) -> dict[str, Any]:
+    """Registry defaults < catalog defaults < the criterion's options (SI)."""
+    result: dict[str, Any] = {}
+    defaults_text: dict[str, Any] = {}
+    reg_def = registry.get(metric) if registry is not None and metric else None
+    if reg_def is not None:
+        reg_opts = getattr(reg_def, "options", None) or {}
+        if isinstance(reg_opts, Mapping):
+            result.update({k: v for k, v in reg_opts.items()})
+            defaults_text.update({k: v for k, v in reg_opts.items()})
+    if metric_info is not None:
+        result.update(copy.deepcopy(_plain(metric_info.options)))
+        defaults_text.update(metric_info.options_text)
+    if "options" not in view:
+        return result
+    opts = view.mapping("options", "options: {low: 10 %, high: 90 %}")
+    if opts is None:
+        return result
+    if metric_info is None and reg_def is None:
+        # metric unknown (reported elsewhere): convert what can be converted
+        for key, value in opts.data.items():
+            try:
+                result[key] = parse_quantity(value, opts.p(key), opts.data.value_loc(key)).value_si
+            except SpecError:
+                result[key] = value
+        return result
+    for key, value in opts.data.items():
+        p = opts.p(key)
+        if key not in defaults_text:
+            if defaults_text:
+                close = checks.suggest(key, defaults_text)
+                hint = (f"did you mean {close[0]!r}? " if close else "") + \
+                    f"options of {metric}: {', '.join(defaults_text)}"
+            else:
+                hint = "remove options:"
+            ctx.error(p, f"unknown option {key!r} of metric {metric}"
+                         + ("" if defaults_text else f" ({metric} takes no options)"), hint, key=True)
+            continue
+        default = defaults_text[key]
+        if isinstance(default, float) and not isinstance(default, bool):
+            dim = None  # a registry default in SI: any unit of the right kind is accepted
+            try:
+                converted = parse_quantity(value, p, opts.data.value_loc(key), dim).value_si
+            except SpecError as exc:
+                ctx.extend(exc.problems, p)
+                continue
+        else:
+            converted = _convert_like(ctx, p, value, default, opts.data.value_loc(key))
+            if converted is _INVALID:
+                continue
+        result[key] = converted
+    return result
+
