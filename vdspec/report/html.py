@@ -1,0 +1,1112 @@
+"""The self-contained HTML traceability report, rendered only from the results document.
+
+The results document (docs/results-schema.md, schema ``vdspec-results/1``) is a JSON-able dict
+in SI units. This module turns it into a *view model* of display-ready strings (display units,
+fixed number formatting, anchors, rolled-up statuses) and renders that with jinja2 templates
+from ``vdspec/report/templates`` (autoescaped). The page has inline CSS and inline SVG only: no
+external resources, it opens offline, and it is fully readable without JavaScript (the tiny
+inline script only adds an "expand all" button and opens collapsed sections for printing).
+
+Public API:
+
+- ``render_html(doc) -> str``: the report as one HTML string; same doc, same bytes.
+- ``write_html(doc, path) -> Path``: render, then write atomically (temp file + ``os.replace``).
+- ``validate_results(doc) -> list[str]``: structural problems of a results document (key path
+  and what was expected), empty when the document follows the schema.
+- ``rollup(verdicts) -> str``: the worst verdict (ERROR > FAIL > PASS).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import re
+import tempfile
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import jinja2
+from markupsafe import Markup
+
+from vdspec.errors import VdspecError
+from vdspec.report import svg
+
+SCHEMA = "vdspec-results/1"
+TEMPLATE_DIR = Path(__file__).resolve().parent / "templates"
+DASH = "—"
+
+VERDICTS = ("PASS", "FAIL", "ERROR")
+STATUSES = ("PASS", "FAIL", "ERROR", "NOT COVERED", "WAIVED")
+COMPARISONS = ("average_of_metrics", "metrics_of_average", "edz")
+
+#: the Popperian reading of every verdict / status word (DESIGN.md section 2)
+MEANING = {
+    "PASS": "not invalid",
+    "FAIL": "invalid",
+    "ERROR": "not evaluated",
+    "NOT COVERED": "no test verifies it",
+    "WAIVED": "waived",
+}
+EXPLANATION = {
+    "PASS": "The simulation stayed inside the accepted range: the model is not invalid for this "
+    "criterion (it is never proven valid).",
+    "FAIL": "The simulation left the accepted range: the model is invalid for this criterion.",
+    "ERROR": "The check could not be evaluated (e.g. a metric is undefined for the simulation); "
+    "no statement about validity is possible.",
+    "NOT COVERED": "No test verifies the requirement: a gap in the V-model, reported as an error.",
+    "WAIVED": "The requirement was deliberately not verified; the reason is stated.",
+}
+
+SIGNAL_TITLES = {
+    "time": "Time",
+    "steering_wheel_angle": "Steering-wheel angle",
+    "road_wheel_angle": "Road-wheel angle",
+    "yaw_rate": "Yaw rate",
+    "lateral_acceleration": "Lateral acceleration",
+    "speed": "Speed",
+    "longitudinal_acceleration": "Longitudinal acceleration",
+    "side_slip_angle": "Side-slip angle",
+}
+COMPARISON_TITLES = {
+    "average_of_metrics": "Average of metrics",
+    "metrics_of_average": "Metrics of average",
+    "edz": "Experimental data zone",
+}
+CLASSIFICATION_KEYS = ("input", "domain", "application", "response")
+
+
+# --------------------------------------------------------------------------- small helpers
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def fmt_num(value: Any, scale: float = 1.0, sig: int = 4) -> str:
+    """A number with `sig` significant digits (fixed notation for 1e-4 <= |x| < 1e6).
+
+    None and NaN give "—"; integers stay integers when not scaled; the output never depends
+    on the platform and is never "-0".
+    """
+    if value is None:
+        return DASH
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if not isinstance(value, (int, float)):
+        return str(value)
+    if isinstance(value, int) and scale == 1.0:
+        return str(value)
+    x = float(value) * (scale if _finite(scale) else 1.0)
+    if math.isnan(x):
+        return DASH
+    if math.isinf(x):
+        return "∞" if x > 0 else "-∞"
+    if x == 0:
+        return "0"
+    e = math.floor(math.log10(abs(x)))
+    if e >= 6 or e < -4:
+        s = f"{x:.{sig - 1}e}"
+    else:
+        s = f"{x:.{max(0, sig - 1 - e)}f}"
+    if s.startswith("-") and float(s) == 0:
+        s = s[1:]
+    return s
+
+
+def fmt_short(value: Any, scale: float = 1.0, sig: int = 4) -> str:
+    """Up to `sig` significant digits without trailing zeros (settings, allowances, windows)."""
+    if not _finite(value):
+        return fmt_num(value)
+    x = float(value) * (scale if _finite(scale) else 1.0)
+    s = f"{x:.{sig}g}"
+    return s[1:] if s.startswith("-") and float(s) == 0 else s
+
+
+def fmt_percent(value: Any) -> str:
+    if not _finite(value):
+        return DASH
+    s = f"{float(value):.2f}"
+    return ("0.00" if s == "-0.00" else s) + " %"
+
+
+def fmt_time(value: Any) -> str:
+    """A time relative to the reference time, 3 decimals, with unit."""
+    if not _finite(value):
+        return DASH
+    s = f"{float(value):.3f}"
+    return ("0.000" if s == "-0.000" else s) + " s"
+
+
+def pretty_unit(unit: Any) -> str:
+    if unit is None or str(unit) in ("", "1", "-"):
+        return ""
+    return svg.pretty_unit(str(unit))
+
+
+def signal_title(name: Any) -> str:
+    if name is None or name == DASH:
+        return DASH
+    name = str(name)
+    return SIGNAL_TITLES.get(name) or name.replace("_", " ").capitalize()
+
+
+def rollup(verdicts: Iterable[str]) -> str:
+    """Worst verdict wins: ERROR > FAIL > PASS. An empty input gives "NOT COVERED"."""
+    vs = set(verdicts)
+    for v in ("ERROR", "FAIL", "PASS"):
+        if v in vs:
+            return v
+    return "NOT COVERED"
+
+
+def status_class(status: Any) -> str:
+    s = str(status or "").strip().lower().replace(" ", "-")
+    return f"v-{s}" if s else "v-unknown"
+
+
+def _s(value: Any) -> str:
+    """Text of a scalar; None (missing) becomes the dash."""
+    return DASH if value is None else str(value)
+
+
+def _text(value: Any) -> str:
+    """Any JSON value as one line of text: lists joined with commas, objects as "k: v"."""
+    if isinstance(value, Mapping):
+        return "; ".join(f"{k}: {_text(v)}" for k, v in value.items()) or DASH
+    if isinstance(value, (list, tuple)):
+        return ", ".join(_text(v) for v in value) or DASH
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return fmt_short(value, sig=6)
+    return fmt_num(value) if value is None or isinstance(value, bool) else str(value)
+
+
+def _d(obj: Any) -> dict:
+    return obj if isinstance(obj, Mapping) else {}
+
+
+def _l(obj: Any) -> list:
+    return list(obj) if isinstance(obj, (list, tuple)) else []
+
+
+class _Anchors:
+    """Stable, unique, URL-safe HTML ids for (kind, key) pairs."""
+
+    def __init__(self) -> None:
+        self._ids: dict[tuple[str, str], str] = {}
+        self._used: set[str] = set()
+
+    def __call__(self, kind: str, key: Any) -> str:
+        k = (kind, str(key))
+        if k not in self._ids:
+            base = f"{kind}-" + (re.sub(r"[^A-Za-z0-9_.-]+", "-", str(key)).strip("-") or "x")
+            cand, i = base, 2
+            while cand in self._used:
+                cand, i = f"{base}-{i}", i + 1
+            self._used.add(cand)
+            self._ids[k] = cand
+        return self._ids[k]
+
+    def get(self, kind: str, key: Any) -> str | None:
+        return self._ids.get((kind, str(key)))
+
+
+def _verdict(status: Any) -> dict:
+    s = str(status) if status else "UNKNOWN"
+    return {"word": s, "meaning": MEANING.get(s, "unknown status"), "cls": status_class(s)}
+
+
+# --------------------------------------------------------------------------- view model
+
+
+def _display(check: Mapping, signals: Mapping) -> tuple[str, float]:
+    """Display unit and scale of a check's metric values.
+
+    Explicit `display_unit`/`display_scale` on the check win; a metric in the signal's own SI
+    unit (peak value, ...) uses the signal's display unit; anything else is shown in SI.
+    """
+    if check.get("display_unit") is not None and _finite(check.get("display_scale")):
+        return str(check["display_unit"]), float(check["display_scale"])
+    sig = _d(signals.get(check.get("signal")))
+    unit = check.get("unit")
+    if sig and unit is not None and unit == sig.get("unit") and _finite(sig.get("display_scale")):
+        return str(sig.get("display_unit") or unit), float(sig["display_scale"])
+    return ("" if unit is None else str(unit)), 1.0
+
+
+def _flatten(value: Any, prefix: str = "") -> list[tuple[str, str]]:
+    if isinstance(value, Mapping):
+        out: list[tuple[str, str]] = []
+        for k, v in value.items():
+            out += _flatten(v, f"{prefix}.{k}" if prefix else str(k))
+        return out
+    if isinstance(value, (list, tuple)):
+        return [(prefix, "[" + ", ".join(fmt_short(v, sig=6) for v in value) + "]")]
+    return [(prefix, fmt_short(value, sig=6) if _finite(value) else fmt_num(value))]
+
+
+class _View:
+    def __init__(self, doc: Mapping):
+        self.doc = doc
+        self.a = _Anchors()
+        self.problems: list[str] = []
+        self.table_no = 0
+        self.figure_no = 0
+        self.checks: dict[str, tuple[dict, dict]] = {}  # node -> (maneuver, check)
+        self.conf = _d(doc.get("project")).get("confidence")
+        self._index()
+
+    # -- index and V-model consistency -------------------------------------------------
+    def _index(self) -> None:
+        doc = self.doc
+        self.reqs = [_d(r) for r in _l(doc.get("requirements"))]
+        self.events = [_d(e) for e in _l(doc.get("real_events"))]
+        self.maneuvers = [_d(m) for m in _l(doc.get("maneuvers"))]
+        for r in self.reqs:
+            self.a("req", r.get("id"))
+        for e in self.events:
+            self.a("re", e.get("id"))
+        for m in self.maneuvers:
+            self.a("man", m.get("id"))
+            for c in _l(m.get("checks")):
+                c = _d(c)
+                node = _s(c.get("node"))
+                if node in self.checks:
+                    self.problems.append(f"check {node} appears more than once")
+                    continue
+                self.checks[node] = (m, c)
+                self.a("check", node)
+        req_ids = {_s(r.get("id")) for r in self.reqs}
+        ev_ids = {_s(e.get("id")) for e in self.events}
+        verified_by: dict[str, list[str]] = {rid: [] for rid in req_ids}
+        for node, (_, c) in self.checks.items():
+            ver = [str(v) for v in _l(c.get("verifies"))]
+            if not ver:
+                self.problems.append(f"check {node} verifies no requirement (a test without a requirement)")
+            for rid in ver:
+                if rid in verified_by:
+                    verified_by[rid].append(node)
+                else:
+                    self.problems.append(f"check {node} verifies unknown requirement {rid}")
+        self.req_checks: dict[str, list[str]] = {}
+        for r in self.reqs:
+            rid = _s(r.get("id"))
+            listed = [str(n) for n in _l(r.get("checks"))] if "checks" in r else []
+            for n in listed:
+                if n not in self.checks:
+                    self.problems.append(f"requirement {rid} lists check {n}, which is not in the results")
+            nodes = [n for n in listed if n in self.checks]
+            nodes += [n for n in verified_by.get(rid, []) if n not in nodes]
+            self.req_checks[rid] = nodes
+            der = [str(x) for x in _l(r.get("derived_from"))]
+            if not der:
+                self.problems.append(f"requirement {rid} is derived from no real event")
+            for x in der:
+                if x not in ev_ids:
+                    self.problems.append(f"requirement {rid} is derived from unknown real event {x}")
+            status = self.req_status(r)
+            if status == "NOT COVERED":
+                self.problems.append(f"requirement {rid} is not covered: no test verifies it")
+            computed = rollup(self.checks[n][1].get("verdict") for n in nodes)
+            if r.get("status") in VERDICTS and nodes and computed != r.get("status"):
+                self.problems.append(
+                    f"requirement {rid} has status {r.get('status')} but its checks roll up to {computed}"
+                )
+        for m in self.maneuvers:
+            if m.get("error"):
+                self.problems.append(f"maneuver {_s(m.get('id'))} could not be analysed; all its checks are ERROR")
+        for e in self.events:
+            eid = _s(e.get("id"))
+            if not any(eid in [str(x) for x in _l(r.get("derived_from"))] for r in self.reqs):
+                self.problems.append(f"real event {eid} has no requirement derived from it")
+
+    def req_status(self, r: Mapping) -> str:
+        s = r.get("status")
+        if s:
+            return str(s)
+        if r.get("waived"):
+            return "WAIVED"
+        return rollup(self.checks[n][1].get("verdict") for n in self.req_checks.get(_s(r.get("id")), []))
+
+    def event_status(self, e: Mapping) -> str:
+        if e.get("status"):
+            return str(e["status"])
+        st = [self.req_status(r) for r in self.reqs if e.get("id") in _l(r.get("derived_from"))]
+        for s in ("ERROR", "FAIL", "NOT COVERED", "PASS"):
+            if s in st:
+                return s
+        return "WAIVED" if st else "NOT COVERED"
+
+    def req_link(self, rid: Any) -> dict:
+        return {"id": str(rid), "href": "#" + self.a("req", rid) if self.a.get("req", rid) else None}
+
+    def check_link(self, node: str) -> dict:
+        return {"node": node, "href": "#" + self.a("check", node)}
+
+    # -- header ---------------------------------------------------------------------------
+    def header(self) -> dict:
+        doc = self.doc
+        project = _d(doc.get("project"))
+        spec = _d(doc.get("spec"))
+        summary = _d(doc.get("summary"))
+        verdicts = [_d(c).get("verdict") for _, c in self.checks.values()]
+        checks = {
+            "total": summary.get("checks", len(verdicts)),
+            "passed": summary.get("passed", verdicts.count("PASS")),
+            "failed": summary.get("failed", verdicts.count("FAIL")),
+            "errors": summary.get("errors", verdicts.count("ERROR")),
+        }
+        statuses = [self.req_status(r) for r in self.reqs]
+        req_counts = _d(summary.get("requirements"))
+        reqs = [
+            {"verdict": _verdict(s), "count": req_counts.get(s, statuses.count(s))} for s in STATUSES
+        ]
+        overall = "WAIVED" if statuses else "NOT COVERED"
+        for s in ("ERROR", "FAIL", "NOT COVERED", "PASS"):
+            if s in statuses:
+                overall = s
+                break
+        n = len(statuses)
+        sentence = {
+            "ERROR": "At least one requirement could not be evaluated; no overall statement about "
+            "validity is possible until the errors are fixed.",
+            "FAIL": "At least one requirement failed: the model is invalid for the declared purpose "
+            "(the requirements marked FAIL say where).",
+            "NOT COVERED": "No requirement failed, but at least one has no test: the V-model is "
+            "incomplete and the model cannot be declared not invalid.",
+            "PASS": "Every requirement with a test passed: the model is not invalid for the declared "
+            "purpose, within the tested range.",
+            "WAIVED": "Every requirement is waived; nothing was verified.",
+        }[overall]
+        if overall == "ERROR" and "FAIL" in statuses:
+            sentence += " Independently of that, at least one requirement failed: the model is invalid."
+        conf = project.get("confidence")
+        return {
+            "name": project.get("name") or "(unnamed project)",
+            "purpose": project.get("purpose"),
+            "confidence": fmt_percent(conf * 100).replace(".00", "") if _finite(conf) else DASH,
+            "spec_path": spec.get("path"),
+            "spec_sha": spec.get("sha256"),
+            "spec_version": spec.get("version"),
+            "vdspec_version": doc.get("vdspec_version"),
+            "schema": doc.get("schema"),
+            "checks": checks,
+            "requirements": reqs,
+            "n_requirements": n,
+            "overall": _verdict(overall),
+            "overall_sentence": sentence,
+        }
+
+    def provenance(self) -> dict:
+        p = _d(self.doc.get("provenance"))
+        model = _d(p.get("model"))
+        return {
+            "vdspec_version": p.get("vdspec_version"),
+            "spec": {"path": _d(p.get("spec")).get("path"), "sha256": _d(p.get("spec")).get("sha256")},
+            "data": [{"path": _d(x).get("path"), "sha256": _d(x).get("sha256")} for x in _l(p.get("data"))],
+            "model": [(k, model.get(k)) for k in ("kind", "path", "sha256", "interface")]
+            + [(k, v) for k, v in model.items() if k not in ("kind", "path", "sha256", "interface")],
+            "libraries": sorted(_d(p.get("libraries")).items()),
+        }
+
+    # -- requirements and trace ------------------------------------------------------------
+    def requirements(self) -> list[dict]:
+        out = []
+        for r in self.reqs:
+            rid = _s(r.get("id"))
+            nodes = self.req_checks.get(rid, [])
+            vs = [self.checks[n][1].get("verdict") for n in nodes]
+            out.append({
+                "id": rid,
+                "anchor": self.a("req", rid),
+                "title": r.get("title"),
+                "text": r.get("text"),
+                "derived_from": [
+                    {"id": str(x), "href": "#" + self.a("re", x) if self.a.get("re", x) else None}
+                    for x in _l(r.get("derived_from"))
+                ],
+                "criteria": [str(c) for c in _l(r.get("criteria"))],
+                "checks": [dict(self.check_link(n), verdict=_verdict(self.checks[n][1].get("verdict")))
+                           for n in nodes],
+                "counts": {"PASS": vs.count("PASS"), "FAIL": vs.count("FAIL"), "ERROR": vs.count("ERROR")},
+                "status": _verdict(self.req_status(r)),
+                "waived": r.get("waived"),
+            })
+        return out
+
+    def _check_numbers(self, m: Mapping, c: Mapping) -> str:
+        if c.get("comparison") == "edz":
+            e = _d(c.get("edz"))
+            if not e:
+                return DASH
+            return (f"{fmt_num(e.get('outside'))} of {fmt_num(e.get('samples'))} samples outside "
+                    f"({fmt_percent(_scale_pct(e.get('fraction_outside')))})")
+        unit, k = _display(c, _d(m.get("signals")))
+        sim = _d(c.get("simulation")).get("value")
+        b = _d(c.get("bounds"))
+        if sim is None and not b:
+            return DASH
+        u = f" {pretty_unit(unit)}" if pretty_unit(unit) else ""
+        return f"{fmt_num(sim, k)} in [{fmt_num(b.get('lower'), k)}, {fmt_num(b.get('upper'), k)}]{u}"
+
+    def trace(self) -> list[dict]:
+        """Rows of the nested trace table with rowspans: event -> requirement -> check."""
+        groups: list[tuple[dict | None, list[dict]]] = []
+        seen: set[str] = set()
+        for e in self.events:
+            eid = e.get("id")
+            rs = [r for r in self.reqs if eid in _l(r.get("derived_from"))]
+            groups.append((e, rs))
+            seen.update(_s(r.get("id")) for r in rs)
+        orphans = [r for r in self.reqs if _s(r.get("id")) not in seen]
+        if orphans:
+            groups.append((None, orphans))
+        rows: list[dict] = []
+        for e, rs in groups:
+            ev_rows: list[dict] = []
+            for r in rs:
+                rid = _s(r.get("id"))
+                nodes = self.req_checks.get(rid, [])
+                req_cell = {
+                    "link": self.req_link(rid),
+                    "title": r.get("title"),
+                    "status": _verdict(self.req_status(r)),
+                    "waived": r.get("waived"),
+                    "rowspan": max(1, len(nodes)),
+                }
+                if not nodes:
+                    ev_rows.append({"req": req_cell, "check": None})
+                for i, n in enumerate(nodes):
+                    m, c = self.checks[n]
+                    ev_rows.append({
+                        "req": req_cell if i == 0 else None,
+                        "check": {
+                            "link": self.check_link(n),
+                            "maneuver": m.get("id"),
+                            "criterion": c.get("criterion"),
+                            "what": _what(c),
+                            "numbers": self._check_numbers(m, c),
+                            "verdict": _verdict(c.get("verdict")),
+                            "message": ("the maneuver could not be analysed (see its section)"
+                                        if m.get("error") and c.get("message") == m.get("error")
+                                        else c.get("message") or ""),
+                        },
+                    })
+            if not ev_rows:
+                ev_rows.append({"req": None, "check": None, "empty": True})
+            ev_cell = (
+                {
+                    "id": _s(e.get("id")),
+                    "anchor": self.a("re", e.get("id")),
+                    "title": e.get("title"),
+                    "text": e.get("text"),
+                    "status": _verdict(self.event_status(e)),
+                }
+                if e is not None
+                else {"id": None, "anchor": None, "title": "(no real event)", "text":
+                      "Requirements not derived from any real event of the document.",
+                      "status": _verdict("ERROR")}
+            )
+            ev_cell["rowspan"] = len(ev_rows)
+            ev_rows[0]["event"] = ev_cell
+            for row in ev_rows[1:]:
+                row["event"] = None
+            rows += ev_rows
+        for row in rows:
+            row.setdefault("empty", False)
+        return rows
+
+    # -- maneuvers -----------------------------------------------------------------------------
+    def maneuver(self, m: Mapping) -> dict:
+        mid = _s(m.get("id"))
+        signals = _d(m.get("signals"))
+        series = _d(m.get("series"))
+        runs = [_d(r) for r in _l(m.get("runs"))]
+        checks = [_d(c) for c in _l(m.get("checks"))]
+        conf = _d(m.get("analysis")).get("confidence", self.conf)
+        cls = _d(m.get("classification"))
+        classification = [(k, _text(cls.get(k))) for k in CLASSIFICATION_KEYS] + [
+            (k.replace("_", " "), _text(v)) for k, v in cls.items() if k not in CLASSIFICATION_KEYS
+        ]
+        return {
+            "id": mid,
+            "anchor": self.a("man", mid),
+            "error": m.get("error"),
+            "title": m.get("title"),
+            "type": m.get("type"),
+            "standard": m.get("standard"),
+            "classification": classification,
+            "analysis": _flatten(_d(m.get("analysis"))),
+            "signals": [
+                {"name": s, "title": signal_title(s), "unit": pretty_unit(_d(v).get("unit")),
+                 "display_unit": pretty_unit(_d(v).get("display_unit")),
+                 "display_scale": fmt_num(_d(v).get("display_scale"), sig=10)}
+                for s, v in signals.items()
+            ],
+            "runs": self._runs(runs, signals),
+            "run_metrics": self._run_metrics(m, runs, checks, signals),
+            "tables": [] if m.get("error") else self._metric_tables(m, checks, signals, conf),
+            "figures": self._figures(m, series, signals, checks, runs, conf),
+            "edz": [] if m.get("error") else self._edz_table(m, checks, signals),
+            "error_checks": self._error_checks(m, checks) if m.get("error") else [],
+            "n_checks": len(checks),
+        }
+
+    def _runs(self, runs: list[dict], signals: Mapping) -> dict:
+        swa = _d(signals.get("steering_wheel_angle"))
+        k = float(swa["display_scale"]) if _finite(swa.get("display_scale")) else 1.0
+        unit = pretty_unit(swa.get("display_unit") or swa.get("unit") or "rad")
+        keys: list[str] = [key for key in ("initial", "final") if any(key in _d(r.get("levels")) for r in runs)]
+        for r in runs:
+            for key in _d(r.get("levels")):
+                if key not in keys:
+                    keys.append(key)
+        rows = []
+        for i, r in enumerate(runs, 1):
+            lv = _d(r.get("levels"))
+            rows.append({
+                "i": i,
+                "name": r.get("name"),
+                "path": r.get("path"),
+                "reference_time": fmt_num(r.get("reference_time")),
+                "levels": [fmt_num(lv.get(key), k) for key in keys],
+            })
+        return {"level_keys": keys, "level_unit": unit, "rows": rows}
+
+    def _run_metrics(self, m: Mapping, runs: list[dict], checks: list[dict], signals: Mapping) -> list[dict]:
+        """Per-run metric values (experiment / simulation) per output signal, SI -> display."""
+        disp: dict[tuple[str, str], tuple[str, float, str]] = {}
+        for c in checks:
+            if c.get("comparison") != "edz":
+                unit, k = _display(c, signals)
+                disp.setdefault((_s(c.get("signal")), _s(c.get("metric"))),
+                                (unit, k, _s(c.get("metric_title") or c.get("metric"))))
+        order: list[str] = []
+        metrics: dict[str, list[str]] = {}
+        for r in runs:
+            for side in ("experiment", "simulation"):
+                for s, mv in _d(_d(r.get("metrics")).get(side)).items():
+                    if s not in metrics:
+                        order.append(s)
+                        metrics[s] = []
+                    for name in _d(mv):
+                        if name not in metrics[s]:
+                            metrics[s].append(name)
+        avg = _d(m.get("average"))
+        out = []
+        for s in order:
+            cols = []
+            for name in metrics[s]:
+                unit, k, title = disp.get((s, name), (None, 1.0, name.replace("_", " ").capitalize()))
+                cols.append({"name": name, "title": title, "unit": pretty_unit(unit) if unit is not None else None,
+                             "scale": k})
+            rows = []
+            for r in runs:
+                mm = _d(r.get("metrics"))
+                e, si = _d(_d(mm.get("experiment")).get(s)), _d(_d(mm.get("simulation")).get(s))
+                rows.append({"name": r.get("name"), "cells": [
+                    (fmt_num(e.get(c["name"]), c["scale"]), fmt_num(si.get(c["name"]), c["scale"])) for c in cols
+                ]})
+            ae, asim = _d(_d(avg.get("experiment")).get(s)), _d(_d(avg.get("simulation")).get(s))
+            average = [(fmt_num(ae.get(c["name"]), c["scale"]), fmt_num(asim.get(c["name"]), c["scale"]))
+                       for c in cols]
+            si_only = any(c["unit"] is None for c in cols)
+            out.append({"signal": s, "title": signal_title(s), "cols": cols, "rows": rows,
+                        "average": average, "si_note": si_only})
+        return out
+
+    def _signal_order(self, signals: Mapping, extra: Iterable[str]) -> dict[str, int]:
+        names = list(signals) + [s for s in extra if s not in signals]
+        return {s: i for i, s in enumerate(names)}
+
+    def _metric_tables(self, m: Mapping, checks: list[dict], signals: Mapping, conf: Any) -> list[dict]:
+        groups: dict[tuple[str, str], list[dict]] = {}
+        for c in checks:
+            comp = _s(c.get("comparison"))
+            if comp == "edz":
+                continue
+            groups.setdefault((_s(c.get("criterion")), comp), []).append(c)
+        order = self._signal_order(signals, [_s(c.get("signal")) for c in checks])
+        conf_txt = f"{float(conf) * 100:g} % " if _finite(conf) else ""
+        tables = []
+        for (crit, comp), cs in groups.items():
+            cs = sorted(cs, key=lambda c: order.get(_s(c.get("signal")), 0))
+            cols = []
+            for c in cs:
+                unit, k = _display(c, signals)
+                e, b, s = _d(c.get("experiment")), _d(c.get("bounds")), _d(c.get("simulation"))
+                err, allow = _d(c.get("error")), _d(c.get("allowance"))
+                u = pretty_unit(unit)
+                cols.append({
+                    "anchor": self.a("check", c.get("node")),
+                    "node": c.get("node"),
+                    "signal": signal_title(_s(c.get("signal"))),
+                    "metric_title": c.get("metric_title") or c.get("metric"),
+                    "unit": u,
+                    "exp": fmt_num(e.get("value"), k),
+                    "upper": fmt_num(e.get("upper"), k),
+                    "lower": fmt_num(e.get("lower"), k),
+                    "allowance": (Markup("{}<br>± {}").format(allow.get("text") or DASH,
+                                                             fmt_short(allow.get("width"), k))
+                                  if allow else "none"),
+                    "accepted": (f"{fmt_num(b.get('lower'), k)} … {fmt_num(b.get('upper'), k)}"
+                                 if b.get("lower") is not None or b.get("upper") is not None else DASH),
+                    "sim": fmt_num(s.get("value"), k),
+                    "err_pct": fmt_percent(err.get("percent")),
+                    "err_abs": fmt_num(err.get("absolute"), k),
+                    "n": f"{fmt_num(e.get('n'))} / {fmt_num(s.get('n'))}",
+                    "verdict": _verdict(c.get("verdict")),
+                    "message": c.get("message") or "",
+                    "verifies": [self.req_link(v) for v in _l(c.get("verifies"))],
+                })
+            verifies: list[dict] = []
+            for col in cols:
+                for v in col["verifies"]:
+                    if v not in verifies:
+                        verifies.append(v)
+            self.table_no += 1
+            first = cs[0]
+            if comp == "average_of_metrics":
+                rows = [
+                    ("Average of Experimental Metrics", "exp", False),
+                    (f"Upper Bound ({conf_txt}CI)", "upper", False),
+                    (f"Lower Bound ({conf_txt}CI)", "lower", False),
+                    ("Allowance", "allowance", True),
+                    ("Accepted Range (CI ± allowance)", "accepted", True),
+                    ("Average of Simulation Metrics", "sim", False),
+                    ("Error Percentage", "err_pct", False),
+                    ("Absolute Error", "err_abs", False),
+                    ("Runs (experiment / simulation)", "n", True),
+                ]
+            else:
+                rows = [
+                    ("Metrics of Average Experiment", "exp", False),
+                    ("Allowance", "allowance", True),
+                    ("Accepted Range (value ± allowance)", "accepted", True),
+                    ("Metrics of Average Simulation", "sim", False),
+                    ("Error Percentage", "err_pct", False),
+                    ("Absolute Error", "err_abs", False),
+                ]
+            tables.append({
+                "no": self.table_no,
+                "anchor": self.a("table", f"{m.get('id')}-{crit}-{comp}"),
+                "criterion": crit,
+                "title": first.get("title") or first.get("metric_title"),
+                "metric_title": first.get("metric_title") or first.get("metric"),
+                "comparison": COMPARISON_TITLES.get(comp, comp),
+                "verifies": verifies,
+                "cols": cols,
+                "rows": [{"label": lbl, "key": key, "extra": extra} for lbl, key, extra in rows],
+                "messages": [c for c in cols if c["message"]],
+            })
+        return tables
+
+    def _error_checks(self, m: Mapping, checks: list[dict]) -> list[dict]:
+        """The checks of a maneuver that could not be analysed: one compact row each."""
+        return [{
+            "anchor": self.a("check", c.get("node")),
+            "node": _s(c.get("node")),
+            "criterion": _s(c.get("criterion")),
+            "signal": signal_title(c.get("signal")),
+            "comparison": COMPARISON_TITLES.get(_s(c.get("comparison")), _s(c.get("comparison"))),
+            "verifies": [self.req_link(v) for v in _l(c.get("verifies"))],
+            "verdict": _verdict(c.get("verdict")),
+            "message": "" if c.get("message") == m.get("error") else (c.get("message") or ""),
+        } for c in checks]
+
+    def _edz_checks(self, checks: list[dict], signal: str) -> list[dict]:
+        return [c for c in checks if c.get("comparison") == "edz" and c.get("signal") == signal]
+
+    def _figures(self, m, series, signals, checks, runs, conf) -> list[dict]:
+        t = _l(series.get("t"))
+        names = [s for s in series if s != "t" and isinstance(series.get(s), Mapping)]
+        order = self._signal_order(signals, names)
+        names.sort(key=lambda s: (bool(_d(series[s]).get("simulation_mean")), order.get(s, 0)))
+        figs = []
+        for s in names:
+            ser = _d(series[s])
+            sig = _d(signals.get(s))
+            k = float(sig["display_scale"]) if _finite(sig.get("display_scale")) else 1.0
+            unit = str(sig.get("display_unit") or sig.get("unit") or "")
+            edz = self._edz_checks(checks, s)
+            ec = _d(edz[0].get("edz")) if edz else {}
+            mvw = _d(m.get("mvw")).get(s)
+            if isinstance(mvw, list):  # tolerate several windows: draw the first
+                mvw = _d(mvw[0]) if mvw else None
+            self.figure_no += 1
+            has_sim = bool(ser.get("simulation_mean"))
+            title = f"{m.get('id')} · {signal_title(s)}: " + (
+                "experimental data zone vs. averaged simulation" if has_sim else "experimental data zone"
+            )
+            pid = self.a("plot", f"{m.get('id')}-{s}")
+            svg_text = svg.edz_plot(
+                id=pid,
+                title=title,
+                quantity=signal_title(s),
+                display_unit=unit,
+                display_scale=k,
+                t=t,
+                mean=_l(ser.get("experiment_mean")),
+                lower=_l(ser.get("experiment_lower")) or None,
+                upper=_l(ser.get("experiment_upper")) or None,
+                simulation=_l(ser.get("simulation_mean")) or None,
+                exclude=_l(ec.get("exclude")) or None,
+                allowance_width=ec.get("allowance_width"),
+                mvw=mvw if isinstance(mvw, Mapping) else None,
+                confidence=conf if _finite(conf) else None,
+                runs=len(runs) or None,
+            )
+            summaries = []
+            for c in edz:
+                e = _d(c.get("edz"))
+                summaries.append({
+                    "link": self.check_link(_s(c.get("node"))),
+                    "verdict": _verdict(c.get("verdict")),
+                    "text": (f"{fmt_num(e.get('outside'))} of {fmt_num(e.get('samples'))} evaluated samples "
+                             f"outside the band ({fmt_percent(_scale_pct(e.get('fraction_outside')))}), "
+                             f"first exit {fmt_time(e.get('first_exit'))}"),
+                })
+            mv = _d(mvw) if isinstance(mvw, Mapping) else {}
+            detail = ""
+            if mv:
+                detail = svg.edz_plot(
+                    id=pid + "-detail",
+                    title=f"{signal_title(s)}: {mv.get('metric') or 'extremum'} detail (MVW)",
+                    quantity=signal_title(s),
+                    display_unit=unit,
+                    display_scale=k,
+                    t=t,
+                    mean=_l(ser.get("experiment_mean")),
+                    lower=_l(ser.get("experiment_lower")) or None,
+                    upper=_l(ser.get("experiment_upper")) or None,
+                    simulation=_l(ser.get("simulation_mean")) or None,
+                    exclude=_l(ec.get("exclude")) or None,
+                    allowance_width=ec.get("allowance_width"),
+                    mvw=mv,
+                    confidence=conf if _finite(conf) else None,
+                    runs=len(runs) or None,
+                    detail=True,
+                    width=460,
+                    height=380,
+                )
+            figs.append({
+                "no": self.figure_no,
+                "anchor": pid + "-fig",
+                "title": title,
+                "svg": Markup(svg_text),
+                "detail": Markup(detail) if detail else None,
+                "caption": _figure_caption(s, has_sim, bool(ec), mv, conf),
+                "mvw": _mvw_text(mv, k, unit) if mv else None,
+                "summaries": summaries,
+            })
+        return figs
+
+    def _edz_table(self, m, checks, signals) -> list[dict]:
+        rows = []
+        for c in checks:
+            if c.get("comparison") != "edz":
+                continue
+            e = _d(c.get("edz"))
+            sig = _d(signals.get(c.get("signal")))
+            k = float(sig["display_scale"]) if _finite(sig.get("display_scale")) else 1.0
+            unit = pretty_unit(sig.get("display_unit") or c.get("unit"))
+            ex = _l(e.get("exclude"))
+            allow = _d(c.get("allowance"))
+            width = e.get("allowance_width", allow.get("width"))
+            rows.append({
+                "anchor": self.a("check", c.get("node")),
+                "node": c.get("node"),
+                "signal": signal_title(_s(c.get("signal"))),
+                "exclude": (f"{fmt_short(ex[0])} … {fmt_short(ex[1])} s" if len(ex) == 2 else "none"),
+                "allowance": Markup("{}<br>± {} {}").format(allow.get("text") or DASH, fmt_short(width, k), unit),
+                "samples": fmt_num(e.get("samples")),
+                "outside": fmt_num(e.get("outside")),
+                "fraction": fmt_percent(_scale_pct(e.get("fraction_outside"))),
+                "first_exit": fmt_time(e.get("first_exit")),
+                "max_excess": f"{fmt_num(e.get('max_excess'), k)} {unit}".strip(),
+                "rms": (f"{fmt_num(_d(c.get('error')).get('absolute'), k)} {unit}".strip()
+                        if _finite(_d(c.get("error")).get("absolute")) else DASH),
+                "verdict": _verdict(c.get("verdict")),
+                "message": c.get("message") or "",
+                "verifies": [self.req_link(v) for v in _l(c.get("verifies"))],
+            })
+        return rows
+
+
+def _what(c: Mapping) -> str:
+    comp = _s(c.get("comparison"))
+    parts = [_s(c.get("metric_title") or c.get("metric")), signal_title(_s(c.get("signal")))]
+    if comp != "edz":
+        parts.append(COMPARISON_TITLES.get(comp, comp))
+    return " · ".join(parts)
+
+
+def _scale_pct(fraction: Any) -> Any:
+    return fraction * 100.0 if _finite(fraction) else None
+
+
+def _mvw_text(mv: Mapping, k: float, unit: str) -> str:
+    t, v, sim = _d(mv.get("t")), _d(mv.get("value")), _d(mv.get("simulation"))
+    u = pretty_unit(unit)
+    return (f"MVW of the {mv.get('metric') or 'extremum'}: time {fmt_num(t.get('lower'))} … "
+            f"{fmt_num(t.get('upper'))} s, value {fmt_num(v.get('lower'), k)} … {fmt_num(v.get('upper'), k)} {u}; "
+            f"simulation {fmt_num(sim.get('t'))} s, {fmt_num(sim.get('value'), k)} {u}")
+
+
+def _figure_caption(signal: str, has_sim: bool, has_check: bool, mvw: Mapping, conf: Any) -> str:
+    conf_txt = f"{float(conf) * 100:g} %" if _finite(conf) else "confidence"
+    parts = [
+        f"{signal_title(signal)}: experimental mean over the aligned runs (dashed) and its {conf_txt} "
+        "Student-t confidence band (shaded)"
+    ]
+    if has_check:
+        parts.append("widened by the allowance (dotted outline); the hatched window is excluded from the check")
+    if has_sim:
+        parts.append("averaged simulation (solid); samples where it leaves the band are marked")
+    if mvw:
+        parts.append(
+            f"the box is the metric validity window of the {mvw.get('metric') or 'extremum'} "
+            f"(confidence intervals of its time and value over the runs) and the diamond the peak of the "
+            "averaged simulation"
+        )
+    return "; ".join(parts) + "."
+
+
+# --------------------------------------------------------------------------- rendering
+
+
+def _finalize(value: Any) -> Any:
+    """Every `{{ }}` output: None and NaN never reach the page as 'None' / 'nan'."""
+    if value is None:
+        return DASH
+    if isinstance(value, float) and not math.isfinite(value):
+        return DASH if math.isnan(value) else ("∞" if value > 0 else "-∞")
+    return value
+
+
+_ENV: jinja2.Environment | None = None
+
+
+def _env() -> jinja2.Environment:
+    global _ENV
+    if _ENV is None:
+        env = jinja2.Environment(
+            loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
+            autoescape=True,
+            undefined=jinja2.StrictUndefined,
+            finalize=_finalize,
+            trim_blocks=True,
+            lstrip_blocks=True,
+            keep_trailing_newline=True,
+        )
+        env.filters["sclass"] = status_class
+        _ENV = env
+    return _ENV
+
+
+def _check_doc(doc: Any) -> None:
+    if not isinstance(doc, Mapping):
+        raise VdspecError(
+            f"the report needs a results document (a dict), got {type(doc).__name__}",
+            hint="pass the dict produced by vdspec.results (or json.load of a results JSON file)",
+        )
+    schema = doc.get("schema")
+    if not (isinstance(schema, str) and schema.split(".")[0] == SCHEMA):
+        raise VdspecError(
+            f"not a {SCHEMA} document: key 'schema' is {schema!r}",
+            hint=f"the report renders results documents whose first key is schema: {SCHEMA!r} "
+            "(docs/results-schema.md)",
+        )
+
+
+def render_html(doc: Mapping) -> str:
+    """The complete, self-contained HTML report of one results document."""
+    _check_doc(doc)
+    v = _View(doc)
+    context = {
+        "h": v.header(),
+        "provenance": v.provenance(),
+        "requirements": v.requirements(),
+        "trace": v.trace(),
+        "maneuvers": [v.maneuver(m) for m in v.maneuvers],
+        "problems": v.problems,
+        "meaning": [{"verdict": _verdict(s), "text": EXPLANATION[s]} for s in STATUSES],
+        "dash": DASH,
+    }
+    return _env().get_template("report.html.j2").render(context)
+
+
+def write_html(doc: Mapping, path: str | os.PathLike) -> Path:
+    """Render `doc` and write it to `path` atomically; returns the path.
+
+    The page is rendered completely before the file system is touched, then written to a
+    temporary file in the target directory and moved over the target with `os.replace`, so a
+    reader never sees a half-written report and a failed render leaves the old one untouched.
+    """
+    target = Path(path)
+    text = render_html(doc)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(text.encode("utf-8"))
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    with contextlib.suppress(OSError):  # make the rename durable where the platform allows it
+        dfd = os.open(target.parent, os.O_RDONLY)
+        try:
+            os.fsync(dfd)
+        finally:
+            os.close(dfd)
+    return target
+
+
+# --------------------------------------------------------------------------- schema check
+
+
+def validate_results(doc: Any) -> list[str]:
+    """Structural problems of a results document, each as "key.path: what was expected".
+
+    Checks keys, types, enumerations and array lengths of docs/results-schema.md; it does not
+    re-check the numbers (that bounds contain the values, that verdicts follow from them).
+    """
+    p: list[str] = []
+
+    def num(v, where, null=True):
+        if v is None and null:
+            return
+        if not _finite(v):
+            p.append(f"{where}: expected a finite number{' or null' if null else ''}, got {v!r}")
+
+    def typ(v, t, where, null=False):
+        if v is None and null:
+            return True
+        if not isinstance(v, t):
+            p.append(f"{where}: expected {getattr(t, '__name__', t)}{' or null' if null else ''}, "
+                     f"got {type(v).__name__}")
+            return False
+        return True
+
+    def keys(d, req, where):
+        for k in req:
+            if k not in d:
+                p.append(f"{where}: missing key {k!r}")
+
+    if not typ(doc, dict, "$"):
+        return p
+    keys(doc, ("schema", "vdspec_version", "spec", "project", "provenance", "real_events",
+               "requirements", "maneuvers", "summary"), "$")
+    if doc.get("schema") != SCHEMA:
+        p.append(f"schema: expected {SCHEMA!r}, got {doc.get('schema')!r}")
+    if typ(doc.get("spec"), dict, "spec"):
+        keys(doc["spec"], ("path", "sha256", "version"), "spec")
+    if typ(doc.get("project"), dict, "project"):
+        keys(doc["project"], ("name", "purpose", "confidence"), "project")
+        num(doc["project"].get("confidence"), "project.confidence", null=False)
+    if typ(doc.get("provenance"), dict, "provenance"):
+        pv = doc["provenance"]
+        keys(pv, ("vdspec_version", "spec", "data", "model", "libraries"), "provenance")
+        for i, d in enumerate(_l(pv.get("data"))):
+            if typ(d, dict, f"provenance.data[{i}]"):
+                keys(d, ("path", "sha256"), f"provenance.data[{i}]")
+        if typ(pv.get("model"), dict, "provenance.model"):
+            keys(pv["model"], ("kind", "path", "sha256", "interface"), "provenance.model")
+            if pv["model"].get("kind") not in ("fmu", "python"):
+                p.append(f"provenance.model.kind: expected 'fmu' or 'python', got {pv['model'].get('kind')!r}")
+    for i, e in enumerate(_l(doc.get("real_events"))):
+        w = f"real_events[{i}]"
+        if typ(e, dict, w):
+            keys(e, ("id", "title", "text", "requirements", "status"), w)
+            if e.get("status") not in STATUSES:
+                p.append(f"{w}.status: expected one of {', '.join(STATUSES)}, got {e.get('status')!r}")
+    for i, r in enumerate(_l(doc.get("requirements"))):
+        w = f"requirements[{i}]"
+        if typ(r, dict, w):
+            keys(r, ("id", "title", "text", "derived_from", "waived", "criteria", "checks", "status"), w)
+            typ(r.get("waived"), str, f"{w}.waived", null=True)
+            if r.get("status") not in STATUSES:
+                p.append(f"{w}.status: expected one of {', '.join(STATUSES)}, got {r.get('status')!r}")
+    for i, m in enumerate(_l(doc.get("maneuvers"))):
+        w = f"maneuvers[{i}]"
+        if not typ(m, dict, w):
+            continue
+        keys(m, ("id", "type", "title", "standard", "classification", "analysis", "signals", "runs",
+                 "average", "series", "mvw", "checks"), w)
+        typ(m.get("error"), str, f"{w}.error", null=True)
+        for s, sv in _d(m.get("signals")).items():
+            if typ(sv, dict, f"{w}.signals.{s}"):
+                keys(sv, ("unit", "display_unit", "display_scale"), f"{w}.signals.{s}")
+                num(sv.get("display_scale"), f"{w}.signals.{s}.display_scale", null=False)
+        for j, r in enumerate(_l(m.get("runs"))):
+            wr = f"{w}.runs[{j}]"
+            if typ(r, dict, wr):
+                keys(r, ("name", "path", "reference_time", "levels", "metrics"), wr)
+                num(r.get("reference_time"), f"{wr}.reference_time")
+                for side in ("experiment", "simulation"):
+                    for s, mv in _d(_d(r.get("metrics")).get(side)).items():
+                        for name, val in _d(mv).items():
+                            num(val, f"{wr}.metrics.{side}.{s}.{name}")
+        ser = _d(m.get("series"))
+        t = ser.get("t")
+        if ser and typ(t, list, f"{w}.series.t"):
+            for s, sv in ser.items():
+                if s == "t":
+                    continue
+                for k, arr in _d(sv).items():
+                    if k not in ("experiment_mean", "experiment_lower", "experiment_upper", "simulation_mean"):
+                        p.append(f"{w}.series.{s}.{k}: unknown key")
+                    if typ(arr, list, f"{w}.series.{s}.{k}") and len(arr) != len(t):
+                        p.append(f"{w}.series.{s}.{k}: expected {len(t)} values (like series.t), got {len(arr)}")
+        for s, mv in _d(m.get("mvw")).items():
+            wm = f"{w}.mvw.{s}"
+            if mv is not None and typ(mv, dict, wm):
+                keys(mv, ("metric", "t", "value", "simulation"), wm)
+                for part in ("t", "value"):
+                    for k in ("mean", "lower", "upper"):
+                        num(_d(mv.get(part)).get(k), f"{wm}.{part}.{k}")
+                for k in ("t", "value"):
+                    num(_d(mv.get("simulation")).get(k), f"{wm}.simulation.{k}")
+                num(mv.get("n"), f"{wm}.n")
+        for j, c in enumerate(_l(m.get("checks"))):
+            wc = f"{w}.checks[{j}]"
+            if not typ(c, dict, wc):
+                continue
+            keys(c, ("node", "criterion", "title", "verifies", "metric", "metric_title", "signal",
+                     "comparison", "unit", "experiment", "allowance", "bounds", "simulation", "error",
+                     "verdict", "message", "edz"), wc)
+            if c.get("comparison") not in COMPARISONS:
+                p.append(f"{wc}.comparison: expected one of {', '.join(COMPARISONS)}, got {c.get('comparison')!r}")
+            if c.get("verdict") not in VERDICTS:
+                p.append(f"{wc}.verdict: expected one of {', '.join(VERDICTS)}, got {c.get('verdict')!r}")
+            typ(c.get("message"), str, f"{wc}.message")
+            if c.get("allowance") is not None and typ(c.get("allowance"), dict, f"{wc}.allowance"):
+                num(c["allowance"].get("width"), f"{wc}.allowance.width")
+            for part, ks in (("experiment", ("value", "lower", "upper", "std")), ("bounds", ("lower", "upper")),
+                             ("simulation", ("value",)), ("error", ("absolute", "percent"))):
+                v = c.get(part)
+                if v is None:
+                    if part in ("experiment", "simulation") and c.get("comparison") != "edz" \
+                            and c.get("verdict") != "ERROR":
+                        p.append(f"{wc}.{part}: expected an object (null only for an ERROR or an edz check)")
+                    continue
+                if typ(v, dict, f"{wc}.{part}"):
+                    for k in ks:
+                        num(v.get(k), f"{wc}.{part}.{k}")
+            if c.get("comparison") == "edz" and not (c.get("verdict") == "ERROR" and c.get("edz") is None):
+                if typ(c.get("edz"), dict, f"{wc}.edz"):
+                    e = c["edz"]
+                    keys(e, ("exclude", "allowance_width", "samples", "outside", "fraction_outside",
+                             "first_exit", "max_excess"), f"{wc}.edz")
+                    for k in ("allowance_width", "fraction_outside", "first_exit", "max_excess"):
+                        num(e.get(k), f"{wc}.edz.{k}")
+            elif c.get("edz") is not None:
+                p.append(f"{wc}.edz: expected null for comparison {c.get('comparison')!r}")
+    if typ(doc.get("summary"), dict, "summary"):
+        keys(doc["summary"], ("checks", "passed", "failed", "errors", "requirements"), "summary")
+    return p

@@ -1,0 +1,828 @@
+"""Hand-written inline SVG line plots for the HTML report (no plotting library).
+
+Everything here is deterministic: the same input gives the same bytes. Coordinates are written
+with two decimals, tick labels with the decimals their step needs, and nothing depends on dict
+or set iteration order, the clock or the platform.
+
+The building blocks are generic (`Plot` with `Line`, `Band`, `Span`, `Box`, `Points`); the
+report's experimental-data-zone figure is assembled by `edz_plot`. All values passed to
+`edz_plot` are SI; it multiplies them by the signal's display scale before drawing.
+
+Colours are the Okabe-Ito palette (safe for the common forms of colour blindness); every
+element that carries meaning is also distinguished by line style or shape, not by colour alone.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from html import escape
+from typing import Sequence
+
+Number = float | int | None
+
+# Okabe & Ito (2008), "Color Universal Design"
+OKABE_ITO = {
+    "black": "#000000",
+    "orange": "#E69F00",
+    "sky_blue": "#56B4E9",
+    "bluish_green": "#009E73",
+    "yellow": "#F0E442",
+    "blue": "#0072B2",
+    "vermillion": "#D55E00",
+    "reddish_purple": "#CC79A7",
+}
+
+TEXT = "#1a1a1a"
+GRID = "#d9d9d9"
+AXIS = "#4d4d4d"
+FONT = "system-ui, -apple-system, 'Segoe UI', Roboto, 'Helvetica Neue', Arial, sans-serif"
+
+
+# --------------------------------------------------------------------------- primitives
+
+
+@dataclass
+class Line:
+    """A polyline over the plot's x values; None (or non-finite) values break the line."""
+
+    label: str
+    y: Sequence[Number]
+    color: str = OKABE_ITO["black"]
+    width: float = 1.5
+    dash: str | None = None  # SVG stroke-dasharray, e.g. "6 4"
+
+
+@dataclass
+class Band:
+    """A filled area between two curves; gaps where either bound is None."""
+
+    label: str
+    lower: Sequence[Number]
+    upper: Sequence[Number]
+    color: str = OKABE_ITO["sky_blue"]
+    opacity: float = 0.35
+    outline_dash: str | None = None  # draw the two bounds as thin lines with this dash
+    fill: bool = True
+
+
+@dataclass
+class Span:
+    """A shaded x interval over the full plot height (e.g. the EDZ exclusion window)."""
+
+    label: str
+    x0: float
+    x1: float
+    color: str = "#000000"
+    opacity: float = 0.08
+    hatch: bool = True
+
+
+@dataclass
+class Box:
+    """An axis-aligned rectangle in data coordinates (e.g. a metric validity window)."""
+
+    label: str
+    x0: float
+    x1: float
+    y0: float
+    y1: float
+    color: str = OKABE_ITO["bluish_green"]
+    opacity: float = 0.15
+    width: float = 2.0
+
+
+@dataclass
+class Points:
+    """Markers at (x, y) data coordinates."""
+
+    label: str
+    x: Sequence[float]
+    y: Sequence[float]
+    color: str = OKABE_ITO["reddish_purple"]
+    shape: str = "circle"  # "circle" | "diamond"
+    size: float = 3.0
+    stroke: str = "#000000"
+
+
+@dataclass
+class Plot:
+    """A line plot: one shared x vector, any number of layers, axes, ticks, legend."""
+
+    x: Sequence[Number]
+    title: str
+    desc: str
+    x_label: str
+    y_label: str
+    id: str  # unique within the HTML page; prefixes the ids of title/desc
+    lines: list[Line] = field(default_factory=list)
+    bands: list[Band] = field(default_factory=list)
+    spans: list[Span] = field(default_factory=list)
+    boxes: list[Box] = field(default_factory=list)
+    points: list[Points] = field(default_factory=list)
+    vlines: list[float] = field(default_factory=list)  # thin dotted reference lines (x = const)
+    width: int = 720
+    height: int = 380
+    xlim: tuple[float, float] | None = None  # fixed axis limits; data outside is clipped
+    ylim: tuple[float, float] | None = None
+    legend: bool = True
+
+
+# --------------------------------------------------------------------------- numbers
+
+
+def _finite(v: Number) -> bool:
+    return v is not None and isinstance(v, (int, float)) and math.isfinite(v)
+
+
+def fmt_coord(v: float) -> str:
+    """A coordinate with two decimals, never '-0.00'."""
+    s = f"{v:.2f}"
+    return "0.00" if s == "-0.00" else s
+
+
+def nice_step(span: float, target: int) -> tuple[float, int]:
+    """A 1/2/5 x 10^k step giving about `target` intervals over `span`; returns (step, k)."""
+    if not (span > 0 and math.isfinite(span)):
+        return 1.0, 0
+    raw = span / max(target, 1)
+    k = math.floor(math.log10(raw))
+    frac = raw / 10.0**k
+    if frac < 1.5:
+        m = 1
+    elif frac < 3.5:
+        m = 2
+    elif frac < 7.5:
+        m = 5
+    else:
+        m, k = 1, k + 1
+    return m * 10.0**k, k
+
+
+def nice_ticks(lo: float, hi: float, target: int = 6) -> tuple[list[float], int]:
+    """Tick values covering [lo, hi] on a nice step, and the decimals their labels need."""
+    step, k = nice_step(hi - lo, target)
+    first = math.ceil(lo / step - 1e-9)
+    last = math.floor(hi / step + 1e-9)
+    ticks = [i * step for i in range(first, last + 1)]
+    return ticks, max(0, -k)
+
+
+def _fitting_ticks(lo: float, hi: float, length: float, horizontal: bool) -> tuple[list[float], int]:
+    """The densest nice ticks whose labels do not overlap along an axis of `length` px."""
+    target = max(2, int(length / (70 if horizontal else 34)))
+    best = nice_ticks(lo, hi, 2)
+    for n in range(target, 1, -1):
+        ticks, d = nice_ticks(lo, hi, n)
+        if len(ticks) < 2:
+            continue
+        gap = length * (ticks[1] - ticks[0]) / (hi - lo) if hi > lo else length
+        need = (max(len(fmt_tick(v, d)) for v in ticks) * _CHAR_W + 12) if horizontal else 18
+        if gap >= need:
+            return ticks, d
+        best = (ticks, d)
+    return best
+
+
+def fmt_tick(v: float, decimals: int) -> str:
+    s = f"{v:.{decimals}f}"
+    if s.lstrip("-").strip("0.") == "":
+        s = s.lstrip("-")
+    return s
+
+
+def nice_range(lo: float, hi: float, pad: float = 0.05, target: int = 6) -> tuple[float, float]:
+    """Pad [lo, hi] by a fraction and round outwards to the tick step."""
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return 0.0, 1.0
+    if hi - lo <= 0:
+        half = abs(lo) * 0.1 or 1.0
+        lo, hi = lo - half, hi + half
+    span = hi - lo
+    lo, hi = lo - pad * span, hi + pad * span
+    step, _ = nice_step(hi - lo, target)
+    return math.floor(lo / step + 1e-9) * step, math.ceil(hi / step - 1e-9) * step
+
+
+def _segments(xs: Sequence[Number], ys: Sequence[Number]) -> list[list[tuple[float, float]]]:
+    """Split (x, y) pairs into runs of consecutive finite samples."""
+    out: list[list[tuple[float, float]]] = []
+    cur: list[tuple[float, float]] = []
+    for x, y in zip(xs, ys):
+        if _finite(x) and _finite(y):
+            cur.append((float(x), float(y)))  # type: ignore[arg-type]
+        elif cur:
+            out.append(cur)
+            cur = []
+    if cur:
+        out.append(cur)
+    return out
+
+
+def _band_segments(xs, lo, hi) -> list[list[tuple[float, float, float]]]:
+    out: list[list[tuple[float, float, float]]] = []
+    cur: list[tuple[float, float, float]] = []
+    for x, a, b in zip(xs, lo, hi):
+        if _finite(x) and _finite(a) and _finite(b):
+            cur.append((float(x), float(a), float(b)))
+        elif cur:
+            out.append(cur)
+            cur = []
+    if cur:
+        out.append(cur)
+    return out
+
+
+def _e(text: str) -> str:
+    """Escape text for XML content and attribute values."""
+    return escape(str(text), quote=True)
+
+
+def pretty_unit(unit: str | None) -> str:
+    """'m/s^2' -> 'm/s²' (display only)."""
+    if not unit:
+        return ""
+    return unit.replace("^2", "²").replace("^3", "³").replace("^-1", "⁻¹")
+
+
+# --------------------------------------------------------------------------- rendering
+
+
+class _Frame:
+    def __init__(self, plot: Plot, xlo: float, xhi: float, ylo: float, yhi: float, legend_h: int):
+        self.left, self.right, self.top = 74, 18, 34
+        self.bottom = 48 + legend_h
+        self.w = plot.width - self.left - self.right
+        self.h = plot.height - self.top - self.bottom
+        self.xlo, self.xhi, self.ylo, self.yhi = xlo, xhi, ylo, yhi
+
+    def px(self, x: float) -> float:
+        return self.left + (x - self.xlo) / (self.xhi - self.xlo) * self.w
+
+    def py(self, y: float) -> float:
+        return self.top + (self.yhi - y) / (self.yhi - self.ylo) * self.h
+
+    def clamp_x(self, x: float) -> float:
+        return min(max(x, self.xlo), self.xhi)
+
+    def clamp_y(self, y: float) -> float:
+        return min(max(y, self.ylo), self.yhi)
+
+
+def _data_range(plot: Plot) -> tuple[float, float, float, float] | None:
+    """(xlo, xhi, ylo, yhi) of everything drawn (inside `xlim` when given)."""
+    lim = plot.xlim
+
+    def inside(x) -> bool:
+        return _finite(x) and (lim is None or lim[0] <= x <= lim[1])
+
+    xs = [float(x) for x in plot.x if inside(x)]
+    ys: list[float] = []
+    for ln in plot.lines:
+        ys += [float(v) for x, v in zip(plot.x, ln.y) if inside(x) and _finite(v)]
+    for b in plot.bands:
+        ys += [float(v) for x, v in zip(plot.x, b.lower) if inside(x) and _finite(v)]
+        ys += [float(v) for x, v in zip(plot.x, b.upper) if inside(x) and _finite(v)]
+    for bx in plot.boxes:
+        ys += [v for v in (bx.y0, bx.y1) if _finite(v)]
+    for p in plot.points:
+        ys += [float(v) for x, v in zip(p.x, p.y) if inside(x) and _finite(v)]
+    if lim is not None:
+        xs = [float(lim[0]), float(lim[1])]
+    if plot.ylim is not None:
+        ys = [float(plot.ylim[0]), float(plot.ylim[1])]
+    if not xs or not ys:
+        return None
+    return min(xs), max(xs), min(ys), max(ys)
+
+
+_LEGEND_ROW = 20
+_CHAR_W = 6.6  # approximate advance of a 12 px sans-serif glyph
+
+
+def _legend_items(plot: Plot) -> list[tuple[str, str]]:
+    """(kind, label) for every labelled layer, in drawing order; glyph drawn per kind."""
+    items: list[tuple[str, object]] = []
+    for b in plot.bands:
+        if b.label:
+            items.append(("band", b))
+    for s in plot.spans:
+        if s.label:
+            items.append(("span", s))
+    for ln in plot.lines:
+        if ln.label:
+            items.append(("line", ln))
+    for bx in plot.boxes:
+        if bx.label:
+            items.append(("box", bx))
+    for p in plot.points:
+        if p.label:
+            items.append(("points", p))
+    return items  # type: ignore[return-value]
+
+
+def _legend_layout(items, width: int, left: int) -> list[tuple[float, int]]:
+    """(x offset, row) for each legend item, wrapping at the plot width."""
+    pos: list[tuple[float, int]] = []
+    x, row = 0.0, 0
+    avail = width - left - 18
+    for _, obj in items:
+        w = 30 + len(obj.label) * _CHAR_W + 18
+        if x > 0 and x + w > avail:
+            x, row = 0.0, row + 1
+        pos.append((x, row))
+        x += w
+    return pos
+
+
+def _glyph(kind: str, obj, x: float, y: float, hatch_id: str) -> list[str]:
+    """A 24 x 12 legend sample at (x, y) = left, vertical centre."""
+    out: list[str] = []
+    if kind == "band":
+        fill = f'fill="{obj.color}" fill-opacity="{obj.opacity:.2f}"' if obj.fill else 'fill="none"'
+        stroke = f' stroke="{obj.color}" stroke-dasharray="{obj.outline_dash}"' if obj.outline_dash else ""
+        out.append(f'<rect x="{fmt_coord(x)}" y="{fmt_coord(y - 6)}" width="24" height="12" {fill}{stroke}/>')
+    elif kind == "span":
+        out.append(
+            f'<rect x="{fmt_coord(x)}" y="{fmt_coord(y - 6)}" width="24" height="12" '
+            f'fill="{obj.color}" fill-opacity="{obj.opacity:.2f}" stroke="{AXIS}" stroke-width="0.5"/>'
+        )
+        if obj.hatch:
+            out.append(
+                f'<rect x="{fmt_coord(x)}" y="{fmt_coord(y - 6)}" width="24" height="12" '
+                f'fill="url(#{hatch_id})" stroke="none"/>'
+            )
+    elif kind == "line":
+        dash = f' stroke-dasharray="{obj.dash}"' if obj.dash else ""
+        out.append(
+            f'<line x1="{fmt_coord(x)}" y1="{fmt_coord(y)}" x2="{fmt_coord(x + 24)}" y2="{fmt_coord(y)}" '
+            f'stroke="{obj.color}" stroke-width="{obj.width:.1f}"{dash}/>'
+        )
+    elif kind == "box":
+        out.append(
+            f'<rect x="{fmt_coord(x + 2)}" y="{fmt_coord(y - 6)}" width="20" height="12" '
+            f'fill="{obj.color}" fill-opacity="{obj.opacity:.2f}" stroke="{obj.color}" '
+            f'stroke-width="{obj.width:.1f}"/>'
+        )
+    elif kind == "points":
+        out.append(_marker(obj, x + 12, y, obj.size + 1))
+    return out
+
+
+def _marker(p: Points, cx: float, cy: float, size: float | None = None) -> str:
+    r = p.size if size is None else size
+    if p.shape == "diamond":
+        d = r * 1.5
+        pts = f"{fmt_coord(cx)},{fmt_coord(cy - d)} {fmt_coord(cx + d)},{fmt_coord(cy)} " \
+              f"{fmt_coord(cx)},{fmt_coord(cy + d)} {fmt_coord(cx - d)},{fmt_coord(cy)}"
+        return f'<polygon points="{pts}" fill="{p.color}" stroke="{p.stroke}" stroke-width="1"/>'
+    return (
+        f'<circle cx="{fmt_coord(cx)}" cy="{fmt_coord(cy)}" r="{r:.1f}" fill="{p.color}" '
+        f'stroke="{p.stroke}" stroke-width="0.5"/>'
+    )
+
+
+def render(plot: Plot) -> str:
+    """The plot as one `<svg>` element (well-formed XML, no external references)."""
+    pid = _e(plot.id)
+    items = _legend_items(plot) if plot.legend else []
+    layout = _legend_layout(items, plot.width, 74)
+    rows = (max(r for _, r in layout) + 1) if layout else 0
+    legend_h = rows * _LEGEND_ROW + (8 if rows else 0)
+
+    rng = _data_range(plot)
+    if rng is None:
+        xlo, xhi, ylo, yhi = 0.0, 1.0, 0.0, 1.0
+    else:
+        dxlo, dxhi, dylo, dyhi = rng
+        xlo, xhi = (dxlo, dxhi) if dxhi > dxlo else (dxlo - 1.0, dxhi + 1.0)
+        ylo, yhi = (dylo, dyhi) if plot.ylim is not None and dyhi > dylo else nice_range(dylo, dyhi)
+    fr = _Frame(plot, xlo, xhi, ylo, yhi, legend_h)
+
+    o: list[str] = []
+    o.append(
+        f'<svg xmlns="http://www.w3.org/2000/svg" class="plot" id="{pid}" '
+        f'viewBox="0 0 {plot.width} {plot.height}" width="{plot.width}" height="{plot.height}" '
+        f'role="img" aria-labelledby="{pid}-title {pid}-desc" '
+        f'font-family="{_e(FONT)}" font-size="12">'
+    )
+    o.append(f'<title id="{pid}-title">{_e(plot.title)}</title>')
+    o.append(f'<desc id="{pid}-desc">{_e(plot.desc)}</desc>')
+    o.append(
+        f'<defs><pattern id="{pid}-hatch" width="6" height="6" patternUnits="userSpaceOnUse" '
+        'patternTransform="rotate(45)"><line x1="0" y1="0" x2="0" y2="6" stroke="#808080" '
+        'stroke-width="1" stroke-opacity="0.45"/></pattern>'
+        f'<clipPath id="{pid}-clip"><rect x="{fmt_coord(fr.left)}" y="{fmt_coord(fr.top)}" '
+        f'width="{fmt_coord(fr.w)}" height="{fmt_coord(fr.h)}"/></clipPath></defs>'
+    )
+    o.append(f'<rect x="0" y="0" width="{plot.width}" height="{plot.height}" fill="#ffffff"/>')
+    o.append(
+        f'<text x="{fr.left}" y="20" font-size="14" font-weight="600" fill="{TEXT}">{_e(plot.title)}</text>'
+    )
+
+    # grid and ticks
+    xt, xd = _fitting_ticks(xlo, xhi, fr.w, horizontal=True)
+    yt, yd = _fitting_ticks(ylo, yhi, fr.h, horizontal=False)
+    x0, x1 = fr.left, fr.left + fr.w
+    y0, y1 = fr.top, fr.top + fr.h
+    g: list[str] = []
+    for v in xt:
+        X = fmt_coord(fr.px(v))
+        g.append(f'<line x1="{X}" y1="{fmt_coord(y0)}" x2="{X}" y2="{fmt_coord(y1)}"/>')
+    for v in yt:
+        Y = fmt_coord(fr.py(v))
+        g.append(f'<line x1="{fmt_coord(x0)}" y1="{Y}" x2="{fmt_coord(x1)}" y2="{Y}"/>')
+    o.append(f'<g class="grid" stroke="{GRID}" stroke-width="1">{"".join(g)}</g>')
+
+    if rng is None:
+        o.append(
+            f'<text x="{fmt_coord(fr.left + fr.w / 2)}" y="{fmt_coord(fr.top + fr.h / 2)}" '
+            f'text-anchor="middle" fill="{TEXT}">no data</text>'
+        )
+
+    # with fixed limits, only the samples inside (plus one neighbour each side) are written
+    xs_eff: list[Number] = list(plot.x)
+    if plot.xlim is not None:
+        inside = [_finite(x) and xlo <= float(x) <= xhi for x in plot.x]  # type: ignore[arg-type]
+        n = len(inside)
+        xs_eff = [
+            x if (inside[i] or (i > 0 and inside[i - 1]) or (i + 1 < n and inside[i + 1])) else None
+            for i, x in enumerate(plot.x)
+        ]
+    o.append(f'<g clip-path="url(#{pid}-clip)">')
+    # spans (behind everything else)
+    for s in plot.spans:
+        if not (_finite(s.x0) and _finite(s.x1)):
+            continue
+        a, b = sorted((fr.clamp_x(float(s.x0)), fr.clamp_x(float(s.x1))))
+        if b <= a:
+            continue
+        X, W = fmt_coord(fr.px(a)), fmt_coord(fr.px(b) - fr.px(a))
+        o.append(
+            f'<g class="span"><rect x="{X}" y="{fmt_coord(y0)}" width="{W}" height="{fmt_coord(fr.h)}" '
+            f'fill="{s.color}" fill-opacity="{s.opacity:.2f}"/>'
+            + (
+                f'<rect x="{X}" y="{fmt_coord(y0)}" width="{W}" height="{fmt_coord(fr.h)}" fill="url(#{pid}-hatch)"/>'
+                if s.hatch
+                else ""
+            )
+            + "</g>"
+        )
+
+    # bands
+    for b in plot.bands:
+        for seg in _band_segments(xs_eff, b.lower, b.upper):
+            up = " ".join(f"{fmt_coord(fr.px(x))},{fmt_coord(fr.py(hi))}" for x, _, hi in seg)
+            dn = " ".join(f"{fmt_coord(fr.px(x))},{fmt_coord(fr.py(lo))}" for x, lo, _ in reversed(seg))
+            if b.fill:
+                o.append(
+                    f'<polygon class="band" points="{up} {dn}" fill="{b.color}" '
+                    f'fill-opacity="{b.opacity:.2f}" stroke="none"/>'
+                )
+            if b.outline_dash:
+                lo_pts = " ".join(f"{fmt_coord(fr.px(x))},{fmt_coord(fr.py(lo))}" for x, lo, _ in seg)
+                o.append(
+                    f'<polyline points="{up}" fill="none" stroke="{b.color}" stroke-width="1" '
+                    f'stroke-dasharray="{b.outline_dash}"/>'
+                )
+                o.append(
+                    f'<polyline points="{lo_pts}" fill="none" stroke="{b.color}" stroke-width="1" '
+                    f'stroke-dasharray="{b.outline_dash}"/>'
+                )
+
+    # reference lines
+    for v in plot.vlines:
+        if _finite(v) and xlo <= v <= xhi:
+            X = fmt_coord(fr.px(float(v)))
+            o.append(
+                f'<line x1="{X}" y1="{fmt_coord(y0)}" x2="{X}" y2="{fmt_coord(y1)}" stroke="{AXIS}" '
+                f'stroke-width="1" stroke-dasharray="2 3"/>'
+            )
+
+    # lines
+    for ln in plot.lines:
+        dash = f' stroke-dasharray="{ln.dash}"' if ln.dash else ""
+        for seg in _segments(xs_eff, ln.y):
+            pts = " ".join(f"{fmt_coord(fr.px(x))},{fmt_coord(fr.py(y))}" for x, y in seg)
+            if len(seg) == 1:
+                X, Y = pts.split(",")
+                o.append(f'<circle cx="{X}" cy="{Y}" r="1.5" fill="{ln.color}"/>')
+                continue
+            o.append(
+                f'<polyline class="line" points="{pts}" fill="none" stroke="{ln.color}" '
+                f'stroke-width="{ln.width:.1f}" stroke-linejoin="round"{dash}/>'
+            )
+
+    # boxes
+    for bx in plot.boxes:
+        if not all(_finite(v) for v in (bx.x0, bx.x1, bx.y0, bx.y1)):
+            continue
+        xa, xb = sorted((fr.clamp_x(float(bx.x0)), fr.clamp_x(float(bx.x1))))
+        ya, yb = sorted((fr.clamp_y(float(bx.y0)), fr.clamp_y(float(bx.y1))))
+        X, Y = fr.px(xa), fr.py(yb)
+        W, H = max(fr.px(xb) - X, 1.0), max(fr.py(ya) - Y, 1.0)
+        o.append(
+            f'<rect class="box" x="{fmt_coord(X)}" y="{fmt_coord(Y)}" width="{fmt_coord(W)}" '
+            f'height="{fmt_coord(H)}" fill="{bx.color}" fill-opacity="{bx.opacity:.2f}" '
+            f'stroke="{bx.color}" stroke-width="{bx.width:.1f}"/>'
+        )
+
+    # points
+    for p in plot.points:
+        marks = [
+            _marker(p, fr.px(float(x)), fr.py(float(y)))
+            for x, y in zip(p.x, p.y)
+            if _finite(x) and _finite(y) and xlo <= x <= xhi and ylo <= y <= yhi
+        ]
+        if marks:
+            o.append(f'<g class="points">{"".join(marks)}</g>')
+
+    o.append("</g>")
+    # axes, tick labels, axis labels
+    a: list[str] = [
+        f'<line x1="{fmt_coord(x0)}" y1="{fmt_coord(y1)}" x2="{fmt_coord(x1)}" y2="{fmt_coord(y1)}"/>',
+        f'<line x1="{fmt_coord(x0)}" y1="{fmt_coord(y0)}" x2="{fmt_coord(x0)}" y2="{fmt_coord(y1)}"/>',
+    ]
+    for v in xt:
+        X = fmt_coord(fr.px(v))
+        a.append(f'<line x1="{X}" y1="{fmt_coord(y1)}" x2="{X}" y2="{fmt_coord(y1 + 5)}"/>')
+    for v in yt:
+        Y = fmt_coord(fr.py(v))
+        a.append(f'<line x1="{fmt_coord(x0 - 5)}" y1="{Y}" x2="{fmt_coord(x0)}" y2="{Y}"/>')
+    o.append(f'<g class="axes" stroke="{AXIS}" stroke-width="1">{"".join(a)}</g>')
+    lab: list[str] = []
+    for v in xt:
+        lab.append(
+            f'<text x="{fmt_coord(fr.px(v))}" y="{fmt_coord(y1 + 18)}" text-anchor="middle">'
+            f"{fmt_tick(v, xd)}</text>"
+        )
+    for v in yt:
+        lab.append(
+            f'<text x="{fmt_coord(x0 - 8)}" y="{fmt_coord(fr.py(v) + 4)}" text-anchor="end">'
+            f"{fmt_tick(v, yd)}</text>"
+        )
+    o.append(f'<g class="ticks" fill="{TEXT}">{"".join(lab)}</g>')
+    o.append(
+        f'<text x="{fmt_coord(fr.left + fr.w / 2)}" y="{fmt_coord(y1 + 36)}" text-anchor="middle" '
+        f'fill="{TEXT}">{_e(plot.x_label)}</text>'
+    )
+    cy = fr.top + fr.h / 2
+    o.append(
+        f'<text x="16" y="{fmt_coord(cy)}" text-anchor="middle" fill="{TEXT}" '
+        f'transform="rotate(-90 16 {fmt_coord(cy)})">{_e(plot.y_label)}</text>'
+    )
+
+    # legend
+    if items:
+        ly = y1 + 48 + _LEGEND_ROW / 2
+        lg: list[str] = []
+        for (kind, obj), (dx, row) in zip(items, layout):
+            gx = fr.left + dx
+            gy = ly + row * _LEGEND_ROW
+            lg += _glyph(kind, obj, gx, gy, f"{pid}-hatch")
+            lg.append(
+                f'<text x="{fmt_coord(gx + 30)}" y="{fmt_coord(gy + 4)}" fill="{TEXT}">{_e(obj.label)}</text>'
+            )
+        o.append(f'<g class="legend">{"".join(lg)}</g>')
+
+    o.append("</svg>")
+    return "".join(o)
+
+
+# --------------------------------------------------------------------------- the EDZ figure
+
+
+def _scaled(values: Sequence[Number] | None, scale: float) -> list[float | None]:
+    if values is None:
+        return []
+    return [float(v) * scale if _finite(v) else None for v in values]
+
+
+def _widen(values: Sequence[Number], width: Number | Sequence[Number], sign: float) -> list[float | None]:
+    """values + sign * width (width a scalar or a per-sample sequence)."""
+    out: list[float | None] = []
+    for i, v in enumerate(values):
+        w = width[i] if isinstance(width, (list, tuple)) else width
+        out.append(float(v) + sign * float(w) if _finite(v) and _finite(w) else None)
+    return out
+
+
+@dataclass
+class Excursions:
+    """Where the simulation is outside the band (outside the exclusion window)."""
+
+    t: list[float]
+    y: list[float]  # SI
+    samples: int  # evaluated samples (finite, outside the exclusion window)
+
+
+def excursions(
+    t: Sequence[Number],
+    sim: Sequence[Number],
+    lower: Sequence[Number],
+    upper: Sequence[Number],
+    exclude: Sequence[Number] | None = None,
+) -> Excursions:
+    """Samples where `sim` lies outside [lower, upper], ignoring t inside `exclude`."""
+    ex = None
+    if exclude and len(exclude) == 2 and all(_finite(v) for v in exclude):
+        ex = sorted(float(v) for v in exclude)
+    xs: list[float] = []
+    ys: list[float] = []
+    n = 0
+    for ti, s, lo, hi in zip(t, sim, lower, upper):
+        if not (_finite(ti) and _finite(s) and _finite(lo) and _finite(hi)):
+            continue
+        if ex is not None and ex[0] <= ti <= ex[1]:
+            continue
+        n += 1
+        if s < lo or s > hi:
+            xs.append(float(ti))
+            ys.append(float(s))
+    return Excursions(xs, ys, n)
+
+
+def edz_plot(
+    *,
+    id: str,
+    title: str,
+    quantity: str,
+    display_unit: str,
+    display_scale: float,
+    t: Sequence[Number],
+    mean: Sequence[Number],
+    lower: Sequence[Number] | None,
+    upper: Sequence[Number] | None,
+    simulation: Sequence[Number] | None = None,
+    exclude: Sequence[Number] | None = None,
+    allowance_width: Number | Sequence[Number] = None,
+    mvw: dict | None = None,
+    confidence: float | None = None,
+    runs: int | None = None,
+    detail: bool = False,
+    width: int = 720,
+    height: int = 380,
+) -> str:
+    """The experimental data zone of one signal with the averaged simulation, as SVG.
+
+    `t` is relative to the reference time (s); all values are SI and are multiplied by
+    `display_scale` for drawing. `mvw` is the results document's MVW object of the signal
+    ({"metric", "t": {mean, lower, upper}, "value": {mean, lower, upper}, "simulation": {t, value}}).
+
+    `detail=True` draws the same layers zoomed onto the metric validity window and the
+    simulation's extremum (no legend); it needs a complete `mvw`, otherwise "" is returned.
+    """
+    k = float(display_scale) if _finite(display_scale) else 1.0
+    unit = pretty_unit(display_unit)
+    conf = f"{confidence * 100:.0f} % " if _finite(confidence) else ""
+    lines: list[Line] = []
+    bands: list[Band] = []
+    spans: list[Span] = []
+    boxes: list[Box] = []
+    points: list[Points] = []
+    notes: list[str] = []
+
+    ex_ok = bool(exclude) and len(exclude) == 2 and all(_finite(v) for v in exclude)  # type: ignore[arg-type]
+    if ex_ok:
+        a, b = sorted(float(v) for v in exclude)  # type: ignore[union-attr]
+        spans.append(Span(f"excluded {fmt_tick(a, 2)} … {fmt_tick(b, 2)} s", a, b))
+        notes.append(f"The window from {fmt_tick(a, 2)} s to {fmt_tick(b, 2)} s is excluded from the check.")
+
+    has_band = lower is not None and upper is not None and len(lower) and len(upper)
+    has_allow = bool(has_band) and (
+        _finite(allowance_width) or isinstance(allowance_width, (list, tuple))  # type: ignore[arg-type]
+    )
+    if has_band:
+        if has_allow:
+            bands.append(
+                Band(
+                    "band + allowance",
+                    _scaled(_widen(lower, allowance_width, -1.0), k),  # type: ignore[arg-type]
+                    _scaled(_widen(upper, allowance_width, +1.0), k),  # type: ignore[arg-type]
+                    color=OKABE_ITO["sky_blue"],
+                    opacity=0.16,
+                    outline_dash="3 2",
+                )
+            )
+        bands.append(
+            Band(f"experiment {conf}CI", _scaled(lower, k), _scaled(upper, k), OKABE_ITO["sky_blue"], 0.42)
+        )
+    lines.append(Line("experiment mean", _scaled(mean, k), OKABE_ITO["black"], 1.6, "6 4"))
+    has_sim = simulation is not None and any(_finite(v) for v in simulation)
+    if has_sim:
+        lines.append(Line("simulation mean", _scaled(simulation, k), OKABE_ITO["vermillion"], 2.0))
+
+    if mvw and isinstance(mvw, dict):
+        mt, mv = mvw.get("t") or {}, mvw.get("value") or {}
+        metric = str(mvw.get("metric") or "extremum")
+        vals = [mt.get("lower"), mt.get("upper"), mv.get("lower"), mv.get("upper")]
+        if all(_finite(v) for v in vals):
+            boxes.append(
+                Box(
+                    f"MVW {metric}",
+                    float(mt["lower"]),
+                    float(mt["upper"]),
+                    float(mv["lower"]) * k,
+                    float(mv["upper"]) * k,
+                    OKABE_ITO["bluish_green"],
+                )
+            )
+            notes.append(
+                f"Metric validity window of the {metric}: time {fmt_tick(mt['lower'], 3)} to "
+                f"{fmt_tick(mt['upper'], 3)} s, value {fmt_tick(mv['lower'] * k, 3)} to "
+                f"{fmt_tick(mv['upper'] * k, 3)} {unit}."
+            )
+        ms = mvw.get("simulation") or {}
+        if _finite(ms.get("t")) and _finite(ms.get("value")):
+            points.append(
+                Points(
+                    f"simulation {metric}",
+                    [float(ms["t"])],
+                    [float(ms["value"]) * k],
+                    color=OKABE_ITO["vermillion"],
+                    shape="diamond",
+                    size=4.0,
+                )
+            )
+            notes.append(
+                f"Simulation {metric} at {fmt_tick(ms['t'], 3)} s, {fmt_tick(ms['value'] * k, 3)} {unit}."
+            )
+
+    if has_sim and has_band:
+        w = allowance_width if has_allow else 0.0
+        lo = _widen(lower, w, -1.0)  # type: ignore[arg-type]
+        hi = _widen(upper, w, +1.0)  # type: ignore[arg-type]
+        exc = excursions(t, simulation, lo, hi, exclude if ex_ok else None)  # type: ignore[arg-type]
+        if exc.t:
+            points.append(
+                Points(
+                    "simulation outside band",
+                    exc.t,
+                    [v * k for v in exc.y],
+                    color=OKABE_ITO["yellow"],
+                    shape="circle",
+                    size=2.2,
+                )
+            )
+            notes.append(
+                f"The simulation is outside the band at {len(exc.t)} of {exc.samples} evaluated samples, "
+                f"first at {fmt_tick(exc.t[0], 2)} s."
+            )
+        else:
+            notes.append(f"The simulation stays inside the band at all {exc.samples} evaluated samples.")
+
+    xlim = ylim = None
+    if detail:
+        win = mvw_limits(mvw, k)
+        if win is None:
+            return ""
+        xlim, ylim = win
+    n_runs = f" over {runs} runs" if runs else ""
+    desc = (
+        ("Detail around the metric validity window. " if detail else "")
+        + f"{quantity} in {unit} against time relative to the reference time: experimental mean (dashed)"
+        + (f" with its {conf}confidence band{n_runs}" if has_band else n_runs)
+        + (" and the averaged simulation (solid)" if has_sim else "")
+        + ". "
+        + " ".join(notes)
+    ).strip()
+    plot = Plot(
+        x=list(t),
+        title=title,
+        desc=desc,
+        x_label="time relative to reference time in s",
+        y_label=f"{quantity} in {unit}" if unit else quantity,
+        id=id,
+        lines=lines,
+        bands=bands,
+        spans=spans,
+        boxes=boxes,
+        points=points,
+        vlines=[0.0],
+        width=width,
+        height=height,
+        xlim=xlim,
+        ylim=ylim,
+        legend=not detail,
+    )
+    return render(plot)
+
+
+def mvw_limits(mvw: dict | None, scale: float = 1.0) -> tuple[tuple[float, float], tuple[float, float]] | None:
+    """Axis limits (display units) framing an MVW box and the simulation's extremum."""
+    if not isinstance(mvw, dict):
+        return None
+    mt, mv, ms = mvw.get("t") or {}, mvw.get("value") or {}, mvw.get("simulation") or {}
+    ts = [mt.get("lower"), mt.get("upper")]
+    vs = [mv.get("lower"), mv.get("upper")]
+    if not all(_finite(v) for v in ts + vs):
+        return None
+    ts = [float(v) for v in ts]
+    vs = [float(v) * scale for v in vs]
+    if _finite(ms.get("t")) and _finite(ms.get("value")):
+        ts.append(float(ms["t"]))
+        vs.append(float(ms["value"]) * scale)
+    t0, t1, v0, v1 = min(ts), max(ts), min(vs), max(vs)
+    w = max(t1 - t0, 0.05)
+    h = max(v1 - v0, abs(v1) * 0.02, 1e-12)
+    return (t0 - 1.2 * w, t1 + 1.2 * w), (v0 - 1.0 * h, v1 + 1.0 * h)
