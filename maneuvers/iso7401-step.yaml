@@ -27,6 +27,9 @@ defaults:
   steady_after: 1 s                    # outputs' final values: mean over the steering's final
                                        # steady interval from this time after the reference on
                                        # (the seed's transitional zone ends at 0.8 s)
+  lowpass:                             # zero-phase Butterworth on the analysed outputs of
+    cutoff: 0 Hz                       # measurement and simulation alike (seed 4.3.3: one
+    order: 2                           # process chain); cutoff 0 Hz = no filter
   steady_state:                        # sliding test interval of eq. 4.1-4.3
     window: 1 s
     increment: 0.1 s
@@ -50,12 +53,15 @@ metrics:
   peak_time:
     title: Peak response time (reference time to the first maximum)
     unit: s
+    options: {hysteresis: 1 %}     # noise smaller than this does not end the first lobe
   peak_value:
     title: Peak value of the response
     unit: signal
+    options: {hysteresis: 1 %}     # noise smaller than this does not end the first lobe
   overshoot_ratio:
     title: Overshoot ratio (peak value / steady value)
     unit: "1"
+    options: {hysteresis: 1 %}     # noise smaller than this does not end the first lobe
   settling_time:
     title: Settling time (reference time until the response stays in the band around the steady value)
     unit: s

@@ -203,7 +203,8 @@ def test_step_direction_does_not_change_times_and_ratios(zeta, wn, tau, seed):
     for name in TIMES + RATIOS + ("gain",):
         a, b = left[name], right[name]
         assert (math.isnan(a) and math.isnan(b)) or a == b, name
-    assert right["peak_value"] == -left["peak_value"]
+    a, b = right["peak_value"], -left["peak_value"]
+    assert (math.isnan(a) and math.isnan(b)) or a == b
 
 
 @settings(max_examples=40, deadline=None, derandomize=True)

@@ -158,6 +158,7 @@ def test_valid_spec_into_dataclasses():
         "sample_time": 0.02,
         "window": (-0.5, 3.0),
         "steady_after": 1.0,
+        "lowpass": {"cutoff": 0.0, "order": 2},
         "steady_state": {"window": 0.5, "increment": 0.1, "confidence": 0.9},
     }
 
@@ -201,7 +202,7 @@ def test_defaults_without_options_and_analysis(tmp_path):
     spec = load_spec(make_spec(tmp_path, text))
     assert spec.options == {}
     assert spec.maneuvers[0].analysis == {
-        "sample_time": 0.01, "window": (-1.0, 4.0), "steady_after": 1.0,
+        "sample_time": 0.01, "window": (-1.0, 4.0), "steady_after": 1.0, "lowpass": {"cutoff": 0.0, "order": 2},
         "steady_state": {"window": 1.0, "increment": 0.1, "confidence": 0.95},
     }
 
@@ -568,7 +569,7 @@ def test_step_catalog_entry():
     step = load_catalog()["iso7401-step"]
     assert list(step.metrics) == ["steady_state_gain", "response_time", "rise_time", "delay_time",
                                   "peak_time", "peak_value", "overshoot_ratio", "settling_time", "edz"]
-    assert step.defaults == {"sample_time": 0.01, "window": (-1.0, 4.0), "steady_after": 1.0,
+    assert step.defaults == {"sample_time": 0.01, "window": (-1.0, 4.0), "steady_after": 1.0, "lowpass": {"cutoff": 0.0, "order": 2},
                              "steady_state": {"window": 1.0, "increment": 0.1, "confidence": 0.95}}
     assert step.metrics["rise_time"].options == {"low": pytest.approx(0.1), "high": pytest.approx(0.9)}
     assert step.metrics["response_time"].options == {"level": pytest.approx(0.9)}

@@ -53,11 +53,11 @@ METRICS: dict[str, MetricDef] = {
         _def("response_time", response_time, "s", "Response time", {"level": 0.9}),
         _def("rise_time", rise_time, "s", "Rise time", {"low": 0.1, "high": 0.9}),
         _def("delay_time", delay_time, "s", "Delay time", {"level": 0.5}),
-        _def("peak_time", peak_time, "s", "Peak response time",
+        _def("peak_time", peak_time, "s", "Peak response time", {"hysteresis": 0.01},
              extremum_value_metric="peak_value"),
-        _def("peak_value", peak_value, "output", "Peak value",
+        _def("peak_value", peak_value, "output", "Peak value", {"hysteresis": 0.01},
              extremum_time_metric="peak_time"),
-        _def("overshoot_ratio", overshoot_ratio, "1", "Overshoot ratio"),
+        _def("overshoot_ratio", overshoot_ratio, "1", "Overshoot ratio", {"hysteresis": 0.01}),
         _def("settling_time", settling_time, "s", "Settling time", {"band": 0.05}),
     )
 }

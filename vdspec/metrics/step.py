@@ -149,8 +149,10 @@ def rise_time(t, y, y0: float, yss: float, low: float = 0.1, high: float = 0.9) 
     return _interp(t, z, k - 1, high) - _interp(t, z, j, low)
 
 
-def _peak(t, y, y0, yss) -> tuple[float, float]:
-    """(time, z) of the maximum of z after its first exceedance of 1, parabola-refined."""
+def _peak(t, y, y0, yss, hysteresis: float = 0.01) -> tuple[float, float]:
+    """(time, z) of the first maximum: the largest z of the first lobe above 1, parabola-refined.
+
+    The lobe runs from the first exceedance of 1 to the first return below 1 - hysteresis."""
     tz = _normalise(t, y, y0, yss)
     if tz is None:
         return _NAN, _NAN
@@ -159,7 +161,14 @@ def _peak(t, y, y0, yss) -> tuple[float, float]:
     if above.size == 0:
         return _NAN, _NAN  # overdamped: no overshoot, no peak (seed 4.3.1)
     k1 = int(above[0])
-    k = k1 + int(np.argmax(z[k1:]))  # first maximum if ties
+    # the first overshoot lobe: from the first exceedance of 1 to the first return below
+    # 1 - hysteresis (so noise at the crossing does not end it); later maxima (a wobbling hand
+    # wheel, a second oscillation) are not the first peak
+    back = np.flatnonzero(z[k1:] < 1.0 - hysteresis)
+    k2 = k1 + int(back[0]) if back.size else z.size
+    k = k1 + int(np.argmax(z[k1:k2]))  # first maximum if ties
+    if z[k] < 1.0 + hysteresis:
+        return _NAN, _NAN  # an overshoot below the hysteresis is not told apart from noise
     if k == 0 or k == z.size - 1:
         return _NAN, _NAN  # maximum at the record's edge (e.g. still rising): not a seen peak
     # Parabola through (t[k-1], a), (t[k], b), (t[k+1], c); x measured from t[k].
@@ -173,25 +182,28 @@ def _peak(t, y, y0, yss) -> tuple[float, float]:
     return float(t[k] + x), float(b + slope * x + curv * x * x)
 
 
-def peak_time(t, y, y0: float, yss: float) -> float:
-    """ISO 7401 peak response time t_p: time of the maximum of z after z first exceeds 1,
+def peak_time(t, y, y0: float, yss: float, hysteresis: float = 0.01) -> float:
+    """ISO 7401 peak response time t_p: time of the first maximum, the largest z in the first
+    lobe above 1 (from the first exceedance of 1 to the first return below 1 - ``hysteresis``,
+    a fraction of the step, 1 % by default, so that noise at the crossing does not end it; a
+    lobe whose maximum stays below 1 + ``hysteresis`` is no peak),
     refined by a parabola through the 3 samples around the discrete maximum (sub-sample
     accuracy). NaN without overshoot (overdamped, seed 4.3.1) or if the maximum is the first
     or last sample (the record ends while still rising: the peak is not observed)."""
-    return _peak(t, y, y0, yss)[0]
+    return _peak(t, y, y0, yss, hysteresis)[0]
 
 
-def peak_value(t, y, y0: float, yss: float) -> float:
+def peak_value(t, y, y0: float, yss: float, hysteresis: float = 0.01) -> float:
     """Output value at the peak (same definition as `peak_time`), in the output's unit,
     e.g. -0.445 g for a right turn (seed table 4.9); NaN without overshoot."""
-    zp = _peak(t, y, y0, yss)[1]
+    zp = _peak(t, y, y0, yss, hysteresis)[1]
     return _NAN if math.isnan(zp) else float(y0 + zp * (yss - y0))
 
 
-def overshoot_ratio(t, y, y0: float, yss: float) -> float:
+def overshoot_ratio(t, y, y0: float, yss: float, hysteresis: float = 0.01) -> float:
     """Maximum overshoot ratio M_os = (y_peak - y0) / (yss - y0), e.g. 1.13 (seed 4.3.1,
     table 4.9); NaN without overshoot."""
-    return _peak(t, y, y0, yss)[1]
+    return _peak(t, y, y0, yss, hysteresis)[1]
 
 
 def settling_time(t, y, y0: float, yss: float, band: float = 0.05) -> float:

@@ -1,0 +1,154 @@
+vdspec: 1
+# Simulation requirements document of the bundled example (see docs/example.md).
+# It follows the step-response case study of the method (Kutluay 2012, section 4.3):
+# 40 deg hand-wheel step at 70 km/h, 95 % intervals, the seed's allowances.
+project:
+  name: Compact car, lateral dynamics
+  purpose: >-
+    Predict yaw rate and lateral acceleration of a compact car in emergency lane changes
+    and obstacle avoidance at 60-80 km/h on dry asphalt, in the linear range of the tyres.
+  confidence: 0.95
+
+options:
+  sample_time: 0.01 s
+
+real_events:
+  - id: RE-1
+    title: Emergency obstacle avoidance on dry asphalt, 60-80 km/h
+    text: >-
+      A driver swerves around an obstacle that appears ahead at 60-80 km/h: a rapid
+      steering input from straight driving, the vehicle's transient lateral response
+      and the following steady cornering decide whether the car stays on its path.
+
+requirements:
+  - id: REQ-1
+    title: Steady-state gains at 70 km/h
+    text: >-
+      The steady-state yaw-rate and lateral-acceleration gains to a 40 deg hand-wheel step
+      lie within the measured 95 % interval plus 5 %.
+    derived_from: [RE-1]
+  - id: REQ-2
+    title: Speed of the transient response
+    text: >-
+      Response time (90 %, ISO 7401), rise time (10-90 %) and delay time of yaw rate and
+      lateral acceleration lie within the measured interval plus 0.05 s, and those of the
+      averaged signals within 0.1 s.
+    derived_from: [RE-1]
+  - id: REQ-3
+    title: Peak response time
+    text: >-
+      The peak response time of yaw rate and lateral acceleration lies within the measured
+      interval plus 0.05 s (averaged signals: 0.1 s).
+    derived_from: [RE-1]
+  - id: REQ-4
+    title: Damping of the transient response
+    text: >-
+      Peak values lie within the measured interval plus 10 %, overshoot ratios within the
+      interval plus 10 % of the part above 1.
+    derived_from: [RE-1]
+  - id: REQ-5
+    title: Time histories inside the experimental data zone
+    text: >-
+      The averaged simulated yaw rate and lateral acceleration stay inside the measured 95 %
+      data zone plus 5 % of the peak, except in the transitional zone from -0.1 s to 0.8 s.
+    derived_from: [RE-1]
+  - id: REQ-6
+    title: Settling of the yaw response
+    text: >-
+      The 5 % settling time of yaw rate and lateral acceleration lies within the measured
+      interval plus 0.1 s.
+    derived_from: [RE-1]
+  - id: REQ-7
+    title: Roll angle response
+    text: The roll angle gain to the step lies within the measured interval plus 10 %.
+    derived_from: [RE-1]
+    waived: >-
+      The test vehicle carries no roll-angle sensor in this campaign and the single-track
+      model under test has no roll degree of freedom; to be covered in the next release.
+
+model:
+  # a linear single-track model, written in C as an FMI 2.0 FMU (models/README.md);
+  # built automatically from its sources when missing or older than them
+  fmu: ../build/single_track.fmu
+  fmu_source: ../models/single_track
+  inputs:
+    steering_wheel_angle: swa
+    speed: vx
+  outputs:
+    yaw_rate: r
+    lateral_acceleration: ay
+  # from the test vehicle's parameter file, never fitted to the runs (docs/example.md)
+  parameters: ../models/single_track_parameters.yaml
+
+maneuvers:
+  - id: STEP-70
+    type: iso7401-step
+    title: Step steer, 40 deg hand-wheel angle at 70 km/h
+    runs: ../data/step_70kph/run*.csv
+    channels:
+      time: {column: t, unit: s}
+      steering_wheel_angle: {column: SWA, unit: deg}
+      yaw_rate: {column: YawRate, unit: deg/s}
+      lateral_acceleration: {column: Ay, unit: m/s^2}
+      speed: {column: vx, unit: km/h}
+    analysis:
+      steady_state: {window: 1 s, increment: 0.1 s, confidence: 0.95}
+    criteria:
+      - id: C-GAIN
+        title: Steady-state gains
+        verifies: [REQ-1]
+        metric: steady_state_gain
+        signals: [yaw_rate, lateral_acceleration]
+        compare: [average_of_metrics, metrics_of_average]
+        allowance: 5 %
+      - id: C-RESPONSE
+        title: Response time (90 %)
+        verifies: [REQ-2]
+        metric: response_time
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: {average_of_metrics: 0.05 s, metrics_of_average: 0.1 s}
+      - id: C-RISE
+        title: Rise time (10-90 %)
+        verifies: [REQ-2]
+        metric: rise_time
+        options: {low: 10 %, high: 90 %}
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: {average_of_metrics: 0.05 s, metrics_of_average: 0.1 s}
+      - id: C-DELAY
+        title: Delay time (50 %)
+        verifies: [REQ-2]
+        metric: delay_time
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: {average_of_metrics: 0.05 s, metrics_of_average: 0.1 s}
+      - id: C-PEAK-TIME
+        title: Peak response time
+        verifies: [REQ-3]
+        metric: peak_time
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: {average_of_metrics: 0.05 s, metrics_of_average: 0.1 s}
+      - id: C-PEAK
+        title: Peak value
+        verifies: [REQ-4]
+        metric: peak_value
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: 10 %
+      - id: C-OVERSHOOT
+        title: Overshoot ratio
+        verifies: [REQ-4]
+        metric: overshoot_ratio
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: 10 %
+      - id: C-SETTLING
+        title: Settling time (5 % band)
+        verifies: [REQ-6]
+        metric: settling_time
+        options: {band: 5 %}
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: 0.1 s
+      - id: C-EDZ
+        title: Experimental data zone
+        verifies: [REQ-5]
+        metric: edz
+        signals: [yaw_rate, lateral_acceleration]
+        exclude: [-0.1 s, 0.8 s]
+        allowance: 5 %

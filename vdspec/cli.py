@@ -1,0 +1,97 @@
+"""Command line: the same library calls as the pytest plugin.
+
+    vdspec check SPEC                       every problem as file:line:col, exit 2 on errors
+    vdspec run SPEC [--json P] [--html P]   validate; exit 0 all not invalid, 1 any invalid,
+                                            2 input errors or checks that could not be evaluated
+    vdspec build-fmu SOURCE_DIR OUT.fmu     build a C-source FMU with the system C compiler
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from vdspec.errors import VdspecError
+
+
+def _check(args) -> int:
+    from vdspec.spec import check_spec
+
+    problems = check_spec(Path(args.spec))
+    for p in problems:
+        print(p)
+    errors = sum(p.severity == "error" for p in problems)
+    warnings = len(problems) - errors
+    if errors:
+        print(f"{args.spec}: {errors} error(s), {warnings} warning(s)", file=sys.stderr)
+        return 2
+    print(f"{args.spec}: ok" + (f" ({warnings} warning(s))" if warnings else ""))
+    return 0
+
+
+def _run(args) -> int:
+    from vdspec.report import write_html
+    from vdspec.results import validate, write_json
+    from vdspec.spec import load_spec
+
+    start = time.perf_counter()
+    spec = load_spec(Path(args.spec))
+    doc = validate(spec)
+    stem = Path(args.spec).stem
+    json_path = Path(args.json) if args.json else Path("reports") / f"{stem}.json"
+    html_path = Path(args.html) if args.html else Path("reports") / f"{stem}.html"
+    write_json(doc, json_path)
+    write_html(doc, html_path)
+    for m in doc["maneuvers"]:
+        if m["error"]:
+            print(f"maneuver {m['id']}: not evaluated\n{m['error']}", file=sys.stderr)
+    width = max((len(r["id"]) for r in doc["requirements"]), default=4)
+    for r in doc["requirements"]:
+        print(f"{r['status']:<12} {r['id']:<{width}}  {r['title']}")
+    s = doc["summary"]
+    print(f"{s['checks']} checks: {s['passed']} not invalid (PASS), {s['failed']} invalid (FAIL), "
+          f"{s['errors']} not evaluated (ERROR) in {time.perf_counter() - start:.1f} s")
+    print(f"results JSON: {json_path}")
+    print(f"HTML report:  {html_path.resolve()}")
+    if s["errors"]:
+        return 2
+    return 1 if s["failed"] else 0
+
+
+def _build_fmu(args) -> int:
+    from vdspec.models.fmu_build import build_fmu
+
+    out = build_fmu(Path(args.source), Path(args.out), force=args.force)
+    print(f"built {out}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="vdspec", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--version", action="version", version=f"vdspec {__import__('vdspec').__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("check", help="check a requirements document without running anything")
+    p.add_argument("spec")
+    p.set_defaults(func=_check)
+    p = sub.add_parser("run", help="validate the model and write the results JSON and HTML report")
+    p.add_argument("spec")
+    p.add_argument("--json", help="results JSON path (default reports/<spec>.json)")
+    p.add_argument("--html", help="HTML report path (default reports/<spec>.html)")
+    p.set_defaults(func=_run)
+    p = sub.add_parser("build-fmu", help="build a C-source FMU (FMI 2.0) with the system C compiler")
+    p.add_argument("source")
+    p.add_argument("out")
+    p.add_argument("--force", action="store_true")
+    p.set_defaults(func=_build_fmu)
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except VdspecError as exc:
+        print(exc, file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,204 @@
+"""Acceptance criteria: allowances, the two comparisons, the EDZ check and verdicts.
+
+Seed 3.4 and 4.3.2 ("Validity Criteria for the Case Study"): the accuracy criterion is the
+experimental 95 % confidence interval widened by a declared allowance.
+
+* average of metrics: the metric of every run gives a Student-t interval; the mean of the
+  simulation's per-run metrics must lie inside interval +- allowance (tables 4.3, 4.5, 4.7, 4.9);
+* metrics of the average: the metric of the averaged experimental signal +- allowance must
+  contain the metric of the averaged simulation (tables 4.4, 4.6, 4.8, 4.10);
+* EDZ: the averaged simulation must stay inside the per-sample interval (+ allowance) outside the
+  transitional zone that the criterion excludes (figs. 4.9, 4.10).
+
+Verdicts: PASS = not invalid, FAIL = invalid, ERROR = could not be evaluated (with the reason).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from vdspec.errors import AnalysisError
+from vdspec.spec.model import Allowance
+from vdspec.stats import edz, t_interval
+
+PASS, FAIL, ERROR = "PASS", "FAIL", "ERROR"
+VERDICT_MEANING = {PASS: "not invalid", FAIL: "invalid", ERROR: "not evaluated"}
+
+
+def _finite(values) -> np.ndarray:
+    a = np.asarray(values, dtype=float)
+    return a[np.isfinite(a)]
+
+
+def allowance_width(allowance: Allowance | None, reference: float, metric: str) -> float:
+    """Half-width the allowance adds to each side of an interval.
+
+    A percentage is taken of the experimental value; for the overshoot ratio it is taken of
+    the part above 1, the actual overshoot (seed 4.3.2, last paragraph on overshoot).
+    """
+    if allowance is None:
+        return 0.0
+    if allowance.kind == "percent" and metric == "overshoot_ratio":
+        return abs(reference - 1.0) * allowance.value
+    return allowance.width(reference)
+
+
+def _errors(sim: float, exp: float) -> dict:
+    absolute = abs(sim - exp)
+    percent = 100.0 * absolute / abs(exp) if exp != 0 else None
+    return {"absolute": absolute, "percent": percent}
+
+
+def _outside_message(sim: float, lower: float, upper: float) -> str:
+    if sim > upper:
+        return f"simulation {sim:.6g} is above the upper bound {upper:.6g}"
+    if sim < lower:
+        return f"simulation {sim:.6g} is below the lower bound {lower:.6g}"
+    return ""
+
+
+def _allowance_doc(allowance: Allowance | None, width: float) -> dict | None:
+    return None if allowance is None else {"text": allowance.text, "width": width}
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Numbers one check compares; becomes the check's part of the results document."""
+
+    experiment: dict
+    allowance: dict | None
+    bounds: dict | None
+    simulation: dict
+    error: dict | None
+    verdict: str
+    message: str
+
+    def as_dict(self) -> dict:
+        return {
+            "experiment": self.experiment,
+            "allowance": self.allowance,
+            "bounds": self.bounds,
+            "simulation": self.simulation,
+            "error": self.error,
+            "verdict": self.verdict,
+            "message": self.message,
+            "edz": None,
+        }
+
+
+def _error_comparison(message: str, experiment: dict | None = None, sim: dict | None = None) -> Comparison:
+    return Comparison(experiment or {"value": None, "lower": None, "upper": None, "n": None, "std": None},
+                      None, None, sim or {"value": None, "n": None}, None, ERROR, message)
+
+
+def average_of_metrics(exp_values, sim_values, allowance: Allowance | None, metric: str,
+                       confidence: float) -> Comparison:
+    """Seed tables 4.3/4.5/4.7/4.9: simulation mean inside the experimental CI +- allowance."""
+    exp_all = np.asarray(exp_values, dtype=float)
+    exp = _finite(exp_all)
+    sim = _finite(sim_values)
+    n_runs = exp_all.size
+    undefined = n_runs - exp.size
+    note = f" ({undefined} of {n_runs} experimental runs have no value)" if undefined else ""
+    if exp.size < 2:
+        return _error_comparison(
+            f"the metric is defined in {exp.size} of {n_runs} experimental runs; an interval needs "
+            f"at least 2 (is {metric} applicable to this response?)")
+    try:
+        ci = t_interval(exp, confidence)
+    except AnalysisError as exc:
+        return _error_comparison(exc.message)
+    experiment = {"value": ci.mean, "lower": ci.lower, "upper": ci.upper, "n": int(ci.n), "std": ci.std}
+    width = allowance_width(allowance, ci.mean, metric)
+    lower, upper = ci.lower - width, ci.upper + width
+    bounds = {"lower": lower, "upper": upper}
+    if sim.size == 0:
+        return Comparison(experiment, _allowance_doc(allowance, width), bounds,
+                          {"value": None, "n": 0}, None, FAIL,
+                          f"the simulation has no {metric} in any run while the experiment has{note}")
+    sim_mean = float(np.mean(sim))
+    ok = lower <= sim_mean <= upper
+    sim_note = (f" ({len(np.asarray(sim_values)) - sim.size} simulated runs have no value)"
+                if sim.size < len(np.asarray(sim_values)) else "")
+    return Comparison(experiment, _allowance_doc(allowance, width), bounds,
+                      {"value": sim_mean, "n": int(sim.size)}, _errors(sim_mean, ci.mean),
+                      PASS if ok else FAIL, (_outside_message(sim_mean, lower, upper) + note + sim_note).strip())
+
+
+def metrics_of_average(exp_value: float, sim_value: float, allowance: Allowance | None,
+                       metric: str) -> Comparison:
+    """Seed tables 4.4/4.6/4.8/4.10: metric of the averaged simulation within allowance."""
+    if exp_value is None or not math.isfinite(exp_value):
+        return _error_comparison(f"{metric} is undefined for the averaged experimental signal",
+                                 sim={"value": _num(sim_value), "n": None})
+    experiment = {"value": exp_value, "lower": exp_value, "upper": exp_value, "n": None, "std": None}
+    width = allowance_width(allowance, exp_value, metric)
+    lower, upper = exp_value - width, exp_value + width
+    bounds = {"lower": lower, "upper": upper}
+    if sim_value is None or not math.isfinite(sim_value):
+        return Comparison(experiment, _allowance_doc(allowance, width), bounds, {"value": None, "n": None},
+                          None, FAIL, f"{metric} is undefined for the averaged simulation")
+    ok = lower <= sim_value <= upper
+    return Comparison(experiment, _allowance_doc(allowance, width), bounds, {"value": sim_value, "n": None},
+                      _errors(sim_value, exp_value), PASS if ok else FAIL,
+                      _outside_message(sim_value, lower, upper))
+
+
+def _num(v):
+    return None if v is None or not math.isfinite(v) else float(v)
+
+
+def edz_check(t: np.ndarray, exp_matrix: np.ndarray, sim_mean: np.ndarray, allowance: Allowance | None,
+              exclude: tuple[float, float] | None, confidence: float) -> tuple[dict, dict]:
+    """Seed 4.3.2 "Aligning the Output Data": the averaged simulation inside the EDZ.
+
+    A percentage allowance is taken of the largest magnitude of the experimental mean (a
+    per-sample percentage would vanish where the signal crosses zero). Samples inside the
+    `exclude` window (relative to the reference time) are not judged. Returns the check part
+    of the results document and the EDZ series (mean, lower, upper).
+    """
+    mean, lower, upper = edz(exp_matrix, confidence)
+    valid = np.isfinite(mean) & np.isfinite(lower) & np.isfinite(sim_mean)
+    peak = float(np.nanmax(np.abs(mean))) if np.any(np.isfinite(mean)) else float("nan")
+    width = allowance_width(allowance, peak, "edz") if allowance is not None else 0.0
+    judged = valid.copy()
+    if exclude is not None:
+        judged &= ~((t >= exclude[0]) & (t <= exclude[1]))
+    lo, hi = lower - width, upper + width
+    excess = np.where(judged, np.maximum(lo - sim_mean, sim_mean - hi), -np.inf)
+    outside = judged & (excess > 0)
+    n_judged = int(judged.sum())
+    n_out = int(outside.sum())
+    first_exit = float(t[np.argmax(outside)]) if n_out else None
+    series = {"experiment_mean": mean, "experiment_lower": lower, "experiment_upper": upper}
+    if n_judged == 0:
+        comp = _error_comparison("no sample is left to judge: the exclusion window covers the whole record")
+        part = comp.as_dict()
+    else:
+        verdict = PASS if n_out == 0 else FAIL
+        message = "" if n_out == 0 else (
+            f"the averaged simulation leaves the EDZ at t = {first_exit:.3f} s; {n_out} of {n_judged} "
+            f"judged samples are outside ({100.0 * n_out / n_judged:.1f} %)")
+        rms = float(np.sqrt(np.mean((sim_mean[judged] - mean[judged]) ** 2)))
+        part = {
+            "experiment": {"value": peak, "lower": None, "upper": None, "n": int(exp_matrix.shape[0]), "std": None},
+            "allowance": _allowance_doc(allowance, width),
+            "bounds": None,
+            "simulation": {"value": None, "n": int(exp_matrix.shape[0])},
+            "error": {"absolute": rms, "percent": 100.0 * rms / peak if peak else None},
+            "verdict": verdict,
+            "message": message,
+            "edz": {
+                "exclude": list(exclude) if exclude is not None else None,
+                "allowance_width": width,
+                "samples": n_judged,
+                "outside": n_out,
+                "fraction_outside": n_out / n_judged,
+                "first_exit": first_exit,
+                "max_excess": float(np.max(excess[judged])) if n_out else 0.0,
+            },
+        }
+    return part, series

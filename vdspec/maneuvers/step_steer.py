@@ -1,0 +1,313 @@
+"""ISO 7401 step steer: the analysis pipeline of seed section 4.3.2 (fig. 4.8).
+
+For every run:
+
+1. steady-state detection on the steering-wheel angle (eq. 4.1-4.3) gives the 0 % and 100 %
+   levels; the reference time is the 50 % crossing between them;
+2. the measured steering (and speed) drive the model under test (trace-driven simulation);
+3. measured and simulated signals are aligned to the reference time and resampled onto one
+   common grid (`analysis.window` around it, step `options.sample_time`);
+4. every signal's initial value is its mean over the steering's last steady interval before
+   the step, its final value the mean from `analysis.steady_after` after the reference time to
+   the end of `analysis.window` (a held steering wheel wobbles, so the seed's detection of a
+   steady interval is used for the levels and the reference time, not to end the final span);
+   the same spans serve measurement and simulation, so both go through one chain;
+5. metrics per run, and of the averaged signals; EDZ and MVW from the aligned runs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from vdspec import criteria as crit
+from vdspec.data import Run, load_runs
+from vdspec.display import display_unit
+from vdspec.errors import AnalysisError, VdspecError
+from vdspec.metrics import METRICS
+from vdspec.models import ModelRunner
+from vdspec.signals.align import align, common_grid
+from vdspec.signals.filters import lowpass
+from vdspec.signals.steady_state import steady_state_intervals
+from vdspec.signals.step import reference_time, step_levels
+from vdspec.spec.model import Criterion, Maneuver, Spec
+from vdspec.stats import edz, mvw
+
+STEERING = "steering_wheel_angle"
+
+
+@dataclass(frozen=True)
+class Spans:
+    """Initial and final steady spans of one run, in time relative to its reference time."""
+
+    initial: tuple[float, float]
+    final: tuple[float, float]
+
+    def intersect(self, other: "Spans") -> "Spans":
+        return Spans((max(self.initial[0], other.initial[0]), min(self.initial[1], other.initial[1])),
+                     (max(self.final[0], other.final[0]), min(self.final[1], other.final[1])))
+
+
+@dataclass(frozen=True)
+class RunPrep:
+    run: Run
+    reference_time: float
+    initial_level: float
+    final_level: float
+    spans: Spans
+
+
+def _containing(intervals, t0: float, gap: float) -> tuple[float, float]:
+    """The steady region around time t0: accepted intervals that overlap or touch (closer
+    than `gap`) merged, then the merged region that contains t0 (or is closest to it)."""
+    merged: list[list[float]] = []
+    for a, b in sorted(intervals):
+        if merged and a <= merged[-1][1] + gap:
+            merged[-1][1] = max(merged[-1][1], b)
+        else:
+            merged.append([a, b])
+    best = min(merged, key=lambda iv: 0.0 if iv[0] <= t0 <= iv[1] else min(abs(iv[0] - t0), abs(iv[1] - t0)))
+    return best[0], best[1]
+
+
+def prepare_run(run: Run, analysis: dict) -> RunPrep:
+    """Steps 1 of the pipeline: levels, reference time and steady spans of one run."""
+    ss = analysis["steady_state"]
+    t, u = run.t, run.signals[STEERING]
+    try:
+        levels = step_levels(t, u, window=ss["window"], increment=ss["increment"], confidence=ss["confidence"])
+        t_ref = reference_time(t, u, levels)
+    except AnalysisError as exc:
+        raise AnalysisError(f"run {run.name} ({run.path}): {exc.message}", hint=exc.hint) from None
+    intervals = steady_state_intervals(t, u, window=ss["window"], increment=ss["increment"],
+                                       confidence=ss["confidence"])
+    gap = 1.5 * float(np.median(np.diff(t)))
+    initial_start = _containing(intervals, levels.initial_end, gap)[0]
+    steady_after, end = float(analysis["steady_after"]), float(analysis["window"][1])
+    end = min(end, float(t[-1]) - t_ref)
+    if end - steady_after < ss["window"]:
+        raise AnalysisError(
+            f"run {run.name} ({run.path}): the output's final value is averaged from {steady_after:g} s "
+            f"after the reference time (analysis.steady_after) to {end:.2f} s, shorter than one "
+            f"steady-state window ({ss['window']:g} s)",
+            hint="record longer after the step, extend analysis.window, or lower analysis.steady_after")
+    return RunPrep(run, t_ref, levels.initial, levels.final,
+                   Spans((initial_start - t_ref, levels.initial_end - t_ref), (steady_after, end)))
+
+
+def _span_mean(t: np.ndarray, y: np.ndarray, span: tuple[float, float]) -> float:
+    sel = (t >= span[0]) & (t <= span[1]) & np.isfinite(y)
+    return float(np.mean(y[sel])) if sel.any() else float("nan")
+
+
+def _metric_value(criterion_metric: str, options: dict, t, y, u, spans: Spans) -> float:
+    definition = METRICS[criterion_metric]
+    y0, yss = _span_mean(t, y, spans.initial), _span_mean(t, y, spans.final)
+    if definition.kind == "gain":
+        u0, uss = _span_mean(t, u, spans.initial), _span_mean(t, u, spans.final)
+        return float(definition.func(y0, yss, u0, uss))
+    sel = np.isfinite(y)
+    return float(definition.func(t[sel], y[sel], y0, yss, **options))
+
+
+def _metric_key(c: Criterion, used: dict[str, dict]) -> str:
+    """Runs-table key of a criterion's metric: its name, unless another criterion uses the
+    same metric with other options."""
+    if c.metric not in used or used[c.metric] == dict(c.options):
+        used[c.metric] = dict(c.options)
+        return c.metric
+    return f"{c.metric}[{c.id}]"
+
+
+def _signal_doc(signal: str) -> dict:
+    unit, display, scale = display_unit(signal)
+    return {"unit": unit, "display_unit": display, "display_scale": scale}
+
+
+def _simulate(model: ModelRunner, spec: Spec, prep: RunPrep) -> dict[str, np.ndarray]:
+    inputs = {}
+    for var in spec.model.inputs:
+        if var.signal not in prep.run.signals:
+            raise AnalysisError(
+                f"run {prep.run.name}: the model input {var.signal} is not among the measured channels "
+                f"({', '.join(sorted(prep.run.signals))})",
+                hint=f"map a column to {var.signal} under the maneuver's channels:")
+        inputs[var.signal] = prep.run.signals[var.signal]
+    try:
+        return model.simulate(prep.run.t, inputs)
+    except VdspecError as exc:
+        raise type(exc)(f"run {prep.run.name}: {exc.message}", hint=exc.hint) from None
+
+
+def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
+    """Run the whole step-steer analysis of one maneuver; returns its results-document part."""
+    analysis = dict(maneuver.analysis)
+    confidence = spec.project.confidence
+    dt = float(analysis["sample_time"])
+    runs = load_runs(maneuver, dt)
+    if len(runs) < 2:
+        raise AnalysisError(f"maneuver {maneuver.id}: {len(runs)} run found, an interval needs at least 2",
+                            hint="add runs or widen the runs: pattern")
+    preps = [prepare_run(r, analysis) for r in runs]
+    sims = [_simulate(model, spec, p) for p in preps]
+    signals = sorted({s for c in maneuver.criteria for s in c.signals})
+    outputs = [_filtered(p.run.signals, signals, dt, analysis.get("lowpass")) for p in preps]
+    sims = [_filtered(sim, signals, dt, analysis.get("lowpass")) for sim in sims]
+    w0, w1 = (float(v) for v in analysis["window"])
+    grid = common_grid([(p.run.t, p.reference_time) for p in preps], dt)
+    grid = grid[(grid >= w0 - 1e-9) & (grid <= w1 + 1e-9)]
+    if grid.size < 2:
+        raise AnalysisError(f"maneuver {maneuver.id}: the runs share no samples in the analysis window "
+                            f"[{w0:g}, {w1:g}] s around the reference time")
+
+    def aligned(source: str, signal: str) -> np.ndarray:
+        rows = []
+        for p, out, sim in zip(preps, outputs, sims):
+            if signal == STEERING:
+                values = p.run.signals[signal]
+            else:
+                values = out[signal] if source == "experiment" else sim[signal]
+            rows.append(align(p.run.t, values, p.reference_time, grid))
+        return np.vstack(rows)
+
+    u_rows = aligned("experiment", STEERING)
+    rows = {(src, s): aligned(src, s) for src in ("experiment", "simulation") for s in signals}
+    common = preps[0].spans
+    for p in preps[1:]:
+        common = common.intersect(p.spans)
+    u_avg = np.mean(u_rows, axis=0)
+    averages = {key: np.mean(m, axis=0) for key, m in rows.items()}
+
+    # per-run and averaged metrics, one value per (criterion, signal)
+    used: dict[str, dict] = {}
+    per_run = [{"experiment": {s: {} for s in signals}, "simulation": {s: {} for s in signals}} for _ in preps]
+    average = {"experiment": {s: {} for s in signals}, "simulation": {s: {} for s in signals}}
+    values: dict[tuple[str, str], dict] = {}
+    for c in maneuver.criteria:
+        if c.metric == "edz":
+            continue
+        key = _metric_key(c, used)
+        for s in c.signals:
+            v = {"experiment": [], "simulation": []}
+            for i, p in enumerate(preps):
+                for src in ("experiment", "simulation"):
+                    val = _metric_value(c.metric, dict(c.options), grid, rows[(src, s)][i], u_rows[i], p.spans)
+                    v[src].append(val)
+                    per_run[i][src][s][key] = _json_num(val)
+            avg = {src: _metric_value(c.metric, dict(c.options), grid, averages[(src, s)], u_avg, common)
+                   for src in ("experiment", "simulation")}
+            for src in avg:
+                average[src][s][key] = _json_num(avg[src])
+            values[(c.id, s)] = {"runs": v, "average": avg}
+
+    series: dict = {"t": grid}
+    m, lo, hi = edz(u_rows, confidence)
+    series[STEERING] = {"experiment_mean": m, "experiment_lower": lo, "experiment_upper": hi}
+    for s in signals:
+        m, lo, hi = edz(rows[("experiment", s)], confidence)
+        series[s] = {"experiment_mean": m, "experiment_lower": lo, "experiment_upper": hi,
+                     "simulation_mean": averages[("simulation", s)]}
+
+    checks = []
+    for c in maneuver.criteria:
+        for s in c.signals:
+            for comparison in c.compare:
+                checks.append(_check(c, s, comparison, values, grid, rows, averages, confidence))
+
+    return {
+        "runs": [{
+            "name": p.run.name,
+            "path": p.run.path,
+            "reference_time": p.reference_time,
+            "levels": {"initial": p.initial_level, "final": p.final_level},
+            "metrics": per_run[i],
+        } for i, p in enumerate(preps)],
+        "average": average,
+        "signals": {s: _signal_doc(s) for s in [STEERING, *signals]},
+        "series": series,
+        "mvw": {s: _peak_mvw(grid, rows, averages, preps, s, confidence) for s in signals},
+        "checks": checks,
+    }
+
+
+def _filtered(values: dict, signals: list[str], dt: float, settings) -> dict:
+    """The analysed output signals after the optional low-pass of `analysis.lowpass`."""
+    if not settings or float(settings.get("cutoff", 0.0)) <= 0.0:
+        return {s: values[s] for s in signals if s in values}
+    return {s: lowpass(values[s], dt, float(settings["cutoff"]), int(settings.get("order", 2)))
+            for s in signals if s in values}
+
+
+def _peak_mvw(grid, rows, averages, preps, signal, confidence) -> dict | None:
+    """Metric validity window of the peak (seed fig. 4.7): CI box of the runs' peak time and value."""
+    times, peaks = [], []
+    for i, p in enumerate(preps):
+        y = rows[("experiment", signal)][i]
+        y0, yss = _span_mean(grid, y, p.spans.initial), _span_mean(grid, y, p.spans.final)
+        sel = np.isfinite(y)
+        times.append(METRICS["peak_time"].func(grid[sel], y[sel], y0, yss))
+        peaks.append(METRICS["peak_value"].func(grid[sel], y[sel], y0, yss))
+    times, peaks = np.asarray(times, float), np.asarray(peaks, float)
+    ok = np.isfinite(times) & np.isfinite(peaks)
+    if ok.sum() < 2:
+        return None
+    box = mvw(times[ok], peaks[ok], confidence)
+    common = preps[0].spans
+    for p in preps[1:]:
+        common = common.intersect(p.spans)
+    y = averages[("simulation", signal)]
+    y0, yss = _span_mean(grid, y, common.initial), _span_mean(grid, y, common.final)
+    sel = np.isfinite(y)
+    return {
+        "metric": "peak",
+        "t": {"mean": box.t.mean, "lower": box.t.lower, "upper": box.t.upper},
+        "value": {"mean": box.value.mean, "lower": box.value.lower, "upper": box.value.upper},
+        "n": int(ok.sum()),
+        "simulation": {"t": _json_num(METRICS["peak_time"].func(grid[sel], y[sel], y0, yss)),
+                       "value": _json_num(METRICS["peak_value"].func(grid[sel], y[sel], y0, yss))},
+    }
+
+
+def _check(c: Criterion, signal: str, comparison: str, values, grid, rows, averages, confidence) -> dict:
+    allowance = c.allowance.get(comparison)
+    head = {
+        "node": f"{c.maneuver}::{c.id}::{signal}::{comparison}",
+        "criterion": c.id,
+        "title": c.title,
+        "verifies": list(c.verifies),
+        "metric": c.metric,
+        "metric_title": METRICS[c.metric].title if c.metric in METRICS else "Experimental data zone",
+        "signal": signal,
+        "comparison": comparison,
+        "unit": _metric_unit(c.metric, signal),
+    }
+    if c.metric == "edz":
+        part, _ = crit.edz_check(grid, rows[("experiment", signal)], averages[("simulation", signal)],
+                                 allowance, c.exclude, confidence)
+        return {**head, **part}
+    v = values[(c.id, signal)]
+    if comparison == "average_of_metrics":
+        result = crit.average_of_metrics(v["runs"]["experiment"], v["runs"]["simulation"], allowance,
+                                         c.metric, confidence)
+    else:
+        result = crit.metrics_of_average(v["average"]["experiment"], v["average"]["simulation"],
+                                         allowance, c.metric)
+    return {**head, **result.as_dict()}
+
+
+def _metric_unit(metric: str, signal: str) -> str:
+    unit = display_unit(signal)[0]
+    kind = METRICS[metric].unit if metric in METRICS else "output"
+    if kind == "s":
+        return "s"
+    if kind == "1":
+        return "1"
+    if kind == "gain":
+        return {"rad/s": "1/s"}.get(unit, f"({unit})/rad")
+    return unit
+
+
+def _json_num(v) -> float | None:
+    v = float(v)
+    return v if np.isfinite(v) else None

@@ -1,0 +1,267 @@
+"""pytest integration (DESIGN.md section 5): every acceptance criterion becomes test items.
+
+``pytest --vd-spec requirements/x.yaml`` collects one item per criterion x signal x comparison:
+
+    requirements/x.yaml::STEP-70::C-GAIN::yaw_rate::average_of_metrics
+
+The hierarchy is real (spec file > maneuver > criterion > signal > comparison), so any prefix of
+that node id selects. Loading, simulating and processing a spec happens once per session, on the
+first item that needs it; an item only reads its numbers. A broken spec is a collection error
+with its location, never a traceback.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from vdspec.criteria import VERDICT_MEANING
+from vdspec.errors import VdspecError
+
+
+def pytest_addoption(parser):
+    group = parser.getgroup("vdspec", "vehicle-dynamics model validation")
+    group.addoption("--vd-spec", action="append", default=[], metavar="PATH",
+                    help="simulation requirements document to validate (repeatable)")
+    group.addoption("--vd-json", metavar="PATH", default=None,
+                    help="write the results JSON here (one spec), or into this folder (several)")
+    group.addoption("--vd-report", metavar="PATH", default=None,
+                    help="write the HTML traceability report here (one spec), or into this folder")
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "requirement(id): the requirement an item verifies")
+    config.addinivalue_line("markers", "maneuver(id): the maneuver an item belongs to")
+    specs = [Path(p) for p in config.getoption("vd_spec")]
+    config._vdspec_specs = {p.resolve(): p for p in specs}
+    config._vdspec_files = []
+    if specs:
+        from _pytest.config import Config
+
+        explicit = config.args_source == Config.ArgsSource.ARGS
+        args = list(config.args) if explicit else []
+        named = {Path(a.split("::")[0]).resolve() for a in args}
+        args += [str(p) for p in specs if p.resolve() not in named]
+        config.args[:] = args
+
+
+def pytest_collect_file(file_path: Path, parent):
+    specs = getattr(parent.config, "_vdspec_specs", {})
+    if file_path.resolve() in specs:
+        return SpecFile.from_parent(parent, path=file_path)
+    return None
+
+
+def _add_marker(node, prefix: str, ident: str) -> None:
+    """A marker named after an id (REQ-1 -> REQ_1), registered so -m and --strict-markers work."""
+    name = prefix + re.sub(r"\W", "_", ident)
+    node.config.addinivalue_line("markers", f"{name}: items of {ident}")
+    node.add_marker(name)
+
+
+class SpecFile(pytest.File):
+    """A simulation requirements document; validation runs once, on first use."""
+
+    _doc: dict | None = None
+    _error: VdspecError | None = None
+
+    def collect(self):
+        from vdspec.spec import load_spec
+
+        self.spec = load_spec(self.path)
+        self.config._vdspec_files.append(self)
+        for m in self.spec.maneuvers:
+            yield ManeuverNode.from_parent(self, name=m.id, maneuver=m)
+
+    def results(self) -> dict:
+        if self._doc is None:
+            from vdspec.results import validate
+
+            self._doc = validate(self.spec)
+            self._checks = {c["node"]: c for m in self._doc["maneuvers"] for c in m["checks"]}
+        return self._doc
+
+    def check(self, node: str) -> dict:
+        self.results()
+        return self._checks[node]
+
+    def repr_failure(self, excinfo, style=None):
+        if isinstance(excinfo.value, VdspecError):
+            return f"vdspec: the requirements document {self.path} has problems:\n{excinfo.value}"
+        return super().repr_failure(excinfo)
+
+
+class ManeuverNode(pytest.Collector):
+    def __init__(self, *, maneuver, **kw):
+        super().__init__(**kw)
+        self.maneuver = maneuver
+        self.add_marker(pytest.mark.maneuver(maneuver.id))
+        _add_marker(self, "maneuver_", maneuver.id)
+
+    def collect(self):
+        for c in self.maneuver.criteria:
+            yield CriterionNode.from_parent(self, name=c.id, criterion=c)
+
+
+class CriterionNode(pytest.Collector):
+    def __init__(self, *, criterion, **kw):
+        super().__init__(**kw)
+        self.criterion = criterion
+        for rid in criterion.verifies:
+            self.add_marker(pytest.mark.requirement(rid))
+            _add_marker(self, "", rid)
+
+    def collect(self):
+        for s in self.criterion.signals:
+            yield SignalNode.from_parent(self, name=s, criterion=self.criterion)
+
+
+class SignalNode(pytest.Collector):
+    def __init__(self, *, criterion, **kw):
+        super().__init__(**kw)
+        self.criterion = criterion
+
+    def collect(self):
+        for comparison in self.criterion.compare:
+            yield CheckItem.from_parent(self, name=comparison, criterion=self.criterion,
+                                        signal=self.name)
+
+
+class CheckFailed(Exception):
+    """A check whose verdict is FAIL or ERROR; carries the check's part of the results."""
+
+    def __init__(self, check: dict):
+        super().__init__(check["message"])
+        self.check = check
+
+
+class CheckItem(pytest.Item):
+    def __init__(self, *, criterion, signal, **kw):
+        super().__init__(**kw)
+        self.criterion = criterion
+        self.signal = signal
+        self.spec_file: SpecFile = self.getparent(SpecFile)
+        self.node = f"{criterion.maneuver}::{criterion.id}::{signal}::{self.name}"
+        self.user_properties.append(("requirements", ",".join(criterion.verifies)))
+        for rid in criterion.verifies:
+            self.user_properties.append(("requirement", rid))
+        self.user_properties.append(("maneuver", criterion.maneuver))
+        self.user_properties.append(("metric", criterion.metric))
+
+    def runtest(self):
+        check = self.spec_file.check(self.node)
+        self.user_properties.append(("verdict", check["verdict"]))
+        if check["verdict"] != "PASS":
+            raise CheckFailed(check)
+
+    def repr_failure(self, excinfo, style=None):
+        if isinstance(excinfo.value, CheckFailed):
+            return format_check(excinfo.value.check, self.spec_file.results())
+        if isinstance(excinfo.value, VdspecError):
+            return str(excinfo.value)
+        return super().repr_failure(excinfo)
+
+    def reportinfo(self):
+        return self.spec_file.path, self.criterion.loc.line - 1 if self.criterion.loc.line else None, \
+            f"{self.criterion.id} {self.criterion.metric} of {self.signal} ({self.name})"
+
+
+def _fmt(v, scale: float = 1.0) -> str:
+    if v is None:
+        return "—"
+    return f"{v * scale:.4g}"
+
+
+def format_check(check: dict, doc: dict) -> str:
+    """A failed check in the layout of the seed's tables 4.3-4.10."""
+    verdict = check["verdict"]
+    head = (f"{check['criterion']}: {check['metric_title']} of {check['signal']}, "
+            f"{check['comparison'].replace('_', ' ')} (verifies {', '.join(check['verifies'])})")
+    lines = [head]
+    if check.get("experiment") is None:
+        lines.append(f"Result: {verdict} ({VERDICT_MEANING[verdict]}): {check['message']}")
+        return "\n".join(lines)
+    unit = check.get("unit") or ""
+    scale = 1.0
+    if check["comparison"] == "edz":
+        maneuver = next(m for m in doc["maneuvers"] if any(c["node"] == check["node"] for c in m["checks"]))
+        sig = maneuver["signals"].get(check["signal"], {})
+        scale, unit = sig.get("display_scale", 1.0), sig.get("display_unit", "")
+        e = check["edz"] or {}
+        rows = [("Largest magnitude of the experimental mean", _fmt(check["experiment"]["value"], scale)),
+                ("Allowance", f"{check['allowance']['text']} = {_fmt(e.get('allowance_width'), scale)}"
+                 if check.get("allowance") else "none (confidence interval only)"),
+                ("Excluded window", f"{e.get('exclude')} s"),
+                ("Judged samples", str(e.get("samples"))),
+                ("Samples outside the EDZ", f"{e.get('outside')} ({100 * (e.get('fraction_outside') or 0):.1f} %)"),
+                ("First exit", f"{_fmt(e.get('first_exit'))} s"),
+                ("Largest excess", _fmt(e.get("max_excess"), scale)),
+                ("RMS error", _fmt((check.get("error") or {}).get("absolute"), scale))]
+    else:
+        exp, b = check["experiment"], check.get("bounds") or {}
+        err = check.get("error") or {}
+        pct = err.get("percent")
+        allowance = check.get("allowance")
+        label = ("Average of experimental metrics" if check["comparison"] == "average_of_metrics"
+                 else "Metrics of average experiment")
+        sim_label = ("Average of simulation metrics" if check["comparison"] == "average_of_metrics"
+                     else "Metrics of average simulation")
+        rows = [(label, _fmt(exp.get("value"))),
+                ("Upper bound", _fmt(b.get("upper"))),
+                ("Lower bound", _fmt(b.get("lower")))]
+        if check["comparison"] == "average_of_metrics":
+            rows.append((f"Confidence interval (n = {exp.get('n')})",
+                         f"[{_fmt(exp.get('lower'))}, {_fmt(exp.get('upper'))}]"))
+        rows += [("Allowance", f"{allowance['text']} = ±{_fmt(allowance['width'])}" if allowance else "none"),
+                 (sim_label, _fmt((check.get("simulation") or {}).get("value"))),
+                 ("Error percentage", "—" if pct is None else f"{pct:.2f} %"),
+                 ("Absolute error", _fmt(err.get("absolute")))]
+    rows.append(("Result", f"{verdict} ({VERDICT_MEANING[verdict]})"))
+    width = max(len(r[0]) for r in rows)
+    lines.append(f"  {'':{width}}  in {unit}" if unit else "")
+    lines += [f"  {k:{width}}  {v}" for k, v in rows]
+    if check["message"]:
+        lines.append(f"  {check['message']}")
+    return "\n".join(line for line in lines if line != "")
+
+
+def _targets(option: str | None, files: list[SpecFile], suffix: str) -> list[tuple[SpecFile, Path]]:
+    if not option or not files:
+        return []
+    out = Path(option)
+    if len(files) == 1 and out.suffix:
+        return [(files[0], out)]
+    return [(f, out / f"{f.path.stem}{suffix}") for f in files]
+
+
+def pytest_sessionfinish(session, exitstatus):
+    config = session.config
+    if hasattr(config, "workerinput"):
+        return  # xdist worker: the controller writes the files
+    files = getattr(config, "_vdspec_files", [])
+    for f, path in _targets(config.getoption("vd_json"), files, ".json"):
+        from vdspec.results import write_json
+
+        write_json(f.results(), path)
+    for f, path in _targets(config.getoption("vd_report"), files, ".html"):
+        from vdspec.report import write_html
+
+        write_html(f.results(), path)
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    files = [f for f in getattr(config, "_vdspec_files", []) if f._doc is not None]
+    for f in files:
+        doc = f._doc
+        terminalreporter.section(f"vdspec: {doc['project']['name']} ({f.path.name})")
+        for r in doc["requirements"]:
+            terminalreporter.write_line(f"{r['status']:<12} {r['id']:<10} {r['title']}")
+        s = doc["summary"]
+        terminalreporter.write_line(f"{s['passed']} checks not invalid, {s['failed']} invalid, "
+                                    f"{s['errors']} not evaluated")
+    for opt, label in (("vd_json", "results JSON"), ("vd_report", "report")):
+        for _, path in _targets(config.getoption(opt), getattr(config, "_vdspec_files", []),
+                                ".json" if opt == "vd_json" else ".html"):
+            terminalreporter.write_line(f"vdspec {label}: {path}")

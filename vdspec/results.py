@@ -1,0 +1,162 @@
+"""The one library call behind pytest, the CLI and the report: spec -> results document.
+
+`validate(spec)` runs every maneuver once (the model is opened once per maneuver) and returns
+the results document described in docs/results-schema.md. `results_json(doc)` serialises it
+byte-identically for identical inputs (sorted keys, no timestamps, NaN as null).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+import vdspec
+from vdspec import trace
+from vdspec.catalog import catalog_entry
+from vdspec.errors import VdspecError
+from vdspec.maneuvers import pipeline_for
+from vdspec.models import open_model
+from vdspec.spec.model import Maneuver, Spec
+
+SCHEMA = "vdspec-results/1"
+
+
+def sha256_file(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def rel(path: Path, spec: Spec) -> str:
+    """A path as seen from the spec file's folder (stable whatever the working directory)."""
+    return Path(os.path.relpath(Path(path).resolve(), spec.path.parent)).as_posix()
+
+
+def _version(pkg: str) -> str | None:
+    try:
+        return metadata.version(pkg)
+    except metadata.PackageNotFoundError:
+        return None
+
+
+def _error_checks(maneuver: Maneuver, message: str) -> list[dict]:
+    checks = []
+    for c in maneuver.criteria:
+        for s in c.signals:
+            for comparison in c.compare:
+                checks.append({
+                    "node": f"{maneuver.id}::{c.id}::{s}::{comparison}", "criterion": c.id,
+                    "title": c.title, "verifies": list(c.verifies), "metric": c.metric,
+                    "metric_title": c.metric, "signal": s, "comparison": comparison, "unit": None,
+                    "experiment": None, "allowance": None, "bounds": None, "simulation": None,
+                    "error": None, "verdict": "ERROR", "message": message, "edz": None})
+    return checks
+
+
+def analyse_maneuver(spec: Spec, maneuver: Maneuver) -> dict:
+    """Results-document part of one maneuver; a user error becomes ERROR checks with its text."""
+    entry = catalog_entry(maneuver.type)
+    head = {
+        "id": maneuver.id, "type": maneuver.type, "title": maneuver.title,
+        "standard": entry.standard,
+        "classification": {k: ", ".join(getattr(entry, k)) for k in ("input", "domain", "application", "response")},
+        "analysis": _plain(dict(maneuver.analysis)), "error": None,
+    }
+    try:
+        with open_model(spec.model) as model:
+            part = pipeline_for(maneuver.type)(spec, maneuver, model)
+    except VdspecError as exc:
+        text = str(exc)
+        return {**head, "error": text, "runs": [], "average": {}, "signals": {}, "series": {},
+                "mvw": {}, "checks": _error_checks(maneuver, text)}
+    for run in part["runs"]:
+        run["path"] = rel(run["path"], spec)
+    return {**head, **part}
+
+
+def validate(spec: Spec) -> dict:
+    """Analyse every maneuver of the spec and assemble the results document."""
+    maneuvers = [analyse_maneuver(spec, m) for m in spec.maneuvers]
+    checks = [c for m in maneuvers for c in m["checks"]]
+    requirements = trace.requirement_status(spec, checks)
+    real_events = trace.real_event_status(spec, requirements)
+    counts = {v: sum(c["verdict"] == v for c in checks) for v in ("PASS", "FAIL", "ERROR")}
+    req_counts = {s: sum(r["status"] == s for r in requirements)
+                  for s in ("PASS", "FAIL", "ERROR", "NOT COVERED", "WAIVED")}
+    model_path = spec.model.path
+    doc = {
+        "schema": SCHEMA,
+        "vdspec_version": vdspec.__version__,
+        "spec": {"path": spec.display_path, "sha256": spec.sha256, "version": spec.version},
+        "project": {"name": spec.project.name, "purpose": spec.project.purpose,
+                    "confidence": spec.project.confidence},
+        "provenance": {
+            "vdspec_version": vdspec.__version__,
+            "spec": {"path": spec.display_path, "sha256": spec.sha256},
+            "data": [{"path": rel(p, spec), "sha256": sha256_file(p)}
+                     for m in spec.maneuvers for p in m.runs],
+            "model": {"kind": spec.model.kind, "path": rel(model_path, spec),
+                      "sha256": sha256_file(model_path) if Path(model_path).exists() else None,
+                      "interface": getattr(spec.model, "interface", None)},
+            "libraries": {name: _version(name) for name in ("numpy", "scipy", "fmpy")},
+        },
+        "real_events": real_events,
+        "requirements": requirements,
+        "maneuvers": maneuvers,
+        "summary": {"checks": len(checks), "passed": counts["PASS"], "failed": counts["FAIL"],
+                    "errors": counts["ERROR"], "requirements": req_counts},
+    }
+    return _plain(doc)
+
+
+def _plain(obj, key: str = ""):
+    """JSON-ready copy: numpy to Python, NaN/inf to None, paths to text, series rounded."""
+    if isinstance(obj, dict):
+        return {str(k): _plain(v, str(k)) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v, key) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return [_plain(float(v)) for v in obj.tolist()]
+    if isinstance(obj, (np.floating, float)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (np.bool_,)):
+        return bool(obj)
+    if isinstance(obj, Path):
+        return obj.as_posix()
+    return obj
+
+
+def results_json(doc: dict) -> str:
+    """Serialise the results document: sorted keys, 12 significant digits, trailing newline."""
+    return json.dumps(_round(doc), sort_keys=True, indent=1, allow_nan=False) + "\n"
+
+
+def _round(obj):
+    if isinstance(obj, float):
+        return float(f"{obj:.12g}")
+    if isinstance(obj, dict):
+        return {k: _round(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_round(v) for v in obj]
+    return obj
+
+
+def write_json(doc: dict, path: Path) -> Path:
+    """Write the results JSON atomically (never a half-written file)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(results_json(doc), encoding="utf-8")
+    os.replace(tmp, path)
+    return path
