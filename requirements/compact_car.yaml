@@ -44,7 +44,7 @@ requirements:
     title: Damping of the transient response
     text: >-
       Peak values lie within the measured interval plus 10 %, overshoot ratios within the
-      interval plus 10 % of the part above 1.
+      interval plus 10 % of the part above 1 or within 0.1 of it.
     derived_from: [RE-1]
   - id: REQ-5
     title: Time histories inside the experimental data zone
@@ -137,7 +137,9 @@ maneuvers:
         verifies: [REQ-4]
         metric: overshoot_ratio
         signals: [yaw_rate, lateral_acceleration]
-        allowance: 10 %
+        # the seed's criterion: inside the interval plus 10 % of the part above 1, or within
+        # 0.1 (10 %) absolute (section 4.3.2)
+        allowance: {any_of: [10 %, 0.1]}
       - id: C-SETTLING
         title: Settling time (5 % band)
         verifies: [REQ-6]

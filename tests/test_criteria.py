@@ -34,10 +34,24 @@ def test_average_of_metrics_matches_scipy_interval_plus_allowance():
 
 def test_overshoot_percentage_works_on_the_part_above_one():
     exp = np.array([1.13, 1.12, 1.14, 1.13])
-    result = crit.average_of_metrics(exp, [1.13], Allowance("percent", 0.10, "10 %"), "overshoot_ratio", 0.95)
+    result = crit.average_of_metrics(exp, [1.13] * 4, Allowance("percent", 0.10, "10 %"), "overshoot_ratio", 0.95)
     assert result.allowance["width"] == pytest.approx(0.10 * (exp.mean() - 1.0))
-    absolute = crit.average_of_metrics(exp, [1.13], Allowance("absolute", 0.10, "0.1"), "overshoot_ratio", 0.95)
+    absolute = crit.average_of_metrics(exp, [1.13] * 4, Allowance("absolute", 0.10, "0.1"), "overshoot_ratio", 0.95)
     assert absolute.allowance["width"] == pytest.approx(0.10)
+
+
+def test_seed_table_4_9_overshoot_passes_with_either_allowance():
+    # seed table 4.9, lateral acceleration: mean 1.131, CI [1.069, 1.192], simulation 1.042.
+    # 10 % of the part above 1 alone rejects it (1.042 < 1.069 - 0.013); the seed's criterion is
+    # "either the augmented CI or 10 % absolute error" (4.3.2), under which it passes.
+    either = Allowance("any_of", 0.0, "any of 10 %, 0.1",
+                       (Allowance("percent", 0.10, "10 %"), Allowance("absolute", 0.10, "0.1")))
+    assert crit.allowance_width(either, 1.131, "overshoot_ratio") == pytest.approx(0.10)
+    assert crit.allowance_width(Allowance("percent", 0.10, "10 %"), 1.131, "overshoot_ratio") == pytest.approx(0.0131)
+    exp = 1.131 + np.array([-0.07, -0.035, 0.0, 0.035, 0.07, -0.05, 0.05, -0.02, 0.02, 0.0])
+    assert crit.average_of_metrics(exp, [1.042] * 10, either, "overshoot_ratio", 0.95).verdict == crit.PASS
+    only_pct = crit.average_of_metrics(exp, [1.042] * 10, either.parts[0], "overshoot_ratio", 0.95)
+    assert only_pct.verdict == crit.FAIL
 
 
 def test_metrics_of_average_uses_the_allowance_only():
@@ -51,8 +65,15 @@ def test_undefined_metrics_are_errors_or_failures_with_reasons():
     nan = float("nan")
     too_few = crit.average_of_metrics([0.3, nan, nan], [0.3], PCT5, "peak_time", 0.95)
     assert too_few.verdict == crit.ERROR and "defined in 1 of 3" in too_few.message
-    no_sim = crit.average_of_metrics([0.3, 0.31, 0.32], [nan, nan], PCT5, "peak_time", 0.95)
-    assert no_sim.verdict == crit.FAIL and "simulation has no peak_time" in no_sim.message
+    no_sim = crit.average_of_metrics([0.3, 0.31, 0.32], [nan, nan, nan], PCT5, "peak_time", 0.95)
+    assert no_sim.verdict == crit.FAIL and "simulation has no peak_time in 3 of the 3 runs" in no_sim.message
+    # a simulated run without a value is not dropped: that would bias the mean
+    partly = crit.average_of_metrics([0.3, 0.31, 0.32], [0.31, nan, 0.31], PCT5, "peak_time", 0.95)
+    assert partly.verdict == crit.FAIL and "in 1 of the 3 runs" in partly.message
+    assert partly.simulation == {"value": pytest.approx(0.31), "n": 2}
+    # runs without an experimental value are left out of both sides
+    skipped = crit.average_of_metrics([0.3, nan, 0.32, 0.31], [0.31, nan, 0.31, 0.31], PCT5, "peak_time", 0.95)
+    assert skipped.verdict == crit.PASS and skipped.experiment["n"] == 3
     assert crit.metrics_of_average(nan, 0.3, PCT5, "peak_time").verdict == crit.ERROR
     assert crit.metrics_of_average(0.3, nan, PCT5, "peak_time").verdict == crit.FAIL
 
@@ -75,7 +96,7 @@ def test_edz_check_excludes_the_transitional_zone():
 @given(st.integers(min_value=3, max_value=40), st.integers(min_value=0, max_value=10_000))
 def test_interval_is_scipy_interval_for_any_number_of_runs(n, seed):
     x = np.random.default_rng(seed).normal(0.28, 0.01, n)
-    result = crit.average_of_metrics(x, [0.28], None, "steady_state_gain", 0.95)
+    result = crit.average_of_metrics(x, [0.28] * n, None, "steady_state_gain", 0.95)
     lo, hi = stats.t.interval(0.95, n - 1, loc=x.mean(), scale=stats.sem(x))
     assert result.bounds["lower"] == pytest.approx(lo, rel=1e-10)
     assert result.bounds["upper"] == pytest.approx(hi, rel=1e-10)

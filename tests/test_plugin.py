@@ -38,7 +38,7 @@ def test_collects_one_item_per_criterion_signal_comparison(project):
 def test_true_model_passes_every_check(project):
     result = project.runpytest("--vd-spec", "spec.yaml", "-q")
     result.assert_outcomes(passed=len(NODES))
-    result.stdout.fnmatch_lines(["*PASS*REQ-1*", "*7 checks not invalid, 0 invalid*"])
+    result.stdout.fnmatch_lines(["*PASS*REQ-1*", "*all 7 checks of the document: 7 not invalid, 0 invalid*"])
 
 
 def test_wrong_model_fails_with_the_seed_table(pytester):
@@ -126,3 +126,11 @@ def test_crashing_model_fails_items_with_its_message(project):
     out = result.stdout.str()
     assert "ZeroDivisionError" in out and "ERROR (not evaluated)" in out
     assert "Traceback" not in out
+
+
+def test_unwritable_report_path_is_a_clear_error(project):
+    # the parent "folder" is a file: nothing can be written below it
+    result = project.runpytest("--vd-spec", "spec.yaml", "--vd-json", "spec.yaml/r.json", "-q")
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    out = result.stdout.str()
+    assert "cannot write the results JSON to spec.yaml/r.json" in out and "Traceback" not in out

@@ -15,6 +15,8 @@ from pathlib import Path
 
 import pytest
 
+from vdspec.files import OutputError
+
 from vdspec.errors import VdspecError
 from vdspec.report import html as report_html
 from vdspec.report import render_html, rollup, svg, validate_results, write_html
@@ -319,7 +321,7 @@ def test_failed_write_removes_the_temp_file(doc, tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(os, "replace", fail)
-    with pytest.raises(OSError):
+    with pytest.raises(OutputError, match="cannot write the HTML report to .*report.html: disk full"):
         write_html(doc, target)
     assert target.read_text(encoding="utf-8") == "previous report"
     assert [p.name for p in tmp_path.iterdir()] == ["report.html"]

@@ -41,6 +41,8 @@ def allowance_width(allowance: Allowance | None, reference: float, metric: str) 
     """
     if allowance is None:
         return 0.0
+    if allowance.kind == "any_of":
+        return max(allowance_width(part, reference, metric) for part in allowance.parts)
     if allowance.kind == "percent" and metric == "overshoot_ratio":
         return abs(reference - 1.0) * allowance.value
     return allowance.width(reference)
@@ -96,10 +98,15 @@ def _error_comparison(message: str, experiment: dict | None = None, sim: dict | 
 
 def average_of_metrics(exp_values, sim_values, allowance: Allowance | None, metric: str,
                        confidence: float) -> Comparison:
-    """Seed tables 4.3/4.5/4.7/4.9: simulation mean inside the experimental CI +- allowance."""
+    """Seed tables 4.3/4.5/4.7/4.9: simulation mean inside the experimental CI +- allowance.
+
+    `exp_values` and `sim_values` are per run, in the same order. Runs where the experiment has
+    no value are left out of both; a simulated run without a value where its experiment has one
+    is a FAIL: dropping it would bias the simulated mean.
+    """
     exp_all = np.asarray(exp_values, dtype=float)
+    sim_all = np.asarray(sim_values, dtype=float)
     exp = _finite(exp_all)
-    sim = _finite(sim_values)
     n_runs = exp_all.size
     undefined = n_runs - exp.size
     note = f" ({undefined} of {n_runs} experimental runs have no value)" if undefined else ""
@@ -115,17 +122,19 @@ def average_of_metrics(exp_values, sim_values, allowance: Allowance | None, metr
     width = allowance_width(allowance, ci.mean, metric)
     lower, upper = ci.lower - width, ci.upper + width
     bounds = {"lower": lower, "upper": upper}
-    if sim.size == 0:
-        return Comparison(experiment, _allowance_doc(allowance, width), bounds,
-                          {"value": None, "n": 0}, None, FAIL,
-                          f"the simulation has no {metric} in any run while the experiment has{note}")
-    sim_mean = float(np.mean(sim))
+    paired = np.isfinite(exp_all)
+    sim = sim_all[paired & np.isfinite(sim_all)]
+    missing = int(np.sum(paired & ~np.isfinite(sim_all)))
+    sim_doc = {"value": float(np.mean(sim)) if sim.size else None, "n": int(sim.size)}
+    errors = _errors(sim_doc["value"], ci.mean) if sim.size else None
+    if missing:
+        return Comparison(experiment, _allowance_doc(allowance, width), bounds, sim_doc, errors, FAIL,
+                          f"the simulation has no {metric} in {missing} of the {exp.size} runs whose "
+                          f"experiment has one{note}")
+    sim_mean = sim_doc["value"]
     ok = lower <= sim_mean <= upper
-    sim_note = (f" ({len(np.asarray(sim_values)) - sim.size} simulated runs have no value)"
-                if sim.size < len(np.asarray(sim_values)) else "")
-    return Comparison(experiment, _allowance_doc(allowance, width), bounds,
-                      {"value": sim_mean, "n": int(sim.size)}, _errors(sim_mean, ci.mean),
-                      PASS if ok else FAIL, (_outside_message(sim_mean, lower, upper) + note + sim_note).strip())
+    return Comparison(experiment, _allowance_doc(allowance, width), bounds, sim_doc, errors,
+                      PASS if ok else FAIL, (_outside_message(sim_mean, lower, upper) + note).strip())
 
 
 def metrics_of_average(exp_value: float, sim_value: float, allowance: Allowance | None,

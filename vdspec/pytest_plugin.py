@@ -19,6 +19,7 @@ import pytest
 
 from vdspec.criteria import VERDICT_MEANING
 from vdspec.errors import VdspecError
+from vdspec.spec.model import node_id
 
 
 def pytest_addoption(parser):
@@ -65,7 +66,7 @@ class SpecFile(pytest.File):
     """A simulation requirements document; validation runs once, on first use."""
 
     _doc: dict | None = None
-    _error: VdspecError | None = None
+    _error: Exception | None = None
 
     def collect(self):
         from vdspec.spec import load_spec
@@ -79,7 +80,13 @@ class SpecFile(pytest.File):
         if self._doc is None:
             from vdspec.results import validate
 
-            self._doc = validate(self.spec)
+            if self._error is not None:  # a bug already reported by the first item: not again
+                raise self._error
+            try:
+                self._doc = validate(self.spec)
+            except Exception as exc:
+                self._error = exc
+                raise
             self._checks = {c["node"]: c for m in self._doc["maneuvers"] for c in m["checks"]}
         return self._doc
 
@@ -143,7 +150,7 @@ class CheckItem(pytest.Item):
         self.criterion = criterion
         self.signal = signal
         self.spec_file: SpecFile = self.getparent(SpecFile)
-        self.node = f"{criterion.maneuver}::{criterion.id}::{signal}::{self.name}"
+        self.node = node_id(criterion, signal, self.name)
         self.user_properties.append(("requirements", ",".join(criterion.verifies)))
         for rid in criterion.verifies:
             self.user_properties.append(("requirement", rid))
@@ -236,22 +243,52 @@ def _targets(option: str | None, files: list[SpecFile], suffix: str) -> list[tup
     return [(f, out / f"{f.path.stem}{suffix}") for f in files]
 
 
+class _Detached:
+    """A spec validated outside collection: on an xdist controller, which collects nothing."""
+
+    def __init__(self, path: Path):
+        from vdspec.spec import load_spec
+
+        self.path = path
+        self.spec = load_spec(path)
+        self._doc = None
+
+    def results(self) -> dict:
+        if self._doc is None:
+            from vdspec.results import validate
+
+            self._doc = validate(self.spec)
+        return self._doc
+
+
 def pytest_sessionfinish(session, exitstatus):
     config = session.config
     if hasattr(config, "workerinput"):
         return  # xdist worker: the controller writes the files
     files = getattr(config, "_vdspec_files", [])
-    for f, path in _targets(config.getoption("vd_json"), files, ".json"):
-        from vdspec.results import write_json
+    wanted = config.getoption("vd_json") or config.getoption("vd_report")
+    try:
+        if wanted and not files and config.pluginmanager.hasplugin("dsession"):
+            files = config._vdspec_files = [_Detached(p) for p in config._vdspec_specs.values()]
+        for f, path in _targets(config.getoption("vd_json"), files, ".json"):
+            from vdspec.results import write_json
 
-        write_json(f.results(), path)
-    for f, path in _targets(config.getoption("vd_report"), files, ".html"):
-        from vdspec.report import write_html
+            write_json(f.results(), path)
+        for f, path in _targets(config.getoption("vd_report"), files, ".html"):
+            from vdspec.report import write_html
 
-        write_html(f.results(), path)
+            write_html(f.results(), path)
+    except VdspecError as exc:
+        config._vdspec_output_error = exc
+        session.exitstatus = pytest.ExitCode.USAGE_ERROR
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    error = getattr(config, "_vdspec_output_error", None)
+    if error is not None:
+        terminalreporter.section("vdspec: output not written", red=True)
+        terminalreporter.write_line(str(error))
+        return
     files = [f for f in getattr(config, "_vdspec_files", []) if f._doc is not None]
     for f in files:
         doc = f._doc
@@ -259,8 +296,8 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
         for r in doc["requirements"]:
             terminalreporter.write_line(f"{r['status']:<12} {r['id']:<10} {r['title']}")
         s = doc["summary"]
-        terminalreporter.write_line(f"{s['passed']} checks not invalid, {s['failed']} invalid, "
-                                    f"{s['errors']} not evaluated")
+        terminalreporter.write_line(f"all {s['checks']} checks of the document: {s['passed']} not invalid, "
+                                    f"{s['failed']} invalid, {s['errors']} not evaluated")
     for opt, label in (("vd_json", "results JSON"), ("vd_report", "report")):
         for _, path in _targets(config.getoption(opt), getattr(config, "_vdspec_files", []),
                                 ".json" if opt == "vd_json" else ".html"):

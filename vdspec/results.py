@@ -20,9 +20,10 @@ import vdspec
 from vdspec import trace
 from vdspec.catalog import catalog_entry
 from vdspec.errors import VdspecError
+from vdspec.files import write_atomic
 from vdspec.maneuvers import pipeline_for
 from vdspec.models import open_model
-from vdspec.spec.model import Maneuver, Spec
+from vdspec.spec.model import Maneuver, Spec, node_id
 
 SCHEMA = "vdspec-results/1"
 
@@ -53,7 +54,7 @@ def _error_checks(maneuver: Maneuver, message: str) -> list[dict]:
         for s in c.signals:
             for comparison in c.compare:
                 checks.append({
-                    "node": f"{maneuver.id}::{c.id}::{s}::{comparison}", "criterion": c.id,
+                    "node": node_id(c, s, comparison), "criterion": c.id,
                     "title": c.title, "verifies": list(c.verifies), "metric": c.metric,
                     "metric_title": c.metric, "signal": s, "comparison": comparison, "unit": None,
                     "experiment": None, "allowance": None, "bounds": None, "simulation": None,
@@ -105,7 +106,8 @@ def validate(spec: Spec) -> dict:
                      for m in spec.maneuvers for p in m.runs],
             "model": {"kind": spec.model.kind, "path": rel(model_path, spec),
                       "sha256": sha256_file(model_path) if Path(model_path).exists() else None,
-                      "interface": getattr(spec.model, "interface", None)},
+                      "interface": getattr(spec.model, "interface", None),
+                      "parameters": {k: spec.model.parameters[k] for k in sorted(spec.model.parameters)}},
             "libraries": {name: _version(name) for name in ("numpy", "scipy", "fmpy")},
         },
         "real_events": real_events,
@@ -154,9 +156,4 @@ def _round(obj):
 
 def write_json(doc: dict, path: Path) -> Path:
     """Write the results JSON atomically (never a half-written file)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(results_json(doc), encoding="utf-8")
-    os.replace(tmp, path)
-    return path
+    return write_atomic(path, results_json(doc), "results JSON")

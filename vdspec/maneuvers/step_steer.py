@@ -29,9 +29,8 @@ from vdspec.metrics import METRICS
 from vdspec.models import ModelRunner
 from vdspec.signals.align import align, common_grid
 from vdspec.signals.filters import lowpass
-from vdspec.signals.steady_state import steady_state_intervals
 from vdspec.signals.step import reference_time, step_levels
-from vdspec.spec.model import Criterion, Maneuver, Spec
+from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
 from vdspec.stats import edz, mvw
 
 STEERING = "steering_wheel_angle"
@@ -58,19 +57,6 @@ class RunPrep:
     spans: Spans
 
 
-def _containing(intervals, t0: float, gap: float) -> tuple[float, float]:
-    """The steady region around time t0: accepted intervals that overlap or touch (closer
-    than `gap`) merged, then the merged region that contains t0 (or is closest to it)."""
-    merged: list[list[float]] = []
-    for a, b in sorted(intervals):
-        if merged and a <= merged[-1][1] + gap:
-            merged[-1][1] = max(merged[-1][1], b)
-        else:
-            merged.append([a, b])
-    best = min(merged, key=lambda iv: 0.0 if iv[0] <= t0 <= iv[1] else min(abs(iv[0] - t0), abs(iv[1] - t0)))
-    return best[0], best[1]
-
-
 def prepare_run(run: Run, analysis: dict) -> RunPrep:
     """Steps 1 of the pipeline: levels, reference time and steady spans of one run."""
     ss = analysis["steady_state"]
@@ -80,10 +66,6 @@ def prepare_run(run: Run, analysis: dict) -> RunPrep:
         t_ref = reference_time(t, u, levels)
     except AnalysisError as exc:
         raise AnalysisError(f"run {run.name} ({run.path}): {exc.message}", hint=exc.hint) from None
-    intervals = steady_state_intervals(t, u, window=ss["window"], increment=ss["increment"],
-                                       confidence=ss["confidence"])
-    gap = 1.5 * float(np.median(np.diff(t)))
-    initial_start = _containing(intervals, levels.initial_end, gap)[0]
     steady_after, end = float(analysis["steady_after"]), float(analysis["window"][1])
     end = min(end, float(t[-1]) - t_ref)
     if end - steady_after < ss["window"]:
@@ -93,7 +75,7 @@ def prepare_run(run: Run, analysis: dict) -> RunPrep:
             f"steady-state window ({ss['window']:g} s)",
             hint="record longer after the step, extend analysis.window, or lower analysis.steady_after")
     return RunPrep(run, t_ref, levels.initial, levels.final,
-                   Spans((initial_start - t_ref, levels.initial_end - t_ref), (steady_after, end)))
+                   Spans((levels.initial_start - t_ref, levels.initial_end - t_ref), (steady_after, end)))
 
 
 def _span_mean(t: np.ndarray, y: np.ndarray, span: tuple[float, float]) -> float:
@@ -150,6 +132,7 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
         raise AnalysisError(f"maneuver {maneuver.id}: {len(runs)} run found, an interval needs at least 2",
                             hint="add runs or widen the runs: pattern")
     preps = [prepare_run(r, analysis) for r in runs]
+    _check_directions(maneuver, preps)
     sims = [_simulate(model, spec, p) for p in preps]
     signals = sorted({s for c in maneuver.criteria for s in c.signals})
     outputs = [_filtered(p.run.signals, signals, dt, analysis.get("lowpass")) for p in preps]
@@ -176,6 +159,7 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
     common = preps[0].spans
     for p in preps[1:]:
         common = common.intersect(p.spans)
+    until = float(analysis["steady_after"])
     u_avg = np.mean(u_rows, axis=0)
     averages = {key: np.mean(m, axis=0) for key, m in rows.items()}
 
@@ -192,10 +176,11 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
             v = {"experiment": [], "simulation": []}
             for i, p in enumerate(preps):
                 for src in ("experiment", "simulation"):
-                    val = _metric_value(c.metric, dict(c.options), grid, rows[(src, s)][i], u_rows[i], p.spans)
+                    val = _metric_value(c.metric, _options(c, until), grid, rows[(src, s)][i], u_rows[i],
+                                        p.spans)
                     v[src].append(val)
                     per_run[i][src][s][key] = _json_num(val)
-            avg = {src: _metric_value(c.metric, dict(c.options), grid, averages[(src, s)], u_avg, common)
+            avg = {src: _metric_value(c.metric, _options(c, until), grid, averages[(src, s)], u_avg, common)
                    for src in ("experiment", "simulation")}
             for src in avg:
                 average[src][s][key] = _json_num(avg[src])
@@ -226,7 +211,8 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
         "average": average,
         "signals": {s: _signal_doc(s) for s in [STEERING, *signals]},
         "series": series,
-        "mvw": {s: _peak_mvw(grid, rows, averages, preps, s, confidence) for s in signals},
+        "mvw": {s: _peak_mvw(grid, rows, averages, preps, common, s, confidence,
+                             _peak_options(maneuver, s, until)) for s in signals},
         "checks": checks,
     }
 
@@ -239,40 +225,70 @@ def _filtered(values: dict, signals: list[str], dt: float, settings) -> dict:
             for s in signals if s in values}
 
 
-def _peak_mvw(grid, rows, averages, preps, signal, confidence) -> dict | None:
+def _peak_mvw(grid, rows, averages, preps, common: Spans, signal, confidence, options: dict) -> dict | None:
     """Metric validity window of the peak (seed fig. 4.7): CI box of the runs' peak time and value."""
-    times, peaks = [], []
-    for i, p in enumerate(preps):
-        y = rows[("experiment", signal)][i]
-        y0, yss = _span_mean(grid, y, p.spans.initial), _span_mean(grid, y, p.spans.final)
+    peak_time, peak_value = METRICS["peak_time"].func, METRICS["peak_value"].func
+
+    def peak(y: np.ndarray, spans: Spans) -> tuple[float, float]:
+        y0, yss = _span_mean(grid, y, spans.initial), _span_mean(grid, y, spans.final)
         sel = np.isfinite(y)
-        times.append(METRICS["peak_time"].func(grid[sel], y[sel], y0, yss))
-        peaks.append(METRICS["peak_value"].func(grid[sel], y[sel], y0, yss))
-    times, peaks = np.asarray(times, float), np.asarray(peaks, float)
-    ok = np.isfinite(times) & np.isfinite(peaks)
+        return (peak_time(grid[sel], y[sel], y0, yss, **options),
+                peak_value(grid[sel], y[sel], y0, yss, **options))
+
+    found = np.array([peak(rows[("experiment", signal)][i], p.spans) for i, p in enumerate(preps)], float)
+    ok = np.isfinite(found).all(axis=1)
     if ok.sum() < 2:
         return None
-    box = mvw(times[ok], peaks[ok], confidence)
-    common = preps[0].spans
-    for p in preps[1:]:
-        common = common.intersect(p.spans)
-    y = averages[("simulation", signal)]
-    y0, yss = _span_mean(grid, y, common.initial), _span_mean(grid, y, common.final)
-    sel = np.isfinite(y)
+    box = mvw(found[ok, 0], found[ok, 1], confidence)
+    t_sim, v_sim = peak(averages[("simulation", signal)], common)
     return {
         "metric": "peak",
         "t": {"mean": box.t.mean, "lower": box.t.lower, "upper": box.t.upper},
         "value": {"mean": box.value.mean, "lower": box.value.lower, "upper": box.value.upper},
         "n": int(ok.sum()),
-        "simulation": {"t": _json_num(METRICS["peak_time"].func(grid[sel], y[sel], y0, yss)),
-                       "value": _json_num(METRICS["peak_value"].func(grid[sel], y[sel], y0, yss))},
+        "simulation": {"t": _json_num(t_sim), "value": _json_num(v_sim)},
     }
+
+
+PEAK_METRICS = ("peak_time", "peak_value", "overshoot_ratio")
+
+
+def _options(c: Criterion, until: float) -> dict:
+    """A criterion's metric options; peaks are searched only in the transient, before
+    `analysis.steady_after` ("the first maximum before it is settled", seed 4.3.1)."""
+    options = dict(c.options)
+    if c.metric in PEAK_METRICS:
+        options["until"] = until
+    return options
+
+
+def _peak_options(maneuver: Maneuver, signal: str, until: float) -> dict:
+    """Peak options for the MVW: those of the first peak criterion on this signal, if any."""
+    for c in maneuver.criteria:
+        if c.metric in PEAK_METRICS and signal in c.signals:
+            return _options(c, until)
+    return {"until": until}
+
+
+def _check_directions(maneuver: Maneuver, preps: list[RunPrep]) -> None:
+    """All runs of one maneuver must step the same way: averaging a left and a right turn
+    would cancel the responses."""
+    signs = [np.sign(p.final_level - p.initial_level) for p in preps]
+    majority = 1.0 if signs.count(1.0) >= signs.count(-1.0) else -1.0
+    odd = [p.run.name for p, sign in zip(preps, signs) if sign != majority]
+    if odd:
+        turn = {1.0: "positive", -1.0: "negative"}
+        raise AnalysisError(
+            f"maneuver {maneuver.id}: runs {', '.join(odd)} step the steering-wheel angle "
+            f"{turn[-majority]}ly while the others step it {turn[majority]}ly; runs of different "
+            "directions cannot be averaged",
+            hint="put left and right turns into two maneuvers")
 
 
 def _check(c: Criterion, signal: str, comparison: str, values, grid, rows, averages, confidence) -> dict:
     allowance = c.allowance.get(comparison)
     head = {
-        "node": f"{c.maneuver}::{c.id}::{signal}::{comparison}",
+        "node": node_id(c, signal, comparison),
         "criterion": c.id,
         "title": c.title,
         "verifies": list(c.verifies),

@@ -149,15 +149,16 @@ def rise_time(t, y, y0: float, yss: float, low: float = 0.1, high: float = 0.9) 
     return _interp(t, z, k - 1, high) - _interp(t, z, j, low)
 
 
-def _peak(t, y, y0, yss, hysteresis: float = 0.01) -> tuple[float, float]:
+def _peak(t, y, y0, yss, hysteresis: float = 0.01, until: float = math.inf) -> tuple[float, float]:
     """(time, z) of the first maximum: the largest z of the first lobe above 1, parabola-refined.
 
-    The lobe runs from the first exceedance of 1 to the first return below 1 - hysteresis."""
+    The lobe runs from the first exceedance of 1 to the first return below 1 - hysteresis; it
+    must start no later than ``until`` (the end of the transient)."""
     tz = _normalise(t, y, y0, yss)
     if tz is None:
         return _NAN, _NAN
     t, z = tz
-    above = np.flatnonzero(z > 1.0)
+    above = np.flatnonzero((z > 1.0) & (t <= until))
     if above.size == 0:
         return _NAN, _NAN  # overdamped: no overshoot, no peak (seed 4.3.1)
     k1 = int(above[0])
@@ -182,28 +183,33 @@ def _peak(t, y, y0, yss, hysteresis: float = 0.01) -> tuple[float, float]:
     return float(t[k] + x), float(b + slope * x + curv * x * x)
 
 
-def peak_time(t, y, y0: float, yss: float, hysteresis: float = 0.01) -> float:
+def peak_time(t, y, y0: float, yss: float, hysteresis: float = 0.01,
+              until: float = math.inf) -> float:
     """ISO 7401 peak response time t_p: time of the first maximum, the largest z in the first
     lobe above 1 (from the first exceedance of 1 to the first return below 1 - ``hysteresis``,
     a fraction of the step, 1 % by default, so that noise at the crossing does not end it; a
-    lobe whose maximum stays below 1 + ``hysteresis`` is no peak),
+    lobe whose maximum stays below 1 + ``hysteresis`` is no peak, and a lobe that starts after
+    ``until`` — the end of the transient, in the pipeline ``analysis.steady_after`` — is not
+    the first maximum "before it is settled", seed 4.3.1),
     refined by a parabola through the 3 samples around the discrete maximum (sub-sample
     accuracy). NaN without overshoot (overdamped, seed 4.3.1) or if the maximum is the first
     or last sample (the record ends while still rising: the peak is not observed)."""
-    return _peak(t, y, y0, yss, hysteresis)[0]
+    return _peak(t, y, y0, yss, hysteresis, until)[0]
 
 
-def peak_value(t, y, y0: float, yss: float, hysteresis: float = 0.01) -> float:
+def peak_value(t, y, y0: float, yss: float, hysteresis: float = 0.01,
+               until: float = math.inf) -> float:
     """Output value at the peak (same definition as `peak_time`), in the output's unit,
     e.g. -0.445 g for a right turn (seed table 4.9); NaN without overshoot."""
-    zp = _peak(t, y, y0, yss, hysteresis)[1]
+    zp = _peak(t, y, y0, yss, hysteresis, until)[1]
     return _NAN if math.isnan(zp) else float(y0 + zp * (yss - y0))
 
 
-def overshoot_ratio(t, y, y0: float, yss: float, hysteresis: float = 0.01) -> float:
+def overshoot_ratio(t, y, y0: float, yss: float, hysteresis: float = 0.01,
+                    until: float = math.inf) -> float:
     """Maximum overshoot ratio M_os = (y_peak - y0) / (yss - y0), e.g. 1.13 (seed 4.3.1,
     table 4.9); NaN without overshoot."""
-    return _peak(t, y, y0, yss, hysteresis)[1]
+    return _peak(t, y, y0, yss, hysteresis, until)[1]
 
 
 def settling_time(t, y, y0: float, yss: float, band: float = 0.05) -> float:

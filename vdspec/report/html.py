@@ -18,11 +18,9 @@ Public API:
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
 import re
-import tempfile
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
@@ -943,28 +941,9 @@ def write_html(doc: Mapping, path: str | os.PathLike) -> Path:
     temporary file in the target directory and moved over the target with `os.replace`, so a
     reader never sees a half-written report and a failed render leaves the old one untouched.
     """
-    target = Path(path)
-    text = render_html(doc)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(text.encode("utf-8"))
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, target)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-    with contextlib.suppress(OSError):  # make the rename durable where the platform allows it
-        dfd = os.open(target.parent, os.O_RDONLY)
-        try:
-            os.fsync(dfd)
-        finally:
-            os.close(dfd)
-    return target
+    from vdspec.files import write_atomic
+
+    return write_atomic(path, render_html(doc), "HTML report")
 
 
 # --------------------------------------------------------------------------- schema check

@@ -21,7 +21,7 @@ def lowpass(y: np.ndarray, dt: float, cutoff: float, order: int = 2) -> np.ndarr
     if not 0.0 < cutoff < nyquist:
         raise AnalysisError(f"filter cutoff {cutoff:g} Hz must lie between 0 and the Nyquist "
                             f"frequency {nyquist:g} Hz of the {dt:g} s grid",
-                            hint="lower analysis.filter.cutoff or the options.sample_time")
+                            hint="lower analysis.lowpass.cutoff or the options.sample_time")
     sos = signal.butter(int(order), cutoff / nyquist, output="sos")
     y = np.asarray(y, dtype=float)
     padlen = min(3 * (2 * len(sos) + 1) * 2, y.size - 1)

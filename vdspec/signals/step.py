@@ -24,6 +24,7 @@ class StepLevels:
     final: float  # mean of the first steady interval after the step (100 %)
     initial_end: float  # time of the last sample of that initial interval (s)
     final_start: float  # time of the first sample of that final interval (s)
+    initial_start: float = float("nan")  # time of the first sample of the initial interval (s)
 
 
 def _describe(t: np.ndarray, runs: np.ndarray, means: list[float], limit: int = 6) -> str:
@@ -72,9 +73,10 @@ def step_levels(t, u, window: float = 1.0, increment: float = 0.1, confidence: f
     changes = np.abs(np.diff(means)) if len(means) > 1 else np.zeros(0)
     if changes.size and changes.max() > 0 and changes.max() >= threshold:
         i = int(np.argmax(changes))
-        (a0, b0), (a1, b1) = runs[i], runs[i + 1]
+        (a0, b0), (a1, _) = runs[i], runs[i + 1]
         return StepLevels(initial=means[i], final=means[i + 1],
-                          initial_end=float(t[b0 - 1]), final_start=float(t[a1]))
+                          initial_end=float(t[b0 - 1]), final_start=float(t[a1]),
+                          initial_start=float(t[a0]))
 
     # No step between steady intervals: tell the user what is missing.
     found = _describe(t, runs, means)

@@ -284,7 +284,7 @@ def check_links(ctx: Context, registry, real_events, requirements, maneuvers) ->
             if verified_by.get(r.id):
                 ctx.warning(join(rpath, "waived"),
                             f"requirement {r.id} is waived but verified by "
-                            f"{', '.join(verified_by[r.id])}; its verdict is reported but not rolled up",
+                            f"{', '.join(verified_by[r.id])}; its checks decide its status, the waiver is only shown",
                             "remove waived: or the verifying criteria")
             continue
         if not verified_by.get(r.id) and ctx.links_complete:

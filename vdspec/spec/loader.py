@@ -17,7 +17,7 @@ import hashlib
 import os
 import re
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Iterable, Mapping
 
 from vdspec.errors import Location, Problem, SpecError
 from vdspec.spec import checks
@@ -682,6 +682,8 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
 
     channels = _channels(ctx, view)
     analysis = _analysis(ctx, view, entry, options, explicit)
+    if entry is not None and entry.type == "iso7401-step" and analysis:
+        _check_step_analysis(ctx, view.p("analysis"), analysis)
     criteria = tuple(_criterion(ctx, cv, mid, entry, registry)
                      for cv in view.items_list("criteria", MANEUVER_KEYS["criteria"]))
     if "criteria" in view and not criteria and not ctx.is_bad(view.p("criteria")):
@@ -769,6 +771,31 @@ def _analysis(ctx: Context, man: _View, entry, options: Mapping[str, Any],
     if view is not None:
         _merge(ctx, view, entry.defaults_text, result)
     return result
+
+
+def _check_step_analysis(ctx: Context, path: str, a: Mapping[str, Any]) -> None:
+    """Settings of iso7401-step that are each valid but do not fit together."""
+    w0, w1 = a["window"]
+    after, ss_window = a["steady_after"], a["steady_state"]["window"]
+    if w0 >= w1:
+        pass  # reported by the generic check of windows
+    elif not w0 < 0.0 < w1:
+        ctx.error(join(path, "window"), f"the analysis window [{w0:g} s, {w1:g} s] must contain the "
+                  "reference time 0: the initial level is taken before it, the final level after it",
+                  "e.g. window: [-1 s, 4 s]")
+    elif not 0.0 < after <= w1 - ss_window:
+        ctx.error(join(path, "steady_after"), f"steady_after {after:g} s must lie after the reference "
+                  f"time and leave at least one steady-state window ({ss_window:g} s) before the end "
+                  f"of the analysis window ({w1:g} s)", "e.g. steady_after: 1 s with window: [-1 s, 4 s]")
+    cutoff, order = a["lowpass"]["cutoff"], a["lowpass"]["order"]
+    nyquist = 0.5 / a["sample_time"]
+    if not 0.0 <= cutoff < nyquist:
+        ctx.error(join(path, "lowpass.cutoff"), f"the low-pass cutoff {cutoff:g} Hz must lie below the "
+                  f"Nyquist frequency {nyquist:g} Hz of the {a['sample_time']:g} s grid (0 Hz: no filter)",
+                  "e.g. lowpass: {cutoff: 5 Hz}")
+    if order != int(order) or not 1 <= order <= 8:
+        ctx.error(join(path, "lowpass.order"), f"the filter order must be a whole number from 1 to 8, "
+                  f"got {order:g}", "e.g. lowpass: {cutoff: 5 Hz, order: 2}")
 
 
 def _plain(value: Any) -> Any:
@@ -945,7 +972,7 @@ def _allowances(ctx: Context, view: _View, compare: tuple[str, ...], metric_info
     value = view.get("allowance")
     p = view.p("allowance")
     loc = view.data.value_loc("allowance")
-    if isinstance(value, MarkedDict):
+    if isinstance(value, MarkedDict) and "any_of" not in value:
         if compare == ("edz",):
             ctx.error(p, "metric edz takes one allowance, not a mapping per comparison",
                       "e.g. allowance: 5 %")
@@ -966,10 +993,41 @@ def _allowances(ctx: Context, view: _View, compare: tuple[str, ...], metric_info
     return {c: single for c in compare}
 
 
+def _any_of(ctx: Context, path: str, value: MarkedDict, metric_info, signals,
+            input_signal) -> Allowance | None:
+    """`{any_of: [10 %, 0.1]}`: the check passes inside any of the widened intervals (seed 4.3.2
+    on the overshoot ratio: "either the augmented 95 % confidence intervals ... or 10 % absolute
+    error"), i.e. inside the widest."""
+    example = "e.g. allowance: {any_of: [10 %, 0.1]}"
+    extra = [k for k in value if k != "any_of"]
+    if extra:
+        ctx.error(join(path, extra[0]), f"unknown key {extra[0]!r} beside any_of", example, key=True)
+        return None
+    items = value["any_of"]
+    if not isinstance(items, MarkedList) or len(items) < 2:
+        ctx.error(join(path, "any_of"), f"any_of takes a list of at least two allowances, got {_what(items)}",
+                  example)
+        return None
+    parts = []
+    for i, item in enumerate(items):
+        if isinstance(item, MarkedDict):
+            ctx.error(f"{join(path, 'any_of')}[{i}]", "any_of cannot nest", example)
+            return None
+        part = _allowance(ctx, f"{join(path, 'any_of')}[{i}]", item, items.item_loc(i), metric_info,
+                          signals, input_signal)
+        if part is None:
+            return None
+        parts.append(part)
+    text = "any of " + ", ".join(part.text for part in parts)
+    return Allowance("any_of", 0.0, text, tuple(parts))
+
+
 def _allowance(ctx: Context, path: str, value: Any, loc: Location, metric_info, signals,
                input_signal) -> Allowance | None:
     if value is None:
         return None
+    if isinstance(value, MarkedDict):
+        return _any_of(ctx, path, value, metric_info, signals, input_signal)
     if isinstance(value, str) and value.strip().endswith("%"):
         try:
             q = parse_quantity(value, path, loc, DIMENSIONLESS)

@@ -23,14 +23,18 @@ class Allowance:
     kind "absolute": `value` is in SI units of the metric (e.g. 0.05 for "0.05 s").
     kind "percent":  `value` is a fraction (0.05 for "5 %") of the reference value the
     criterion layer chooses (the experimental value; for overshoot_ratio the part above 1).
+    kind "any_of":   `parts` are alternatives; the widest one applies (seed 4.3.2, overshoot).
     """
 
-    kind: str  # "absolute" | "percent"
+    kind: str  # "absolute" | "percent" | "any_of"
     value: float
     text: str  # as written, e.g. "5 %"
+    parts: tuple["Allowance", ...] = ()  # for "any_of": passing inside any of them is enough
 
     def width(self, reference: float) -> float:
         """Half-width added to each side of the interval for a given reference value."""
+        if self.kind == "any_of":
+            return max(part.width(reference) for part in self.parts)
         if self.kind == "percent":
             return abs(reference) * self.value
         return self.value
@@ -146,3 +150,8 @@ class Spec:
 
     def criteria(self) -> tuple[Criterion, ...]:
         return tuple(c for m in self.maneuvers for c in m.criteria)
+
+
+def node_id(criterion: Criterion, signal: str, comparison: str) -> str:
+    """The id of one check: maneuver::criterion::signal::comparison (pytest node id without file)."""
+    return f"{criterion.maneuver}::{criterion.id}::{signal}::{comparison}"
