@@ -48,8 +48,10 @@ def test_wrong_model_fails_with_the_seed_table(pytester):
     result.stdout.fnmatch_lines([
         "*C-GAIN: Steady-state gain of yaw_rate, average of metrics (verifies REQ-1)*",
         "*Average of experimental metrics*",
-        "*Upper bound*",
-        "*Lower bound*",
+        "*Upper bound (95 % CI, n = 5)*",
+        "*Lower bound (95 % CI, n = 5)*",
+        "*Allowance*5 % = ±*",
+        "*Accepted range*…*",
         "*Average of simulation metrics*",
         "*Error percentage*%",
         "*Absolute error*",
@@ -93,16 +95,22 @@ def test_broken_yaml_is_a_collection_error_with_location(project):
     assert "Traceback" not in out
 
 
-def test_requirement_without_criterion_is_reported(pytester):
+def test_requirement_without_criterion_is_a_failing_coverage_item(pytester):
     synthetic.make_project(pytester.path, extra_requirements="""\
         - id: REQ-3
           title: Roll
           text: Roll gain within 10 %.
           derived_from: [RE-1]
         """)
-    result = pytester.runpytest("--vd-spec", "spec.yaml")
-    assert result.ret == pytest.ExitCode.INTERRUPTED
-    result.stdout.fnmatch_lines(["*REQ-3*verified by no criterion*"])
+    result = pytester.runpytest("--vd-spec", "spec.yaml", "--vd-report", "r.html", "-rf")
+    result.assert_outcomes(passed=len(NODES), failed=1)
+    result.stdout.fnmatch_lines(["*spec.yaml::coverage::REQ-3*", "*NOT COVERED*REQ-3*verified by no criterion*"])
+    assert "NOT COVERED" in (pytester.path / "r.html").read_text()
+
+
+def test_spec_named_as_a_test_path_needs_no_option(project):
+    result = project.runpytest("spec.yaml::STEP::C-GAIN", "--collect-only", "-q")
+    assert [line for line in result.outlines if "::" in line] == NODES[:4]
 
 
 def test_writes_json_and_report_once_per_session(project):
@@ -119,10 +127,10 @@ def test_writes_json_and_report_once_per_session(project):
     assert "<html" in (project.path / "out/r.html").read_text().lower()
 
 
-def test_crashing_model_fails_items_with_its_message(project):
+def test_crashing_model_makes_items_errors_with_its_message(project):
     (project.path / "model.py").write_text("def simulate(t, inputs, parameters):\n    return 1 / 0\n")
     result = project.runpytest("--vd-spec", "spec.yaml", "-q")
-    result.assert_outcomes(failed=len(NODES))
+    result.assert_outcomes(errors=len(NODES))
     out = result.stdout.str()
     assert "ZeroDivisionError" in out and "ERROR (not evaluated)" in out
     assert "Traceback" not in out

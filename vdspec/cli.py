@@ -1,8 +1,9 @@
 """Command line: the same library calls as the pytest plugin.
 
-    vdspec check SPEC                       every problem as file:line:col, exit 2 on errors
+    vdspec check SPEC [SPEC ...]            every problem as file:line:col, exit 2 on errors
     vdspec run SPEC [--json P] [--html P]   validate; exit 0 all not invalid, 1 any invalid,
-                                            2 input errors or checks that could not be evaluated
+                                            2 input errors, checks that could not be evaluated
+                                            or requirements no criterion verifies
     vdspec build-fmu SOURCE_DIR OUT.fmu     build a C-source FMU with the system C compiler
 """
 
@@ -19,16 +20,19 @@ from vdspec.errors import VdspecError
 def _check(args) -> int:
     from vdspec.spec import check_spec
 
-    problems = check_spec(Path(args.spec))
-    for p in problems:
-        print(p)
-    errors = sum(p.severity == "error" for p in problems)
-    warnings = len(problems) - errors
-    if errors:
-        print(f"{args.spec}: {errors} error(s), {warnings} warning(s)", file=sys.stderr)
-        return 2
-    print(f"{args.spec}: ok" + (f" ({warnings} warning(s))" if warnings else ""))
-    return 0
+    status = 0
+    for spec in args.spec:
+        problems = check_spec(Path(spec))
+        for p in problems:
+            print(p)
+        errors = sum(p.severity == "error" for p in problems)
+        warnings = len(problems) - errors
+        if errors:
+            print(f"{spec}: {errors} error(s), {warnings} warning(s)", file=sys.stderr)
+            status = 2
+        else:
+            print(f"{spec}: ok" + (f" ({warnings} warning(s))" if warnings else ""))
+    return status
 
 
 def _run(args) -> int:
@@ -44,6 +48,8 @@ def _run(args) -> int:
     html_path = Path(args.html) if args.html else Path("reports") / f"{stem}.html"
     write_json(doc, json_path)
     write_html(doc, html_path)
+    for w in spec.warnings:
+        print(w, file=sys.stderr)
     for m in doc["maneuvers"]:
         if m["error"]:
             print(f"maneuver {m['id']}: not evaluated\n{m['error']}", file=sys.stderr)
@@ -55,8 +61,8 @@ def _run(args) -> int:
           f"{s['errors']} not evaluated (ERROR) in {time.perf_counter() - start:.1f} s")
     print(f"results JSON: {json_path}")
     print(f"HTML report:  {html_path.resolve()}")
-    if s["errors"]:
-        return 2
+    if s["errors"] or any(w.severity == "error" for w in spec.warnings):
+        return 2  # checks not evaluated, or requirements not covered
     return 1 if s["failed"] else 0
 
 
@@ -72,8 +78,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="vdspec", description=__doc__.split("\n\n")[0])
     parser.add_argument("--version", action="version", version=f"vdspec {__import__('vdspec').__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("check", help="check a requirements document without running anything")
-    p.add_argument("spec")
+    p = sub.add_parser("check", help="check requirements documents without running anything")
+    p.add_argument("spec", nargs="+")
     p.set_defaults(func=_check)
     p = sub.add_parser("run", help="validate the model and write the results JSON and HTML report")
     p.add_argument("spec")

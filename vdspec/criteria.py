@@ -183,9 +183,19 @@ def edz_check(t: np.ndarray, exp_matrix: np.ndarray, sim_mean: np.ndarray, allow
     n_out = int(outside.sum())
     first_exit = float(t[np.argmax(outside)]) if n_out else None
     series = {"experiment_mean": mean, "experiment_lower": lower, "experiment_upper": upper}
+    edz_doc = {
+        "exclude": list(exclude) if exclude is not None else None,
+        "allowance_width": width,
+        "samples": n_judged,
+        "outside": n_out,
+        "fraction_outside": n_out / n_judged if n_judged else None,
+        "first_exit": first_exit,
+        "max_excess": float(np.max(excess[judged])) if n_out else 0.0,
+    }
     if n_judged == 0:
-        comp = _error_comparison("no sample is left to judge: the exclusion window covers the whole record")
-        part = comp.as_dict()
+        part = {**_error_comparison("no sample is left to judge: the exclusion window covers the "
+                                    "whole analysis window").as_dict(),
+                "allowance": _allowance_doc(allowance, width), "edz": edz_doc}
     else:
         verdict = PASS if n_out == 0 else FAIL
         message = "" if n_out == 0 else (
@@ -200,14 +210,6 @@ def edz_check(t: np.ndarray, exp_matrix: np.ndarray, sim_mean: np.ndarray, allow
             "error": {"absolute": rms, "percent": 100.0 * rms / peak if peak else None},
             "verdict": verdict,
             "message": message,
-            "edz": {
-                "exclude": list(exclude) if exclude is not None else None,
-                "allowance_width": width,
-                "samples": n_judged,
-                "outside": n_out,
-                "fraction_outside": n_out / n_judged,
-                "first_exit": first_exit,
-                "max_excess": float(np.max(excess[judged])) if n_out else 0.0,
-            },
+            "edz": edz_doc,
         }
     return part, series

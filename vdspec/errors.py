@@ -1,4 +1,4 @@
-"""One exception family for everything a user can get wrong (DESIGN.md section 4).
+"""One exception family for everything a user can get wrong (docs/design.md section 4).
 
 Every error carries a message, an optional location (``file:line:col``) and an optional hint
 telling how to fix it. The CLI prints ``str(error)`` and exits 2; the pytest plugin shows it as

@@ -1,4 +1,4 @@
-"""pytest integration (DESIGN.md section 5): every acceptance criterion becomes test items.
+"""pytest integration (docs/design.md section 5): every acceptance criterion becomes test items.
 
 ``pytest --vd-spec requirements/x.yaml`` collects one item per criterion x signal x comparison:
 
@@ -36,6 +36,11 @@ def pytest_configure(config):
     config.addinivalue_line("markers", "requirement(id): the requirement an item verifies")
     config.addinivalue_line("markers", "maneuver(id): the maneuver an item belongs to")
     specs = [Path(p) for p in config.getoption("vd_spec")]
+    # a requirements document named as a test path (or a node id in it) needs no --vd-spec
+    for arg in config.args:
+        path = Path(arg.split("::")[0])
+        if path.suffix in (".yaml", ".yml") and path.is_file() and _is_spec(path) and path not in specs:
+            specs.append(path)
     config._vdspec_specs = {p.resolve(): p for p in specs}
     config._vdspec_files = []
     if specs:
@@ -46,6 +51,18 @@ def pytest_configure(config):
         named = {Path(a.split("::")[0]).resolve() for a in args}
         args += [str(p) for p in specs if p.resolve() not in named]
         config.args[:] = args
+
+
+def _is_spec(path: Path) -> bool:
+    """A YAML file whose first key is `vdspec:` (the schema version)."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            for line in f:
+                if line.strip() and not line.lstrip().startswith("#"):
+                    return line.startswith("vdspec:")
+    except (OSError, UnicodeDecodeError):
+        return False
+    return False
 
 
 def pytest_collect_file(file_path: Path, parent):
@@ -75,6 +92,9 @@ class SpecFile(pytest.File):
         self.config._vdspec_files.append(self)
         for m in self.spec.maneuvers:
             yield ManeuverNode.from_parent(self, name=m.id, maneuver=m)
+        gaps = [w for w in self.spec.warnings if getattr(w, "code", None) == "not-covered"]
+        if gaps:
+            yield CoverageNode.from_parent(self, name="coverage", gaps=gaps)
 
     def results(self) -> dict:
         if self._doc is None:
@@ -136,6 +156,46 @@ class SignalNode(pytest.Collector):
                                         signal=self.name)
 
 
+class CoverageNode(pytest.Collector):
+    """V-model gaps (seed 3.3): one failing item per requirement that no criterion verifies."""
+
+    def __init__(self, *, gaps, **kw):
+        super().__init__(**kw)
+        self.gaps = gaps
+
+    def collect(self):
+        verified = {rid for c in self.parent.spec.criteria() for rid in c.verifies}
+        for r in self.parent.spec.requirements:
+            if r.waived is None and r.id not in verified:
+                problem = next((g for g in self.gaps if r.id in g.message), self.gaps[0])
+                yield CoverageItem.from_parent(self, name=r.id, problem=problem)
+
+
+class CoverageGap(Exception):
+    pass
+
+
+class CoverageItem(pytest.Item):
+    def __init__(self, *, problem, **kw):
+        super().__init__(**kw)
+        self.problem = problem
+        self.user_properties.append(("requirement", self.name))
+        self.user_properties.append(("verdict", "NOT COVERED"))
+        self.add_marker(pytest.mark.requirement(self.name))
+        _add_marker(self, "", self.name)
+
+    def runtest(self):
+        raise CoverageGap(str(self.problem))
+
+    def repr_failure(self, excinfo, style=None):
+        if isinstance(excinfo.value, CoverageGap):
+            return f"NOT COVERED: {excinfo.value}"
+        return super().repr_failure(excinfo)
+
+    def reportinfo(self):
+        return self.path, None, f"coverage of {self.name}"
+
+
 class CheckFailed(Exception):
     """A check whose verdict is FAIL or ERROR; carries the check's part of the results."""
 
@@ -157,11 +217,24 @@ class CheckItem(pytest.Item):
         self.user_properties.append(("maneuver", criterion.maneuver))
         self.user_properties.append(("metric", criterion.metric))
 
+    def setup(self):
+        # a check that could not be evaluated is a pytest error, not a failure of the model
+        check = self.spec_file.check(self.node)
+        if check["verdict"] == "ERROR":
+            self.user_properties.append(("verdict", "ERROR"))
+            raise CheckFailed(check)
+
     def runtest(self):
         check = self.spec_file.check(self.node)
         self.user_properties.append(("verdict", check["verdict"]))
         if check["verdict"] != "PASS":
             raise CheckFailed(check)
+
+    def _repr_failure_py(self, excinfo, style=None):
+        # setup errors are rendered through here, not through repr_failure
+        if isinstance(excinfo.value, (CheckFailed, VdspecError)):
+            return self.repr_failure(excinfo)
+        return super()._repr_failure_py(excinfo, style=style)
 
     def repr_failure(self, excinfo, style=None):
         if isinstance(excinfo.value, CheckFailed):
@@ -200,9 +273,10 @@ def format_check(check: dict, doc: dict) -> str:
         rows = [("Largest magnitude of the experimental mean", _fmt(check["experiment"]["value"], scale)),
                 ("Allowance", f"{check['allowance']['text']} = {_fmt(e.get('allowance_width'), scale)}"
                  if check.get("allowance") else "none (confidence interval only)"),
-                ("Excluded window", f"{e.get('exclude')} s"),
-                ("Judged samples", str(e.get("samples"))),
-                ("Samples outside the EDZ", f"{e.get('outside')} ({100 * (e.get('fraction_outside') or 0):.1f} %)"),
+                ("Excluded window", "none" if e.get("exclude") is None
+                 else f"{_fmt(e['exclude'][0])} … {_fmt(e['exclude'][1])} s"),
+                ("Judged samples", _fmt(e.get("samples"))),
+                ("Samples outside the EDZ", f"{_fmt(e.get('outside'))} ({100 * (e.get('fraction_outside') or 0):.1f} %)"),
                 ("First exit", f"{_fmt(e.get('first_exit'))} s"),
                 ("Largest excess", _fmt(e.get("max_excess"), scale)),
                 ("RMS error", _fmt((check.get("error") or {}).get("absolute"), scale))]
@@ -215,13 +289,13 @@ def format_check(check: dict, doc: dict) -> str:
                  else "Metrics of average experiment")
         sim_label = ("Average of simulation metrics" if check["comparison"] == "average_of_metrics"
                      else "Metrics of average simulation")
-        rows = [(label, _fmt(exp.get("value"))),
-                ("Upper bound", _fmt(b.get("upper"))),
-                ("Lower bound", _fmt(b.get("lower")))]
+        rows = [(label, _fmt(exp.get("value")))]
         if check["comparison"] == "average_of_metrics":
-            rows.append((f"Confidence interval (n = {exp.get('n')})",
-                         f"[{_fmt(exp.get('lower'))}, {_fmt(exp.get('upper'))}]"))
+            level = f"{100 * doc['project']['confidence']:g} % CI, n = {exp.get('n')}"
+            rows += [(f"Upper bound ({level})", _fmt(exp.get("upper"))),
+                     (f"Lower bound ({level})", _fmt(exp.get("lower")))]
         rows += [("Allowance", f"{allowance['text']} = ±{_fmt(allowance['width'])}" if allowance else "none"),
+                 ("Accepted range", f"{_fmt(b.get('lower'))} … {_fmt(b.get('upper'))}"),
                  (sim_label, _fmt((check.get("simulation") or {}).get("value"))),
                  ("Error percentage", "—" if pct is None else f"{pct:.2f} %"),
                  ("Absolute error", _fmt(err.get("absolute")))]

@@ -22,6 +22,7 @@ from vdspec.catalog import catalog_entry
 from vdspec.errors import VdspecError
 from vdspec.files import write_atomic
 from vdspec.maneuvers import pipeline_for
+from vdspec.metrics import METRICS
 from vdspec.models import open_model
 from vdspec.spec.model import Maneuver, Spec, node_id
 
@@ -56,7 +57,8 @@ def _error_checks(maneuver: Maneuver, message: str) -> list[dict]:
                 checks.append({
                     "node": node_id(c, s, comparison), "criterion": c.id,
                     "title": c.title, "verifies": list(c.verifies), "metric": c.metric,
-                    "metric_title": c.metric, "signal": s, "comparison": comparison, "unit": None,
+                    "metric_title": METRICS[c.metric].title if c.metric in METRICS else "Experimental data zone",
+                    "signal": s, "comparison": comparison, "unit": None,
                     "experiment": None, "allowance": None, "bounds": None, "simulation": None,
                     "error": None, "verdict": "ERROR", "message": message, "edz": None})
     return checks
@@ -110,6 +112,9 @@ def validate(spec: Spec) -> dict:
                       "parameters": {k: spec.model.parameters[k] for k in sorted(spec.model.parameters)}},
             "libraries": {name: _version(name) for name in ("numpy", "scipy", "fmpy")},
         },
+        "warnings": [{"location": str(w.location) if w.location else None, "severity": w.severity,
+                      "message": w.message, "hint": w.hint, "code": getattr(w, "code", None)}
+                     for w in getattr(spec, "warnings", ())],
         "real_events": real_events,
         "requirements": requirements,
         "maneuvers": maneuvers,

@@ -1,4 +1,4 @@
-"""Registry of metric functions on plain arrays (DESIGN.md section 4; seed 4.3.1, ISO 7401).
+"""Registry of metric functions on plain arrays (docs/design.md section 4; seed 4.3.1, ISO 7401).
 
 ``METRICS[name]`` describes how to call a metric: ``kind == "response"`` means
 ``func(t, y, y0, yss, **options)`` on the aligned output; ``kind == "gain"`` means

@@ -38,7 +38,7 @@ VERDICTS = ("PASS", "FAIL", "ERROR")
 STATUSES = ("PASS", "FAIL", "ERROR", "NOT COVERED", "WAIVED")
 COMPARISONS = ("average_of_metrics", "metrics_of_average", "edz")
 
-#: the Popperian reading of every verdict / status word (DESIGN.md section 2)
+#: the Popperian reading of every verdict / status word (docs/design.md section 2)
 MEANING = {
     "PASS": "not invalid",
     "FAIL": "invalid",
@@ -50,8 +50,9 @@ EXPLANATION = {
     "PASS": "The simulation stayed inside the accepted range: the model is not invalid for this "
     "criterion (it is never proven valid).",
     "FAIL": "The simulation left the accepted range: the model is invalid for this criterion.",
-    "ERROR": "The check could not be evaluated (e.g. a metric is undefined for the simulation); "
-    "no statement about validity is possible.",
+    "ERROR": "The check could not be evaluated (e.g. too few runs with a value for an interval, "
+    "or the maneuver could not be analysed); no statement about validity is possible. A metric "
+    "the experiment has and the simulation lacks is a FAIL, not an ERROR.",
     "NOT COVERED": "No test verifies the requirement: a gap in the V-model, reported as an error.",
     "WAIVED": "The requirement was deliberately not verified; the reason is stated.",
 }
@@ -313,6 +314,10 @@ class _View:
         for m in self.maneuvers:
             if m.get("error"):
                 self.problems.append(f"maneuver {_s(m.get('id'))} could not be analysed; all its checks are ERROR")
+        for w in _l(doc.get("warnings")):
+            if isinstance(w, Mapping) and w.get("code") != "not-covered":  # listed above already
+                where = f" ({_s(w.get('location'))})" if w.get("location") else ""
+                self.problems.append(f"requirements document {_s(w.get('severity'))}{where}: {_s(w.get('message'))}")
         for e in self.events:
             eid = _s(e.get("id"))
             if not any(eid in [str(x) for x in _l(r.get("derived_from"))] for r in self.reqs):

@@ -1,4 +1,4 @@
-"""Semantic checks of a simulation requirements document (DESIGN.md sections 2-3, 6).
+"""Semantic checks of a simulation requirements document (docs/design.md sections 2-3, 6).
 
 Two-phase, like Doorstop and sphinx-needs: first every id is registered (real events,
 requirements, maneuvers, criteria -- one namespace), then every link is resolved and the

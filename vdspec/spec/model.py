@@ -1,4 +1,4 @@
-"""Frozen dataclasses of a loaded simulation requirements document (DESIGN.md section 3).
+"""Frozen dataclasses of a loaded simulation requirements document (docs/design.md section 3).
 
 The loader (`vdspec.spec.loader`) builds these from YAML; everything downstream reads only
 these objects. All quantities are already converted to SI; every object keeps its `loc`

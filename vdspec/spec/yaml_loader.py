@@ -1,4 +1,4 @@
-"""Safe YAML loading that keeps line/column marks (DESIGN.md section 6, Tavern style).
+"""Safe YAML loading that keeps line/column marks (docs/design.md section 6, Tavern style).
 
 ``load_yaml_file(path, display)`` composes the node graph with a ``yaml.SafeLoader`` and builds
 plain Python values from it, except that mappings become ``MarkedDict`` and sequences
