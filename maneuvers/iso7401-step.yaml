@@ -24,8 +24,8 @@ signals:
 defaults:
   sample_time: 0.01 s                  # common resampling grid
   window: [-1 s, 4 s]                  # analysis window around the reference time
-  steady_after: 1 s                    # outputs' final values: mean over the steering's final
-                                       # steady interval from this time after the reference on
+  steady_after: 1 s                    # final values: mean from this time after the reference
+                                       # to the end of the window; peaks are searched before it
                                        # (the seed's transitional zone ends at 0.8 s)
   lowpass:                             # zero-phase Butterworth on the analysed outputs of
     cutoff: 0 Hz                       # measurement and simulation alike (seed 4.3.3: one
