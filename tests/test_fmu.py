@@ -500,3 +500,48 @@ def test_interface_from_the_spec(fmu_path):
 def test_unknown_interface(fmu_path):
     with pytest.raises(ModelError, match="unknown FMU interface"):
         FmuModel(make_spec(fmu_path), interface="hybrid")
+
+
+# ------------------------------------------------------------------------------------------
+# check_model_description: the name checks of FmuModel, shared with `vdspec check`
+
+
+def test_check_model_description_gives_the_runner_messages(fmu_path):
+    from vdspec.models.fmu import check_model_description
+
+    spec = make_spec(fmu_path, outputs=(mv("yaw_rate", "yawrate"),))
+    md = read_model_description(str(fmu_path))
+    (problem,) = check_model_description(md, spec)
+    with pytest.raises(ModelError) as err:
+        FmuModel(spec)
+    assert problem.key == "model.outputs.yaw_rate"
+    assert (problem.message, problem.location, problem.hint) == (err.value.message, err.value.location,
+                                                                 err.value.hint)
+
+
+def test_check_model_description_reports_every_problem(fmu_path):
+    from vdspec.models.fmu import check_model_description
+
+    spec = make_spec(fmu_path, inputs=(mv("steering_wheel_angle", "swa"),),
+                     outputs=(mv("yaw_rate", "r"), mv("lateral_acceleration", "der(r)"), mv("speed", "x")),
+                     parameters={"mass": 1.0, "r": 2.0, "m": 1450.0})
+    # the source folder's description: what vdspec check reads when fmu_source is given
+    md = read_model_description(str(SOURCE / "modelDescription.xml"))
+    problems = check_model_description(md, spec, "st.fmu")
+    assert [p.key for p in problems] == ["model.inputs", "model.outputs.speed", "model.parameters.mass",
+                                         "model.parameters.r"]
+    assert problems[0].message == ("model.inputs: the FMU st.fmu has inputs that the spec does not drive: vx; "
+                                   "its inputs are: swa, vx")
+    assert problems[1].message == "model.outputs.speed: the FMU st.fmu has no variable 'x'; its outputs are: r, ay, beta"
+    assert problems[3].message.startswith("model.parameters.r: 'r' in the FMU st.fmu is an output, not a parameter")
+    assert all(p.location == LOC for p in problems)
+    assert check_model_description(md, spec, "st.fmu", allow_unconnected_inputs=True)[0].key == "model.outputs.speed"
+
+
+def test_check_model_description_interface(fmu_path):
+    from vdspec.models.fmu import check_model_description
+
+    md = read_model_description(str(fmu_path))
+    assert check_model_description(md, make_spec(fmu_path), interface="model-exchange") == []
+    (problem,) = check_model_description(md, make_spec(fmu_path), interface="hybrid")
+    assert (problem.key, problem.message) == ("model.interface", "unknown FMU interface 'hybrid'")

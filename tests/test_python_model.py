@@ -135,7 +135,7 @@ def test_missing_output_key_lists_the_returned_keys():
 def test_wrong_length():
     with pytest.raises(ModelError) as err:
         PythonModel(make_spec(function="wrong_length")).simulate(*grid())
-    assert "returned 'r' with shape (100,) (length 100); expected length 101" in err.value.message
+    assert "returned 'r' with shape (100,) (length 100); expected a 1-D array of length 101" in err.value.message
 
 
 @pytest.mark.parametrize("function, text", [
@@ -208,3 +208,41 @@ def test_syntax_error_and_import_error(tmp_path):
     with pytest.raises(ModelError) as err:
         PythonModel(make_spec(failing))
     assert err.value.message.endswith("raised ValueError: math domain error at line 2")
+
+
+def test_column_vector_output_must_be_one_dimensional(tmp_path):
+    model = tmp_path / "column.py"
+    model.write_text("import numpy as np\n\n\ndef simulate(t, inputs, parameters):\n"
+                     "    return {'r': np.zeros((len(t), 1)), 'ay': np.zeros_like(t)}\n")
+    t = np.linspace(0.0, 10.0, 1001)
+    with pytest.raises(ModelError) as err:
+        PythonModel(make_spec(model)).simulate(t, {"steering_wheel_angle": 0 * t, "speed": 0 * t + 20})
+    assert err.value.message == (
+        f"model.outputs.yaw_rate: the model function simulate in {display_path(model)} returned 'r' with "
+        "shape (1001, 1); expected a 1-D array of length 1001, one value per time sample")
+    assert err.value.location == LOC
+    assert err.value.hint.startswith("flatten it, e.g. return {'r': r.ravel()}")
+
+
+def test_signature_checked_from_the_source_without_importing(tmp_path):
+    from vdspec.models.python_model import check_signature
+
+    model = tmp_path / "two.py"
+    model.write_text("raise SystemExit('must not be imported')\n\n\ndef simulate(t, inputs):\n    pass\n")
+    err = check_signature(model, "simulate")
+    assert err.message == (f"model.python: the model function simulate(t, inputs) in {display_path(model)} "
+                           "cannot be called with three arguments (t, inputs, parameters)")
+    assert err.location == Location(display_path(model), 4, 1)
+    # the runner gives the same text
+    with pytest.raises(ModelError) as run_err:
+        PythonModel(make_spec(function="two_arguments"))
+    assert run_err.value.message == (f"model.python: the model function two_arguments(t, inputs) in "
+                                     f"{display_path(SIMPLE)} cannot be called with three arguments "
+                                     "(t, inputs, parameters)")
+    # what the source cannot tell is left to the runner
+    model.write_text("import functools\n\n\n@functools.lru_cache\ndef simulate(t):\n    pass\n")
+    assert check_signature(model, "simulate") is None
+    model.write_text("def simulate(t):\n    pass\n\n\nsimulate = print\n")
+    assert check_signature(model, "simulate") is None
+    model.write_text("def simulate(*args):\n    pass\n")
+    assert check_signature(model, "simulate") is None

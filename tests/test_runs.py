@@ -398,3 +398,29 @@ def test_load_runs_no_files():
     assert "maneuver 'STEP-70': the runs pattern 'data/step_70/run*.csv' matches no files" in str(err)
     assert err.location == Location(SPEC, 30, 5)
 
+
+
+def test_run_names_unique_within_a_maneuver(tmp_path):
+    """Files sharing a stem are named by their path below the folder they have in common."""
+    for folder in ("a", "b"):
+        (tmp_path / "d" / folder).mkdir(parents=True)
+    a = write_csv(tmp_path / "d" / "a" / "run01.csv", {"t": np.arange(11) * 0.01, "y": np.arange(11.0)})
+    b = write_csv(tmp_path / "d" / "b" / "run01.csv", {"t": np.arange(11) * 0.01, "y": 2 * np.arange(11.0)})
+    c = write_csv(tmp_path / "d" / "b" / "run02.csv", {"t": np.arange(11) * 0.01, "y": np.zeros(11)})
+    m = maneuver([a, b, c], chans(cm("time", "t"), cm("speed", "y")), pattern="d/**/run*.csv")
+    runs = load_runs(m, 0.01)
+    assert [r.name for r in runs] == ["a/run01", "b/run01", "run02"]
+    assert [r.path for r in runs] == [a, b, c]
+    np.testing.assert_array_equal(runs[1].signals["speed"], 2 * np.arange(11.0))
+    # load_run alone keeps the stem
+    assert load_run(a, m.channels, 0.01).name == "run01"
+
+
+def test_run_names_rule():
+    from vdspec.data import run_names
+
+    assert run_names([Path("/x/run01.csv"), Path("/x/run02.csv")]) == ["run01", "run02"]
+    assert run_names([Path("/x/y/a/run01.csv"), Path("/x/y/b/c/run01.csv"), Path("/z/run02.csv")]) == [
+        "a/run01", "b/c/run01", "run02"]
+    # same stem in one folder: the suffix tells them apart
+    assert run_names([Path("/x/run01.csv"), Path("/x/run01.mat")]) == ["run01.csv", "run01.mat"]

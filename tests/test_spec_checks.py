@@ -5,7 +5,9 @@ Every test asserts the message text and the file:line:col of the problem.
 
 from __future__ import annotations
 
+import os
 import shutil
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -129,6 +131,7 @@ def test_requirement_with_no_criterion(tmp_path):
     assert p.message == ("requirements[3]: requirement REQ-4 is verified by no criterion; add a "
                          "criterion with verifies: [REQ-4] or declare waived: <reason>")
     assert "verifies: [REQ-4]" in p.hint and "waived:" in p.hint
+    assert p.code == "not-covered"  # an error of check, but not one that blocks load_spec
 
 
 def test_criterion_with_no_requirement(tmp_path):
@@ -434,3 +437,299 @@ def test_every_problem_of_a_broken_document(tmp_path):
     assert any("channels.yaw_rate.unit: expected a unit of angle/time" in m for m in messages)
     assert any("matches no file" in m for m in messages)
     assert any("requirement REQ-2 is verified by no criterion" in m for m in messages)
+
+
+# --------------------------------------------------------------------------------------------
+# coverage gaps do not block a run (Problem.code "not-covered")
+
+
+def test_uncovered_requirement_does_not_block_loading(tmp_path):
+    text = mutate("verifies: [REQ-4]", "verifies: [REQ-3]")
+    path = make_spec(tmp_path, text)
+    (p,) = errors(check_spec(path))
+    assert p.code == "not-covered" and p.severity == "error"
+    spec = load_spec(path)  # does not raise: the run reports REQ-4 as NOT COVERED
+    assert spec.warnings == (p,)
+    assert_at(spec.warnings[0], path, text, "REQ-4")
+    assert spec.warnings[0].message.startswith("requirements[3]: requirement REQ-4 is verified by no criterion")
+
+
+def test_uncovered_requirement_with_other_errors_still_raises(tmp_path):
+    text = mutate("verifies: [REQ-4]", "verifies: [REQ-3]")
+    text = mutate("confidence: 0.95", "confidence: 2", text)
+    path = make_spec(tmp_path, text)
+    with pytest.raises(SpecError) as exc:
+        load_spec(path)
+    codes = [(p.code, p.message.split(":")[0]) for p in exc.value.problems]
+    assert codes == [(None, "project.confidence"), ("not-covered", "requirements[3]")]
+
+
+def test_only_the_coverage_error_has_a_code(tmp_path):
+    text = mutate("verifies: [REQ-2]", "verifies: [REQ-22]")
+    path = make_spec(tmp_path, text)
+    problems = errors(check_spec(path))
+    assert by_message(problems, "dangling link").code is None
+    assert by_message(problems, "is verified by no criterion").code == "not-covered"
+    with pytest.raises(SpecError):
+        load_spec(path)
+
+
+# --------------------------------------------------------------------------------------------
+# the FMU's variables at check time (the checks of FmuModel, at the spec's keys)
+
+ROOT = Path(__file__).resolve().parents[1]
+FMU_SOURCE = ROOT / "models" / "single_track"
+
+
+def fmu_text(text: str = VALID, source: str | None = "st") -> str:
+    new = "  fmu: build/single_track.fmu\n" + (f"  fmu_source: {source}\n" if source else "")
+    return mutate("  python: models/single_track.py:simulate\n", new, text)
+
+
+def make_fmu_spec(tmp_path: Path, text: str) -> Path:
+    path = make_spec(tmp_path, text)
+    shutil.copytree(FMU_SOURCE, tmp_path / "st")
+    return path
+
+
+def fmu_name(tmp_path: Path) -> str:
+    from vdspec.models import display_path
+
+    return display_path(tmp_path / "build" / "single_track.fmu")
+
+
+def test_fmu_spec_that_fits_the_source_has_no_problem(tmp_path):
+    assert check_spec(make_fmu_spec(tmp_path, fmu_text())) == []
+
+
+def test_fmu_output_the_fmu_does_not_have(tmp_path):
+    text = fmu_text(mutate("{variable: r, unit: deg/s}", "{variable: yawrate, unit: deg/s}"))
+    path = make_fmu_spec(tmp_path, text)
+    p = one_error(path)
+    assert p.message == (f"model.outputs.yaw_rate: the FMU {fmu_name(tmp_path)} has no variable "
+                         "'yawrate'; its outputs are: r, ay, beta")
+    assert p.hint == ("use one of the FMU's outputs; local variables can be read as outputs too "
+                      "(der(beta), der(r))")
+    assert_at(p, path, text, "yaw_rate: {variable: yawrate")  # the offending key
+
+
+def test_fmu_every_name_problem_at_once(tmp_path):
+    text = fmu_text(mutate("    speed: {variable: vx, unit: km/h}\n", "    speed: {variable: v_x, unit: km/h}\n"))
+    text = mutate("lateral_acceleration: ay}", "lateral_acceleration: beta_dot}", text)
+    text = mutate("parameters: models/single_track_parameters.yaml", "parameters: {mass: 1450, m: 1450}",
+                  text)
+    path = make_fmu_spec(tmp_path, text)
+    found = errors(check_spec(path))
+    assert [p.message.split(":")[0] for p in found] == [
+        "model.inputs.speed", "model.outputs.lateral_acceleration", "model.parameters.mass"]
+    speed, ay, mass = found
+    assert speed.message == (f"model.inputs.speed: the FMU {fmu_name(tmp_path)} has no variable 'v_x'; "
+                             "its inputs are: swa, vx")
+    assert speed.hint == "did you mean 'vx'?"
+    assert_at(speed, path, text, "speed: {variable: v_x")
+    assert_at(ay, path, text, "lateral_acceleration: beta_dot")
+    assert mass.message.startswith(f"model.parameters.mass: the FMU {fmu_name(tmp_path)} has no variable "
+                                   "'mass'; its parameters are: m, Iz, lf, lr, cf, cr, steering_ratio")
+    assert_at(mass, path, text, "mass: 1450")
+
+
+def test_fmu_parameter_in_the_parameters_file(tmp_path):
+    path = make_fmu_spec(tmp_path, fmu_text())
+    params = tmp_path / "models" / "single_track_parameters.yaml"
+    params.write_text("m: 1450.0\nr: 2.0\n")
+    p = one_error(path)
+    assert p.message == (f"model.parameters.r: 'r' in the FMU {fmu_name(tmp_path)} is an output, not a "
+                         "parameter; its parameters are: m, Iz, lf, lr, cf, cr, steering_ratio, v_min")
+    assert p.location == Location(os.path.relpath(params), 2, 1)  # the key in the parameters file
+
+
+def test_fmu_input_not_driven_by_the_spec(tmp_path):
+    text = fmu_text(mutate("    speed: {variable: vx, unit: km/h}\n", ""))
+    path = make_fmu_spec(tmp_path, text)
+    p = one_error(path)
+    assert p.message == (f"model.inputs: the FMU {fmu_name(tmp_path)} has inputs that the spec does not "
+                         "drive: vx; its inputs are: swa, vx")
+    assert p.hint.startswith("map a measured signal to every model input under model.inputs")
+    assert_at(p, path, text, "inputs:")
+
+
+def test_fmu_interface_the_fmu_does_not_have(tmp_path):
+    text = mutate("  step_size: 1 ms\n", "  interface: co-simulation\n  step_size: 1 ms\n", fmu_text())
+    path = make_fmu_spec(tmp_path, text)
+    xml = tmp_path / "st" / "modelDescription.xml"
+    source = xml.read_text()
+    start = source.index("<CoSimulation")
+    xml.write_text(source[:start] + source[source.index("/>", start) + 2:])  # model exchange only
+    p = one_error(path)
+    assert p.message == (f"model.interface: the FMU {fmu_name(tmp_path)} has no CoSimulation interface; "
+                         "it has: ModelExchange")
+    assert_at(p, path, text, "interface:")
+
+
+def test_fmu_without_source_is_read_from_the_fmu(tmp_path):
+    """No fmu_source: the variables come from the .fmu (here a zip with only the description)."""
+    text = fmu_text(mutate("lateral_acceleration: ay}", "lateral_acceleration: a_y}"), source=None)
+    path = make_spec(tmp_path, text)
+    (tmp_path / "build").mkdir()
+    with zipfile.ZipFile(tmp_path / "build" / "single_track.fmu", "w") as zf:
+        zf.write(FMU_SOURCE / "modelDescription.xml", "modelDescription.xml")
+    p = one_error(path)
+    assert p.message.startswith(f"model.outputs.lateral_acceleration: the FMU {fmu_name(tmp_path)} has no "
+                                "variable 'a_y'")
+    assert_at(p, path, text, "lateral_acceleration: a_y")
+
+
+def test_fmu_source_without_model_description(tmp_path):
+    text = fmu_text()
+    path = make_spec(tmp_path, text)
+    (tmp_path / "st").mkdir()
+    p = one_error(path)
+    assert p.message == (f"model.fmu_source: the FMU source folder {tmp_path / 'st'} has no "
+                         "modelDescription.xml")
+    assert_at(p, path, text, "fmu_source: st", shift=len("fmu_source: "))
+
+
+# --------------------------------------------------------------------------------------------
+# the Python model's signature, from the source (the module is not imported)
+
+
+def test_python_model_with_two_arguments(tmp_path):
+    path = make_spec(tmp_path, VALID)
+    model = tmp_path / "models" / "single_track.py"
+    model.write_text("raise RuntimeError('imported')\n\n\ndef simulate(t, inputs):\n    return {}\n")
+    p = one_error(path)
+    from vdspec.models import display_path
+
+    assert p.message == (f"model.python: the model function simulate(t, inputs) in {display_path(model)} "
+                         "cannot be called with three arguments (t, inputs, parameters)")
+    assert p.location == Location(display_path(model), 4, 1)  # the def
+    assert p.hint.startswith("the model function is called as function(t, inputs, parameters)")
+
+
+@pytest.mark.parametrize("signature, ok", [
+    ("t, inputs, parameters", True),
+    ("*args", True),
+    ("t, *rest", True),
+    ("t, inputs, parameters=None, extra=1", True),
+    ("t, inputs, parameters, *, debug=False", True),
+    ("t, inputs, parameters, extra", False),
+    ("t, inputs, parameters, *, debug", False),
+    ("", False),
+])
+def test_python_model_signatures(tmp_path, signature, ok):
+    path = make_spec(tmp_path, VALID)
+    (tmp_path / "models" / "single_track.py").write_text(f"def simulate({signature}):\n    return {{}}\n")
+    found = errors(check_spec(path))
+    assert (found == []) == ok, "\n".join(map(str, found))
+    if not ok:
+        assert f"the model function simulate({signature}) in" in found[0].message
+
+
+# --------------------------------------------------------------------------------------------
+# the content of the run files (load_run, as the pipeline reads them)
+
+
+def run_file(tmp_path: Path, name: str = "run02.csv") -> Path:
+    return tmp_path / "data" / "step_70kph" / name
+
+
+def test_nan_cell_in_a_run(tmp_path):
+    path = make_spec(tmp_path, VALID)
+    run = run_file(tmp_path)
+    run.write_text(run.read_text().replace("1.50,40.0,11.772,3.712,70.2", "1.50,40.0,11.772,,70.2"))
+    p = one_error(path)
+    assert p.message == ("maneuvers[0].runs: data/step_70kph/run02.csv: column 'Ay' (lateral_acceleration) "
+                         "has 1 NaN sample (empty, 'NaN' or 'inf' cells), the first at t = 1.5 s (sample "
+                         "index 6, line 8)")
+    assert p.location == Location(str(run), 8)
+    assert str(p.location) == f"{run}:8"
+
+
+def test_time_not_increasing_in_a_run(tmp_path):
+    path = make_spec(tmp_path, VALID)
+    run = run_file(tmp_path, "run03.csv")
+    run.write_text(run.read_text().replace("\n1.50,", "\n1.20,", 1))
+    p = one_error(path)
+    assert p.message.startswith("maneuvers[0].runs: data/step_70kph/run03.csv: time column 't' is not "
+                                "strictly increasing: at sample index 6, line 8 it goes back (1.25 s -> 1.2 s)")
+    assert p.hint == "sort the file or remove duplicated samples"
+    assert p.location == Location(str(run), 8)
+
+
+def test_non_numeric_cell_in_a_run(tmp_path):
+    path = make_spec(tmp_path, VALID)
+    run = run_file(tmp_path, "run01.csv")
+    lines = run.read_text().splitlines()
+    cells = lines[4].split(",")
+    cells[1] = "x3"
+    lines[4] = ",".join(cells)
+    run.write_text("\n".join(lines) + "\n")
+    p = one_error(path)
+    assert p.message.startswith("maneuvers[0].runs: data/step_70kph/run01.csv: column 'SWA' has a "
+                                "non-numeric value 'x3' at line 5")
+    assert p.location.file == str(run) and p.location.line == 5
+
+
+def test_run_content_not_checked_while_a_column_is_missing(tmp_path):
+    """One mistake, one message: a missing column is not reported again by the content check."""
+    _require_channel_names()
+    text = mutate("{column: Ay,", "{column: AY,")
+    path = make_spec(tmp_path, text)
+    p = one_error(path)
+    assert p.message.startswith("maneuvers[0].channels.lateral_acceleration.column: column 'AY' not found")
+
+
+# --------------------------------------------------------------------------------------------
+# duplicate run files
+
+
+def test_identical_run_files_are_an_error(tmp_path):
+    text = mutate("runs: data/step_70kph/run*.csv", "runs: data/copies/**/run*.csv")
+    path = make_spec(tmp_path, text)
+    for folder in ("a", "b"):
+        shutil.copytree(tmp_path / "data" / "step_70kph", tmp_path / "data" / "copies" / folder)
+    found = errors(check_spec(path))
+    assert len(found) == 3
+    p = found[0]
+    assert p.message.startswith("maneuvers[0].runs: the run files data/copies/a/run01.csv and "
+                                "data/copies/b/run01.csv are identical (same content, sha256 ")
+    assert p.message.endswith("the copy would count as an independent repeat and narrow the confidence "
+                              "intervals")
+    assert p.hint.startswith("repeated runs must be distinct measurements")
+    assert_at(p, path, text, "data/copies/**/run*.csv")
+    assert {f.message.split(" are identical")[0] for f in found} == {
+        f"maneuvers[0].runs: the run files data/copies/a/{n} and data/copies/b/{n}"
+        for n in ("run01.csv", "run02.csv", "run03.csv")}
+
+
+def test_same_content_under_another_name(tmp_path):
+    path = make_spec(tmp_path, VALID)
+    shutil.copy(run_file(tmp_path, "run01.csv"), run_file(tmp_path, "run04.csv"))
+    p = one_error(path)
+    assert p.message.startswith("maneuvers[0].runs: the run files data/step_70kph/run01.csv and "
+                                "data/step_70kph/run04.csv are identical")
+
+
+# --------------------------------------------------------------------------------------------
+# EDZ exclude window against the analysis window
+
+
+def test_exclude_covering_the_whole_analysis_window(tmp_path):
+    text = mutate("exclude: [-0.1 s, 0.8 s]", "exclude: [-5 s, 10 s]")
+    path = make_spec(tmp_path, text)
+    p = one_error(path)
+    assert p.message == ("maneuvers[0].criteria[3].exclude: the exclude window [-5 s, 10 s] covers the "
+                         "whole analysis window [-0.5 s, 3 s]; nothing is left to judge")
+    assert_at(p, path, text, "[-5 s, 10 s]")
+
+
+def test_exclude_covering_the_default_analysis_window(tmp_path):
+    text = mutate("      window: [-0.5 s, 3 s]\n", "")
+    text = mutate("exclude: [-0.1 s, 0.8 s]", "exclude: [-1 s, 4 s]", text)
+    path = make_spec(tmp_path, text)
+    p = one_error(path)
+    assert p.message == ("maneuvers[0].criteria[3].exclude: the exclude window [-1 s, 4 s] covers the "
+                         "whole analysis window [-1 s, 4 s]; nothing is left to judge")
+    # one side of the window left: fine
+    path.write_text(mutate("exclude: [-1 s, 4 s]", "exclude: [-1 s, 3.9 s]", text))
+    assert errors(check_spec(path)) == []

@@ -17,6 +17,7 @@ from vdspec.spec import Allowance, check_spec, load_spec
 from vdspec.spec.yaml_loader import MarkedDict, MarkedList, index_locations, load_yaml_text
 
 SPECS = Path(__file__).parent / "specs"
+SINGLE_TRACK_XML = Path(__file__).resolve().parents[1] / "models" / "single_track" / "modelDescription.xml"
 VALID = (SPECS / "valid.yaml").read_text()
 DEG = math.pi / 180.0
 
@@ -228,7 +229,10 @@ def test_inline_parameters_and_fmu(tmp_path):
                   "  fmu: build/single_track.fmu\n  fmu_source: models\n  interface: model-exchange\n")
     text = mutate("parameters: models/single_track_parameters.yaml", "parameters: {m: 1450, cf: 8.0e4}",
                   text)
-    spec = load_spec(make_spec(tmp_path, text))
+    path = make_spec(tmp_path, text)
+    # check time reads the variables from the sources the FMU will be built from
+    shutil.copy(SINGLE_TRACK_XML, tmp_path / "models" / "modelDescription.xml")
+    spec = load_spec(path)
     assert spec.model.kind == "fmu"
     assert spec.model.path == tmp_path / "build" / "single_track.fmu"
     assert spec.model.fmu_source == tmp_path / "models"
@@ -590,3 +594,32 @@ def test_catalog_classification_from_table_3_1():
     assert c["iso3888-1-double-lane-change"].performed_by["robot"] == "not-possible"
     assert c["fmvss126-sine-with-dwell"].performed_by == {"driver": "not-possible", "robot": "primary"}
     assert c["slalom"].response == ("periodic",)
+
+
+def test_missing_parameters_file_never_suggests_the_spec_itself(tmp_path):
+    """par.yaml next to the spec par_f.yaml: the spec (and a non-YAML file) is not a suggestion."""
+    text = mutate("parameters: models/single_track_parameters.yaml", "parameters: par.yaml")
+    make_spec(tmp_path, text)
+    path = tmp_path / "par_f.yaml"
+    (tmp_path / "spec.yaml").rename(path)
+    (tmp_path / "par.txt").write_text("m: 1\n")
+    p = one_error(path)
+    assert_at(p, path, text, "par.yaml")
+    assert p.message == f"model.parameters: parameters file not found: 'par.yaml' (looked for {tmp_path / 'par.yaml'})"
+    assert p.hint == "the folder holds: data, models, par.txt, par_f.yaml"
+    # a real parameters file next to it is still suggested
+    (tmp_path / "par_x.yaml").write_text("m: 1\n")
+    assert one_error(path).hint == "did you mean 'par_x.yaml'? the folder holds: data, models, par.txt, par_f.yaml, par_x.yaml"
+
+
+def test_over_indented_key_hints_at_the_indentation(tmp_path):
+    text = mutate("    title: Rise time\n", "       title: Rise time\n")
+    path = make_spec(tmp_path, text)
+    p = one_error(path)
+    assert p.message == "invalid YAML: mapping values are not allowed here"
+    assert_at(p, path, text, ": Rise time")
+    line = where(text, "title: Rise time")[0]
+    assert p.hint == (f"check the indentation: line {line} starts further right (column 8) than the key "
+                      f"'id' on line {line - 1} (column 5), so YAML reads it as the continuation of that "
+                      "value; keys of one mapping start in the same column; or, if a value contains ': ', "
+                      f"quote it, e.g. title: \"A: B\"; line {line}:        title: Rise time")

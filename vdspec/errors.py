@@ -19,19 +19,31 @@ class Location:
     column: int = 0
 
     def __str__(self) -> str:
-        if self.line:
+        if self.line and self.column:
             return f"{self.file}:{self.line}:{self.column}"
+        if self.line:
+            return f"{self.file}:{self.line}"
         return self.file
 
 
 @dataclass(frozen=True)
 class Problem:
-    """One finding of ``vdspec check``: where, what, and how to fix it."""
+    """One finding of ``vdspec check``: where, what, and how to fix it.
+
+    ``code`` names the kind of finding for problems that callers treat specially (None for all
+    others). Codes in use:
+
+    - ``"not-covered"``: a requirement verified by no criterion and not waived. It is an error
+      (``vdspec check`` exits 2), but it does not block ``load_spec``: it goes into
+      ``Spec.warnings`` (with severity "error") so a run can still report the requirement as
+      NOT COVERED.
+    """
 
     location: Location | None
     message: str
     hint: str | None = None
     severity: str = "error"  # "error" or "warning"
+    code: str | None = None
 
     def __str__(self) -> str:
         where = f"{self.location}: " if self.location else ""

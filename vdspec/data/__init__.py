@@ -5,6 +5,6 @@ See docs/data.md. Entry points: :func:`load_runs` (all runs of a maneuver),
 """
 
 from vdspec.data.readers import SUPPORTED_SUFFIXES, channel_names, read_table
-from vdspec.data.runs import Run, load_run, load_runs
+from vdspec.data.runs import Run, load_run, load_runs, run_names
 
-__all__ = ["Run", "load_run", "load_runs", "read_table", "channel_names", "SUPPORTED_SUFFIXES"]
+__all__ = ["Run", "load_run", "load_runs", "run_names", "read_table", "channel_names", "SUPPORTED_SUFFIXES"]

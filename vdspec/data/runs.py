@@ -8,10 +8,11 @@ section 4.3.3 "Data Handling": 0.01 s). See docs/data.md.
 
 from __future__ import annotations
 
+import os
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Mapping
+from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -31,7 +32,8 @@ class Run:
     session); copy before modifying.
     """
 
-    name: str                         # file stem, e.g. "run01"
+    name: str                         # file stem, e.g. "run01"; unique within a maneuver from
+                                      # load_runs ("a/run01" when two files share the stem)
     path: Path
     t: np.ndarray                     # uniform grid (s), t[0] = latest start of all channels
     signals: dict[str, np.ndarray]    # vdspec signal name -> SI values on t (no "time" key)
@@ -226,7 +228,8 @@ def _check_time(path: Path, column: str, traw: np.ndarray, scale: float, offset:
 
 
 def load_runs(maneuver: Maneuver, sample_time: float, max_workers: int = 1) -> list[Run]:
-    """`load_run` for every file of ``maneuver.runs``, in order.
+    """`load_run` for every file of ``maneuver.runs``, in order, named by `run_names` (unique
+    within the maneuver).
 
     `max_workers` > 1 reads files in a thread pool. The default is sequential: measured with
     benchmarks/bench_readers.py, threads gain at most ~1.3x for many large CSV files on an
@@ -243,11 +246,44 @@ def load_runs(maneuver: Maneuver, sample_time: float, max_workers: int = 1) -> l
             "check the pattern; it is resolved relative to the requirements file",
         )
     workers = min(max(1, int(max_workers)), len(paths))
+    names = run_names(paths)
     if workers == 1:
-        return [load_run(p, maneuver.channels, sample_time) for p in paths]
-    pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="vdspec-load")
-    try:
-        futures = [pool.submit(load_run, p, maneuver.channels, sample_time) for p in paths]
-        return [f.result() for f in futures]
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        runs = [load_run(p, maneuver.channels, sample_time) for p in paths]
+    else:
+        pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="vdspec-load")
+        try:
+            futures = [pool.submit(load_run, p, maneuver.channels, sample_time) for p in paths]
+            runs = [f.result() for f in futures]
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+    return [r if r.name == n else replace(r, name=n) for r, n in zip(runs, names)]
+
+
+def run_names(paths: Sequence[Path]) -> list[str]:
+    """Names of the runs of one maneuver, unique among them (in the order of ``paths``).
+
+    A run is named by its file stem ("run01") when no other file of the maneuver has that stem;
+    files sharing a stem are named by their path relative to the deepest folder they have in
+    common, without the suffix ("a/run01", "b/run01"; "/" on every platform), and with the
+    suffix when even that is ambiguous ("run01.csv", "run01.mat" in one folder).
+    """
+    paths = [Path(p) for p in paths]
+    by_stem: dict[str, list[int]] = {}
+    for i, p in enumerate(paths):
+        by_stem.setdefault(p.stem, []).append(i)
+    names = [p.stem for p in paths]
+    for group in by_stem.values():
+        if len(group) < 2:
+            continue
+        members = [paths[i] for i in group]
+        try:
+            common = Path(os.path.commonpath([str(p.parent) for p in members]))
+        except ValueError:  # different drives (Windows): no common folder
+            common = None
+        rel = [p.relative_to(common) if common is not None else p for p in members]
+        candidates = [r.with_suffix("").as_posix() for r in rel]
+        if len(set(candidates)) < len(candidates):
+            candidates = [r.as_posix() for r in rel]
+        for i, name in zip(group, candidates):
+            names[i] = name
+    return names

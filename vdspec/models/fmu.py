@@ -30,17 +30,18 @@ import shutil
 import tempfile
 import weakref
 from collections import deque
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
 import numpy as np
 from fmpy.fmi1 import FMICallException
 
-from vdspec.errors import ModelError
+from vdspec.errors import Location, ModelError
 from vdspec.models import ModelRunner, check_time, display_path, first_nonfinite, model_inputs
 from vdspec.spec.model import ModelSpec
 
-__all__ = ["FmuModel"]
+__all__ = ["FmuModel", "FmuProblem", "check_model_description", "read_description"]
 
 _STATUS = ["fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending"]
 _INTERFACES = {
@@ -168,6 +169,158 @@ def _cleanup(fmu_ref, tmpdir: str | None) -> None:
         shutil.rmtree(tmpdir, ignore_errors=True)
 
 
+# -- the spec against the model description ------------------------------------------------
+
+
+@dataclass(frozen=True)
+class FmuProblem:
+    """One mismatch between the ``model:`` block of a spec and an FMU's model description."""
+
+    key: str                      # key path in the spec: "model.outputs.yaw_rate", "model.inputs", ...
+    message: str                  # starts with ``key``
+    location: Location | None     # where the ModelSpec says the key is (ModelVariable.loc / ModelSpec.loc)
+    hint: str | None = None
+
+    def error(self) -> ModelError:
+        return ModelError(self.message, location=self.location, hint=self.hint)
+
+
+def read_description(path: Path | str, location: Location | None = None, key: str = "model.fmu"):
+    """``fmpy.read_model_description`` (validated) of an .fmu, a folder or a modelDescription.xml;
+    ``ModelError`` naming the file (message starting with ``key``) when it cannot be read."""
+    from fmpy import read_model_description
+
+    path = Path(path)
+    what = "the FMU" if path.suffix.lower() == ".fmu" else "the model description"
+    try:
+        return read_model_description(str(path), validate=True)
+    except Exception as exc:  # zip errors, XML errors, FMPy validation errors
+        raise ModelError(
+            f"{key}: cannot read {what} {display_path(path)}: {exc}",
+            location=location,
+            hint="is it a valid FMI 2.0 FMU (a zip archive with modelDescription.xml)?"
+            if what == "the FMU" else "it must be a valid FMI 2.0 modelDescription.xml",
+        ) from None
+
+
+def _fmi_type(md, interface: str | None) -> str | None:
+    """"CoSimulation" | "ModelExchange" for ``interface`` (None: co-simulation when the FMU has
+    it); None for an unknown interface name."""
+    if interface is None:
+        return "CoSimulation" if md.coSimulation is not None else "ModelExchange"
+    return _INTERFACES.get(interface.lower().replace("_", "-"))
+
+
+def check_model_description(md, spec: ModelSpec, name: str | None = None, *,
+                            interface: str | None = None,
+                            allow_unconnected_inputs: bool = False) -> list[FmuProblem]:
+    """Every way ``spec`` does not fit the FMU described by ``md`` (``fmpy`` ModelDescription).
+
+    Checked: FMI version 2.0; the interface (``interface``, else ``spec.interface``) exists, and
+    model exchange has no event indicators; every ``model.inputs`` variable is a Real input;
+    every input of the FMU is driven (unless ``allow_unconnected_inputs``); every
+    ``model.outputs`` variable is a Real output or local; every ``model.parameters`` name is a
+    fixed or tunable parameter whose type takes the value. ``name`` is the FMU as shown in the
+    messages (default: ``spec.path`` relative to the working directory).
+
+    Used by ``FmuModel`` (which raises the first problem) and by ``vdspec check``
+    (``vdspec.spec.checks``, which reports them all at the spec's keys) -- one set of messages.
+    """
+    name = name if name is not None else display_path(spec.path)
+    loc = spec.loc
+    problems: list[FmuProblem] = []
+
+    def problem(key: str, message: str, location: Location | None, hint: str | None = None) -> None:
+        problems.append(FmuProblem(key, f"{key}: {message}", location, hint))
+
+    if md.fmiVersion != "2.0":
+        problem("model.fmu", f"the FMU {name} is FMI {md.fmiVersion}; vdspec drives FMI 2.0 FMUs", loc,
+                "export the model as an FMI 2.0 FMU (co-simulation or model exchange)")
+        return problems
+
+    if interface is None:  # the spec's model.interface, when the caller does not override it
+        interface = getattr(spec, "interface", None)
+    available = [k for k, v in (("CoSimulation", md.coSimulation), ("ModelExchange", md.modelExchange)) if v]
+    fmi_type = _fmi_type(md, interface)
+    if fmi_type is None:
+        problems.append(FmuProblem("model.interface", f"unknown FMU interface {interface!r}", None,
+                                   "use 'co-simulation' or 'model-exchange'"))
+    elif fmi_type not in available:
+        problem("model.interface", f"the FMU {name} has no {fmi_type} interface; it has: "
+                f"{', '.join(available) or 'none'}", loc)
+    elif fmi_type == "ModelExchange" and md.numberOfEventIndicators:
+        problem("model.fmu", f"the FMU {name} has {md.numberOfEventIndicators} event indicators; the "
+                "model-exchange driver of vdspec does not handle state events", loc,
+                "use the FMU's co-simulation interface")
+
+    variables = {v.name: v for v in md.modelVariables}
+
+    def names(causalities: tuple[str, ...]) -> list[str]:
+        return [v.name for v in md.modelVariables if v.causality in causalities]
+
+    def lookup(key: str, var: str, location, role: str, causalities: tuple[str, ...]):
+        v = variables.get(var)
+        listing = f"its {role}s are: {_names_text(names((role,)))}"
+        extra = names(tuple(c for c in causalities if c != role))
+        if v is None:
+            close = difflib.get_close_matches(var, list(variables), n=3, cutoff=0.6)
+            hint = f"did you mean {' or '.join(repr(c) for c in close)}?" if close else f"use one of the FMU's {role}s"
+            if extra:
+                hint += f"; local variables can be read as outputs too ({_names_text(extra)})"
+            problem(key, f"the FMU {name} has no variable '{var}'; {listing}", location, hint)
+            return None
+        if v.causality not in causalities:
+            what = "a calculated parameter" if v.causality == "calculatedParameter" else f"{_article(v.causality)} {v.causality}"
+            problem(key, f"'{var}' in the FMU {name} is {what}, not {_article(role)} {role}; {listing}", location)
+            return None
+        return v
+
+    driven: set[str] = set()
+    for mv in spec.inputs:
+        key = f"model.inputs.{mv.signal}"
+        v = lookup(key, mv.variable, mv.loc, "input", ("input",))
+        if v is None:
+            continue
+        driven.add(v.name)
+        if v.type != "Real":
+            problem(key, f"'{v.name}' in the FMU {name} is of type {v.type}; vdspec drives Real inputs only",
+                    mv.loc)
+    unconnected = [n for n in names(("input",)) if n not in driven]
+    # an input named wrongly is reported above; do not report its FMU input as undriven too
+    if unconnected and not allow_unconnected_inputs and not any(p.key.startswith("model.inputs.") for p in problems):
+        problem("model.inputs", f"the FMU {name} has inputs that the spec does not drive: "
+                f"{', '.join(unconnected)}; its inputs are: {_names_text(names(('input',)))}", loc,
+                "map a measured signal to every model input under model.inputs "
+                "(an undriven input would silently keep its start value)")
+
+    for mv in spec.outputs:
+        key = f"model.outputs.{mv.signal}"
+        v = lookup(key, mv.variable, mv.loc, "output", ("output", "local"))
+        if v is not None and v.type != "Real":
+            problem(key, f"'{v.name}' in the FMU {name} is of type {v.type}; vdspec reads Real outputs only",
+                    mv.loc)
+
+    for pname, value in spec.parameters.items():
+        key = f"model.parameters.{pname}"
+        v = lookup(key, pname, loc, "parameter", ("parameter",))
+        if v is None:
+            continue
+        if v.variability not in ("fixed", "tunable"):
+            problem(key, f"'{pname}' in the FMU {name} is {v.variability} and cannot be set", loc)
+            continue
+        try:
+            fval = float(value)
+        except (TypeError, ValueError):
+            problem(key, f"expected a number, got {value!r}", loc)
+            continue
+        if v.type in ("Integer", "Enumeration"):
+            if not math.isfinite(fval) or fval != int(fval):
+                problem(key, f"'{pname}' is an {v.type} parameter, got {value!r}", loc)
+        elif v.type not in ("Real", "Boolean"):
+            problem(key, f"'{pname}' is a {v.type} parameter; vdspec sets numbers only", loc)
+    return problems
+
+
 class _Aborted(Exception):
     """The master loop stopped on purpose (FMU asked to terminate, unsupported event)."""
 
@@ -229,7 +382,6 @@ class FmuModel(ModelRunner):
 
     def _read(self, interface: str | None, allow_unconnected_inputs: bool) -> None:
         import fmpy
-        from fmpy import read_model_description
 
         spec, name = self.spec, self.name
         if not self.path.is_file():
@@ -239,45 +391,13 @@ class FmuModel(ModelRunner):
                 hint="export it from your modelling tool or build it with "
                 "'python -m vdspec.models.fmu_build <source_dir> <fmu>'",
             )
-        try:
-            md = read_model_description(str(self.path), validate=True)
-        except Exception as exc:  # zip errors, XML errors, FMPy validation errors
-            raise ModelError(
-                f"model.fmu: cannot read the FMU {name}: {exc}",
-                location=spec.loc,
-                hint="is it a valid FMI 2.0 FMU (a zip archive with modelDescription.xml)?",
-            ) from None
-        if md.fmiVersion != "2.0":
-            raise ModelError(
-                f"model.fmu: the FMU {name} is FMI {md.fmiVersion}; vdspec drives FMI 2.0 FMUs",
-                location=spec.loc,
-                hint="export the model as an FMI 2.0 FMU (co-simulation or model exchange)",
-            )
+        md = read_description(self.path, spec.loc)
+        problems = check_model_description(md, spec, name, interface=interface,
+                                           allow_unconnected_inputs=allow_unconnected_inputs)
+        if problems:
+            raise problems[0].error()
         self.model_description = md
-
-        if interface is None:  # the spec's model.interface, when the constructor does not override it
-            interface = getattr(spec, "interface", None)
-        available = [k for k, v in (("CoSimulation", md.coSimulation), ("ModelExchange", md.modelExchange)) if v]
-        if interface is None:
-            fmi_type = "CoSimulation" if md.coSimulation is not None else "ModelExchange"
-        else:
-            fmi_type = _INTERFACES.get(interface.lower().replace("_", "-"))
-            if fmi_type is None:
-                raise ModelError(
-                    f"unknown FMU interface {interface!r}", hint="use 'co-simulation' or 'model-exchange'"
-                )
-            if fmi_type not in available:
-                raise ModelError(
-                    f"model.interface: the FMU {name} has no {fmi_type} interface; it has: {', '.join(available)}",
-                    location=spec.loc,
-                )
-        if fmi_type == "ModelExchange" and md.numberOfEventIndicators:
-            raise ModelError(
-                f"model.fmu: the FMU {name} has {md.numberOfEventIndicators} event indicators; the "
-                "model-exchange driver of vdspec does not handle state events",
-                location=spec.loc,
-                hint="use the FMU's co-simulation interface",
-            )
+        fmi_type = _fmi_type(md, interface if interface is not None else getattr(spec, "interface", None))
         self.interface = fmi_type
         self._iface = md.coSimulation if fmi_type == "CoSimulation" else md.modelExchange
 
@@ -290,85 +410,25 @@ class FmuModel(ModelRunner):
                 hint="export the FMU for this platform, or build it from its C sources",
             )
 
+        # every name was checked by check_model_description
         variables = {v.name: v for v in md.modelVariables}
         self._variables = variables
-
-        def names(causalities: tuple[str, ...]) -> list[str]:
-            return [v.name for v in md.modelVariables if v.causality in causalities]
-
-        def lookup(key: str, var: str, loc, role: str, causalities: tuple[str, ...]):
-            v = variables.get(var)
-            listing = f"its {role}s are: {_names_text(names((role,)))}"
-            extra = names(tuple(c for c in causalities if c != role))
-            if v is None:
-                close = difflib.get_close_matches(var, list(variables), n=3, cutoff=0.6)
-                hint = f"did you mean {' or '.join(repr(c) for c in close)}?" if close else f"use one of the FMU's {role}s"
-                if extra:
-                    hint += f"; local variables can be read as outputs too ({_names_text(extra)})"
-                raise ModelError(f"{key}: the FMU {name} has no variable '{var}'; {listing}", location=loc, hint=hint)
-            if v.causality not in causalities:
-                what = "a calculated parameter" if v.causality == "calculatedParameter" else f"{_article(v.causality)} {v.causality}"
-                raise ModelError(
-                    f"{key}: '{var}' in the FMU {name} is {what}, not {_article(role)} {role}; {listing}",
-                    location=loc,
-                )
-            return v
-
-        self._in_vars = []
-        for mv in spec.inputs:
-            v = lookup(f"model.inputs.{mv.signal}", mv.variable, mv.loc, "input", ("input",))
-            if v.type != "Real":
-                raise ModelError(
-                    f"model.inputs.{mv.signal}: '{v.name}' in the FMU {name} is of type {v.type}; "
-                    "vdspec drives Real inputs only",
-                    location=mv.loc,
-                )
-            self._in_vars.append(v)
+        self._in_vars = [variables[mv.variable] for mv in spec.inputs]
         driven = {v.name for v in self._in_vars}
-        self.unconnected_inputs = tuple(n for n in names(("input",)) if n not in driven)
-        if self.unconnected_inputs and not allow_unconnected_inputs:
-            missing = ", ".join(self.unconnected_inputs)
-            raise ModelError(
-                f"model.inputs: the FMU {name} has inputs that the spec does not drive: {missing}; "
-                f"its inputs are: {_names_text(names(('input',)))}",
-                location=spec.loc,
-                hint="map a measured signal to every model input under model.inputs "
-                "(an undriven input would silently keep its start value)",
-            )
-
-        self._out_vars = []
-        for mv in spec.outputs:
-            v = lookup(f"model.outputs.{mv.signal}", mv.variable, mv.loc, "output", ("output", "local"))
-            if v.type != "Real":
-                raise ModelError(
-                    f"model.outputs.{mv.signal}: '{v.name}' in the FMU {name} is of type {v.type}; "
-                    "vdspec reads Real outputs only",
-                    location=mv.loc,
-                )
-            self._out_vars.append(v)
-
+        self.unconnected_inputs = tuple(v.name for v in md.modelVariables
+                                        if v.causality == "input" and v.name not in driven)
+        self._out_vars = [variables[mv.variable] for mv in spec.outputs]
         self._par_real: list[tuple[int, float]] = []
         self._par_int: list[tuple[int, int]] = []
         self._par_bool: list[tuple[int, bool]] = []
         for pname, value in spec.parameters.items():
-            key = f"model.parameters.{pname}"
-            v = lookup(key, pname, spec.loc, "parameter", ("parameter",))
-            if v.variability not in ("fixed", "tunable"):
-                raise ModelError(f"{key}: '{pname}' in the FMU {name} is {v.variability} and cannot be set", location=spec.loc)
-            try:
-                fval = float(value)
-            except (TypeError, ValueError):
-                raise ModelError(f"{key}: expected a number, got {value!r}", location=spec.loc) from None
+            v, fval = variables[pname], float(value)
             if v.type == "Real":
                 self._par_real.append((v.valueReference, fval))
             elif v.type in ("Integer", "Enumeration"):
-                if fval != int(fval):
-                    raise ModelError(f"{key}: '{pname}' is an {v.type} parameter, got {value!r}", location=spec.loc)
                 self._par_int.append((v.valueReference, int(fval)))
-            elif v.type == "Boolean":
+            else:  # Boolean
                 self._par_bool.append((v.valueReference, bool(fval)))
-            else:
-                raise ModelError(f"{key}: '{pname}' is a {v.type} parameter; vdspec sets numbers only", location=spec.loc)
 
     def _extract(self) -> None:
         from fmpy import extract

@@ -14,6 +14,7 @@ them by vdspec signal names. Anything wrong is a ``ModelError`` that names the f
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import importlib.util
 import inspect
@@ -31,6 +32,55 @@ from vdspec.spec.model import ModelSpec
 __all__ = ["PythonModel"]
 
 _SIGNATURE_HINT = "the model function is called as function(t, inputs, parameters) and returns {output_variable: array}"
+
+
+def signature_message(function: str, signature: str, name: str) -> str:
+    """The error text of a model function that cannot take (t, inputs, parameters)."""
+    return (f"model.python: the model function {function}{signature} in {name} cannot be called "
+            "with three arguments (t, inputs, parameters)")
+
+
+def accepts_three_positional(args: ast.arguments) -> bool:
+    """True if a ``def`` with these arguments can be called as ``f(t, inputs, parameters)``
+    (three positional arguments, or ``*args``; no required keyword-only argument)."""
+    positional = len(args.posonlyargs) + len(args.args)
+    required = positional - len(args.defaults)
+    if required > 3:
+        return False
+    if positional < 3 and args.vararg is None:
+        return False
+    return all(default is not None for default in args.kw_defaults)
+
+
+def check_signature(path: Path, function: str, tree: ast.Module | None = None) -> ModelError | None:
+    """The signature check of ``PythonModel`` from the source alone (the module is not imported).
+
+    Looks at the last top-level ``def function`` of the file; None when it accepts (t, inputs,
+    parameters), or when the source cannot tell (no such def, a decorated function, the name
+    also bound by an assignment or import). The error's location is the ``def`` (file:line:col).
+    """
+    path = Path(path)
+    if tree is None:
+        tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    node = None
+    for stmt in tree.body:
+        if isinstance(stmt, (ast.FunctionDef, ast.AsyncFunctionDef)) and stmt.name == function:
+            node = stmt
+        elif isinstance(stmt, (ast.Assign, ast.AnnAssign, ast.AugAssign, ast.Import, ast.ImportFrom)):
+            bound = ([a.asname or a.name.split(".")[0] for a in stmt.names]
+                     if isinstance(stmt, (ast.Import, ast.ImportFrom))
+                     else [t.id for t in (stmt.targets if isinstance(stmt, ast.Assign) else [stmt.target])
+                           if isinstance(t, ast.Name)])
+            if function in bound:
+                node = None  # rebound: the def is no longer what gets called
+    if node is None or node.decorator_list or accepts_three_positional(node.args):
+        return None
+    name = display_path(path)
+    return ModelError(
+        signature_message(function, f"({ast.unparse(node.args)})", name),
+        location=Location(name, node.lineno, node.col_offset + 1),
+        hint=_SIGNATURE_HINT,
+    )
 
 
 class PythonModel(ModelRunner):
@@ -101,8 +151,7 @@ class PythonModel(ModelRunner):
             inspect.signature(function).bind(None, None, None)
         except TypeError:
             raise ModelError(
-                f"model.python: the model function {fname}{inspect.signature(function)} in {name} cannot be "
-                "called with three arguments (t, inputs, parameters)",
+                signature_message(fname, str(inspect.signature(function)), name),
                 location=self._def_location(function),
                 hint=_SIGNATURE_HINT,
             ) from None
@@ -173,11 +222,15 @@ class PythonModel(ModelRunner):
                     location=mv.loc,
                 ) from None
             if y.shape != t.shape:
+                got = f"shape {y.shape} (length {y.size})" if y.ndim == 1 else f"shape {y.shape}"
+                hint = "return the output sampled on the t the function was given"
+                if y.ndim > 1 and y.size == t.size:
+                    hint = f"flatten it, e.g. return {{'{key}': {key}.ravel()}}; " + hint
                 raise ModelError(
-                    f"model.outputs.{mv.signal}: {who} returned '{key}' with shape {y.shape} (length "
-                    f"{y.size}); expected length {t.size}, one value per time sample",
+                    f"model.outputs.{mv.signal}: {who} returned '{key}' with {got}; expected a 1-D "
+                    f"array of length {t.size}, one value per time sample",
                     location=mv.loc,
-                    hint="return the output sampled on the t the function was given",
+                    hint=hint,
                 )
             bad = first_nonfinite(t, y)
             if bad is not None:

@@ -99,8 +99,14 @@ def step_levels(t, u, window: float = 1.0, increment: float = 0.1, confidence: f
         msg = (f"no step found in the steering-wheel angle ({opts}): the largest change between "
                f"consecutive steady intervals is {largest:.3g}, below min_step {threshold:.3g} "
                f"({why}); steady intervals: {found}")
-        hint_len = ("check that the signal is the steering-wheel angle of a step-steer run, or "
-                    "pass a smaller min_step")
+        hint_len = ("check the channel mapped to steering_wheel_angle (column and unit): it must "
+                    "hold the steering-wheel angle of a step-steer run; if it does, the step is "
+                    "looked for between the steady intervals listed, which the maneuver's "
+                    "analysis.steady_state sets (window, increment, confidence; a lower confidence "
+                    "makes the detection stricter), e.g. analysis: {steady_state: {window: 0.5 s, "
+                    "confidence: 0.9}}")
+        if min_step is not None:
+            hint_len += "; or pass a smaller min_step"
     raise AnalysisError(msg, hint=hint_len)
 
 

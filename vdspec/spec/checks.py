@@ -29,6 +29,11 @@ from vdspec.units import (
     format_dimension,
 )
 
+# Problem.code of a requirement that no criterion verifies (and that is not waived): an error
+# of `vdspec check`, but not one that stops load_spec -- the run reports it as NOT COVERED.
+NOT_COVERED = "not-covered"
+NON_BLOCKING = frozenset({NOT_COVERED})
+
 ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$")
 
 # column names used in the examples of hints
@@ -59,18 +64,21 @@ class Context:
     # -- recording ------------------------------------------------------------------------
 
     def _add(self, severity: str, loc: Location | None, path: str | None, message: str,
-             hint: str | None) -> None:
+             hint: str | None, code: str | None = None) -> None:
         text = f"{path}: {message}" if path else message
-        self.problems.append(Problem(loc, text, hint, severity))
-        if severity == "error" and path:
+        self.problems.append(Problem(loc, text, hint, severity, code))
+        if severity == "error" and path and code not in NON_BLOCKING:
             self.bad.add(path)
 
     def error(self, path: str | None, message: str, hint: str | None = None,
-              loc: Location | None = None, key: bool = False) -> None:
-        """An error at ``path`` (the value's location, or the key's with ``key=True``)."""
+              loc: Location | None = None, key: bool = False, code: str | None = None) -> None:
+        """An error at ``path`` (the value's location, or the key's with ``key=True``).
+
+        ``code`` becomes ``Problem.code``; errors with a code in ``NON_BLOCKING`` do not stop
+        ``load_spec`` (they go into ``Spec.warnings``)."""
         if loc is None and path is not None:
             loc = self.key_at(path) if key else self.at(path)
-        self._add("error", loc, path, message, hint)
+        self._add("error", loc, path, message, hint, code)
 
     def warning(self, path: str | None, message: str, hint: str | None = None,
                 loc: Location | None = None, key: bool = False) -> None:
@@ -130,6 +138,16 @@ class Context:
     @property
     def has_errors(self) -> bool:
         return any(p.severity == "error" for p in self.problems)
+
+    @property
+    def has_blocking_errors(self) -> bool:
+        """Errors that stop ``load_spec`` (every error except the codes in ``NON_BLOCKING``)."""
+        return any(blocking(p) for p in self.problems)
+
+
+def blocking(problem: Problem) -> bool:
+    """True for an error that makes ``load_spec`` raise."""
+    return problem.severity == "error" and problem.code not in NON_BLOCKING
 
 
 def _parent(path: str) -> str:
@@ -293,7 +311,7 @@ def check_links(ctx: Context, registry, real_events, requirements, maneuvers) ->
                       f"e.g. in a maneuver's criteria:  - {{id: C-{r.id}, verifies: [{r.id}], "
                       "metric: steady_state_gain, signals: [yaw_rate], allowance: 5 %}; or in the "
                       "requirement:  waived: <why it is not verified in this release>",
-                      loc=ctx.at(join(rpath, "id")))
+                      loc=ctx.at(join(rpath, "id")), code=NOT_COVERED)
 
     for e in real_events:
         if e.id and not derived.get(e.id) and ctx.links_complete:
@@ -361,16 +379,30 @@ def _static_folder(full: Path) -> Path:
     return out
 
 
-def _folder_hint(folder: Path, name: str | None) -> str:
+def _folder_hint(folder: Path, name: str | None, candidates=None) -> str:
+    """What ``folder`` holds, with a close match of ``name`` among the entries for which
+    ``candidates(path)`` is true (default: all of them)."""
     if not folder.is_dir():
         return f"the folder {folder} does not exist; paths are relative to the spec file"
     entries = sorted(p.name for p in folder.iterdir() if not p.name.startswith("."))
     if not entries:
         return f"the folder {folder} is empty"
     shown = ", ".join(entries[:8]) + (f", ... ({len(entries)} entries)" if len(entries) > 8 else "")
-    close = suggest(name, entries) if name else []
+    choices = entries if candidates is None else [e for e in entries if candidates(folder / e)]
+    close = suggest(name, choices) if name else []
     prefix = f"did you mean {close[0]!r}? " if close else ""
     return f"{prefix}the folder holds: {shown}"
+
+
+def parameters_file_hint(ctx: Context, file: Path) -> str:
+    """The hint for a missing parameters file: suggests only YAML files, never the spec itself."""
+    spec_file = Path(os.path.normpath(ctx.base / Path(ctx.display).name))
+
+    def candidate(p: Path) -> bool:
+        return (p.suffix.lower() in (".yaml", ".yml") and p.is_file()
+                and Path(os.path.normpath(p)) != spec_file)
+
+    return _folder_hint(file.parent, file.name, candidate)
 
 
 def check_model_files(ctx: Context, model) -> None:
@@ -398,6 +430,7 @@ def check_model_files(ctx: Context, model) -> None:
                           "so vdspec builds it; " + _folder_hint(model.path.parent, model.path.name))
             elif model.path.suffix.lower() != ".fmu":
                 ctx.warning(fmu_key, f"{model.path.name} does not end in .fmu")
+        check_fmu_description(ctx, model)
     elif model.kind == "python":
         key = join(mpath, "python")
         if ctx.is_bad(key) or model.path == Path():
@@ -422,6 +455,52 @@ def check_model_files(ctx: Context, model) -> None:
         if model.function and model.function not in names + assigned + imported:
             ctx.error(key, f"{model.path.name} defines no function {model.function!r}",
                       did_you_mean(model.function, names, "functions in the file"))
+        elif model.function:
+            from vdspec.models.python_model import check_signature
+
+            problem = check_signature(model.path, model.function, tree)
+            if problem is not None:  # at the def in the model file, like the error of a run
+                ctx.error(None, problem.message, problem.hint, loc=problem.location)
+                ctx.bad.add(key)
+
+
+def check_fmu_description(ctx: Context, model) -> None:
+    """The spec's inputs, outputs, parameters and interface against the FMU's model description.
+
+    The description is that of ``fmu_source/modelDescription.xml`` when ``fmu_source`` is
+    given (that is what will be built), else that of the .fmu if it exists. The problems and
+    their text are those of ``FmuModel`` (``vdspec.models.fmu.check_model_description``), each
+    at the spec location of the offending key.
+    """
+    mpath = ctx.path_of(model)
+    fmu_key, src_key = join(mpath, "fmu"), join(mpath, "fmu_source")
+    if model.fmu_source is not None:
+        if ctx.is_bad(src_key) or not model.fmu_source.is_dir():
+            return  # reported above
+        source, key = model.fmu_source / "modelDescription.xml", src_key
+        if not source.is_file():
+            ctx.error(src_key, f"the FMU source folder {model.fmu_source} has no modelDescription.xml",
+                      "expected <folder>/modelDescription.xml and <folder>/sources/*.c")
+            return
+    elif not ctx.is_bad(fmu_key) and model.path.is_file():
+        source, key = model.path, fmu_key
+    else:
+        return
+    from vdspec.errors import ModelError
+    from vdspec.models.fmu import check_model_description, read_description
+
+    try:
+        md = read_description(source, key=key)
+    except ModelError as exc:
+        ctx.error(None, exc.message, exc.hint, loc=ctx.at(key))
+        ctx.bad.add(key)
+        return
+    for problem in check_model_description(md, model):
+        if ctx.is_bad(problem.key):
+            continue  # that key already has an error of its own
+        loc = ctx.key_at(problem.key) if problem.key in ctx.keys else ctx.at(problem.key)
+        ctx.error(None, problem.message, problem.hint, loc=loc)
+        ctx.bad.add(problem.key)
 
 
 # --------------------------------------------------------------------------------------------
@@ -522,6 +601,18 @@ def check_criterion(ctx: Context, c, m, entry, outputs: set[str], have_model: bo
             ctx.error(join(cpath, "exclude"),
                       f"the exclude window must be [start, end] with start < end, got "
                       f"[{c.exclude[0]:g} s, {c.exclude[1]:g} s]", "e.g. exclude: [-0.1 s, 0.8 s]")
+        else:
+            window = m.analysis.get("window") if isinstance(m.analysis, Mapping) else None
+            window_key = join(join(ctx.path_of(m), "analysis"), "window")
+            if (isinstance(window, tuple) and len(window) == 2 and window[0] < window[1]
+                    and not ctx.is_bad(window_key)
+                    and c.exclude[0] <= window[0] and c.exclude[1] >= window[1]):
+                # the EDZ judges the samples of the analysis window outside [start, end]
+                ctx.error(join(cpath, "exclude"),
+                          f"the exclude window [{c.exclude[0]:g} s, {c.exclude[1]:g} s] covers the whole "
+                          f"analysis window [{window[0]:g} s, {window[1]:g} s]; nothing is left to judge",
+                          "exclude only the transitional zone after the step, e.g. exclude: [-0.1 s, 0.8 s]"
+                          " (the analysis window is analysis.window of the maneuver)")
 
     opts = c.options
     if "low" in opts and "high" in opts and isinstance(opts["low"], float) \
@@ -587,6 +678,7 @@ def check_runs(ctx: Context, m, channel_names=None) -> None:
                             f"{'' if len(m.runs) == 1 else 's'}; a confidence interval needs at "
                             "least 2 repeated runs",
                   "measure the maneuver again or widen the pattern, e.g. runs: ../data/step_70kph/run*.csv")
+    check_duplicate_runs(ctx, m)
     if channel_names is None:
         channel_names = _channel_names_function()
         if channel_names is None:
@@ -594,6 +686,7 @@ def check_runs(ctx: Context, m, channel_names=None) -> None:
     # (column, kind) -> (key path, list of runs missing it)
     missing: dict[tuple[str, str], tuple[str, list[str]]] = {}
     available: dict[tuple[str, str], list[str]] = {}
+    complete: list[Path] = []  # readable runs that have every mapped column
     for run in m.runs:
         try:
             names = list(channel_names(run))
@@ -606,6 +699,7 @@ def check_runs(ctx: Context, m, channel_names=None) -> None:
         except OSError as exc:
             ctx.error(runs_key, f"cannot read run {run.name}: {exc}")
             continue
+        ok = True
         for sig, ch in m.channels.items():
             cpath = join(join(mpath, "channels"), sig)
             wanted = [("column", ch.column)]
@@ -616,6 +710,9 @@ def check_runs(ctx: Context, m, channel_names=None) -> None:
                     entry = missing.setdefault((col, kind), (join(cpath, kind), []))
                     entry[1].append(run.name)
                     available[(col, kind)] = names
+                    ok = False
+        if ok:
+            complete.append(run)
     for (col, kind), (path, runs) in missing.items():
         names = available[(col, kind)]
         n = len(m.runs)
@@ -624,6 +721,67 @@ def check_runs(ctx: Context, m, channel_names=None) -> None:
         what = "column" if kind == "column" else "time column"
         ctx.error(path, f"{what} {col!r} not found in {where}",
                   did_you_mean(col, names, "columns in the file"))
+    check_run_content(ctx, m, complete)
+
+
+def check_run_content(ctx: Context, m, runs: Sequence[Path]) -> None:
+    """Load every run as the pipeline does (``vdspec.data.runs.load_run`` with the maneuver's
+    sample_time): NaN cells, time not strictly increasing, non-numeric cells, no common time
+    span. Each ``DataError`` becomes an error at its place in the measurement file (file:line),
+    the message starting with the maneuver's ``runs`` key.
+
+    Skipped while the channel mapping or the sample time has an error of its own (the run would
+    be read with placeholder units)."""
+    mpath = ctx.path_of(m)
+    runs_key, channels_key = join(mpath, "runs"), join(mpath, "channels")
+    sample_time = m.analysis.get("sample_time") if isinstance(m.analysis, Mapping) else None
+    if (not runs or "time" not in m.channels or ctx.is_bad(channels_key)
+            or not isinstance(sample_time, float) or not sample_time > 0
+            or ctx.is_bad(join(mpath, "analysis.sample_time")) or ctx.is_bad("options.sample_time")):
+        return
+    try:
+        from vdspec.data.runs import load_run
+    except ImportError:
+        return
+    for run in runs:
+        try:
+            load_run(run, m.channels, sample_time)
+        except DataError as exc:
+            ctx.error(runs_key, f"{_shown(ctx, run)}: {exc.message}", exc.hint,
+                      loc=exc.location or Location(str(run)))
+        except (OSError, ValueError) as exc:
+            ctx.error(runs_key, f"cannot read run {_shown(ctx, run)}: {exc}", loc=Location(str(run)))
+
+
+def check_duplicate_runs(ctx: Context, m) -> None:
+    """Identical files (same sha256) among one maneuver's runs: the copies would count as
+    independent repeats and narrow every confidence interval."""
+    import hashlib
+
+    runs_key = join(ctx.path_of(m), "runs")
+    first: dict[str, Path] = {}
+    for run in m.runs:
+        try:
+            digest = hashlib.sha256(run.read_bytes()).hexdigest()
+        except OSError:
+            continue  # reported by the readability check
+        if digest not in first:
+            first[digest] = run
+            continue
+        a, b = _shown(ctx, first[digest]), _shown(ctx, run)
+        ctx.error(runs_key, f"the run files {a} and {b} are identical (same content, sha256 "
+                            f"{digest[:12]}...); the copy would count as an independent repeat and "
+                            "narrow the confidence intervals",
+                  "repeated runs must be distinct measurements: remove the copy, or narrow the "
+                  "runs pattern so each measurement is matched once")
+
+
+def _shown(ctx: Context, path: Path) -> str:
+    """A run file as the spec would name it: relative to the spec's folder."""
+    try:
+        return os.path.relpath(path, ctx.base)
+    except ValueError:  # another drive (Windows)
+        return str(path)
 
 
 def _channel_names_function():

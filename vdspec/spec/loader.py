@@ -115,9 +115,14 @@ CRITERION_KEYS = {"id": "id: C-GAIN", "title": "title: Steady-state gains",
 
 
 def load_spec(path: str | os.PathLike) -> Spec:
-    """Load and check a requirements document; ``SpecError`` with every problem on failure."""
+    """Load and check a requirements document; ``SpecError`` with every problem on failure.
+
+    Errors that do not block a run (``Problem.code`` ``"not-covered"``: a requirement no
+    criterion verifies) do not raise; they are in ``Spec.warnings`` with severity "error".
+    When the document has other errors, the ``SpecError`` carries them all.
+    """
     spec, ctx = _load(path)
-    if spec is None or ctx.has_errors:
+    if spec is None or ctx.has_blocking_errors:
         problems = ctx.sorted_problems()
         errors = [p for p in problems if p.severity == "error"]
         warnings = [p for p in problems if p.severity != "error"]
@@ -361,7 +366,7 @@ def _load(path: str | os.PathLike) -> tuple[Spec | None, Context]:
         model=model,
         maneuvers=maneuvers,
         options=options,
-        warnings=tuple(p for p in ctx.sorted_problems() if p.severity != "error"),
+        warnings=tuple(p for p in ctx.sorted_problems() if not checks.blocking(p)),
     )
     return spec, ctx
 
@@ -609,7 +614,7 @@ def _parameters(ctx: Context, model: _View) -> dict[str, float]:
         file = checks.resolve(ctx, value.strip())
         if not file.is_file():
             ctx.error(p, f"parameters file not found: {value!r} (looked for {file})",
-                      checks._folder_hint(file.parent, file.name))
+                      checks.parameters_file_hint(ctx, file))
             return {}
         display = os.path.relpath(file) if not os.path.isabs(value) else str(file)
         try:
@@ -634,6 +639,8 @@ def _parameters(ctx: Context, model: _View) -> dict[str, float]:
 def _parameter_values(ctx: Context, data: MarkedDict, path: str, file: str | None) -> dict[str, float]:
     out: dict[str, float] = {}
     for name, value in data.items():
+        if file is not None:  # later checks (FMU parameter names) point at the key in the file
+            ctx.keys.setdefault(join(path, name), data.key_loc(name))
         if isinstance(value, str) and _FLOAT_TEXT.match(value):
             value = float(value)  # YAML 1.1 reads 8.0e4 (no exponent sign) as text
         if isinstance(value, bool) or not isinstance(value, (int, float)):

@@ -143,7 +143,9 @@ class Spec:
     model: ModelSpec
     maneuvers: tuple[Maneuver, ...]
     options: Mapping[str, Any] = field(default_factory=dict)   # e.g. {"sample_time": 0.01}
-    warnings: tuple[Problem, ...] = ()     # warnings of the loader/checks (errors raise SpecError)
+    # warnings of the loader/checks, and the errors that do not block a run (Problem.code
+    # "not-covered", severity "error"); every other error raises SpecError
+    warnings: tuple[Problem, ...] = ()
 
     def requirement(self, rid: str) -> Requirement:
         return next(r for r in self.requirements if r.id == rid)

@@ -13,6 +13,7 @@ Duplicate keys are an error (PyYAML silently keeps the last one). A YAML syntax 
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -80,6 +81,36 @@ _SYNTAX_HINTS = (
 )
 
 
+_ITEM_PREFIX = re.compile(r"^(\s*(?:-\s+)*)")
+
+
+def _over_indented(lines: list[str], index: int) -> str | None:
+    """The indentation hint when line ``index`` starts further right than the text of the line
+    above, which holds a value: YAML then reads the line as the continuation of that value and
+    stumbles on its ': ' ("mapping values are not allowed here"). None otherwise."""
+    if not 0 <= index < len(lines):
+        return None
+    line = lines[index]
+    indent = len(line) - len(line.lstrip(" "))
+    for j in range(index - 1, -1, -1):
+        above = lines[j].rstrip()
+        stripped = above.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        content = len(_ITEM_PREFIX.match(above).group(1))
+        body = above[content:]
+        if not body or body.endswith(":") or re.match(r"^[^#]*:\s+#", body):
+            return None  # a key that opens a nested block: deeper indentation is right
+        if indent <= content:
+            return None
+        key = re.match(r"^([^:#]+?):\s", body)
+        what = f"the key '{key.group(1).strip()}'" if key else "the text"
+        return (f"check the indentation: line {index + 1} starts further right (column {indent + 1}) "
+                f"than {what} on line {j + 1} (column {content + 1}), so YAML reads it as the "
+                "continuation of that value; keys of one mapping start in the same column")
+    return None
+
+
 def _syntax_error(exc: yaml.YAMLError, display: str, text: str) -> SpecError:
     mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
     problem = getattr(exc, "problem", None) or str(exc)
@@ -96,6 +127,10 @@ def _syntax_error(exc: yaml.YAMLError, display: str, text: str) -> SpecError:
         if needle in str(exc):
             hint = advice
             break
+    if mark is not None and "mapping values are not allowed" in str(exc):
+        over = _over_indented(text.splitlines(), mark.line)
+        if over is not None:
+            hint = over + "; or, if a value contains ': ', quote it, e.g. title: \"A: B\""
     if mark is not None:
         lines = text.splitlines()
         if 0 <= mark.line < len(lines):
