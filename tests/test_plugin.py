@@ -104,7 +104,7 @@ def test_requirement_without_criterion_is_a_failing_coverage_item(pytester):
         """)
     result = pytester.runpytest("--vd-spec", "spec.yaml", "--vd-report", "r.html", "-rf")
     result.assert_outcomes(passed=len(NODES), failed=1)
-    result.stdout.fnmatch_lines(["*spec.yaml::coverage::REQ-3*", "*NOT COVERED*REQ-3*verified by no criterion*"])
+    result.stdout.fnmatch_lines(["*NOT COVERED*REQ-3*verified by no criterion*", "FAILED spec.yaml::coverage::REQ-3*"])
     assert "NOT COVERED" in (pytester.path / "r.html").read_text()
 
 
