@@ -7,57 +7,28 @@ from __future__ import annotations
 
 import os
 import shutil
+import sys
 import zipfile
 from pathlib import Path
 
 import pytest
 
-from vdspec.errors import Location, Problem, SpecError
+from vdspec.errors import Location, SpecError
 from vdspec.spec import check_spec, load_spec
 
-SPECS = Path(__file__).parent / "specs"
-VALID = (SPECS / "valid.yaml").read_text()
-
-
-def make_spec(tmp_path: Path, text: str) -> Path:
-    shutil.copytree(SPECS / "data", tmp_path / "data")
-    shutil.copytree(SPECS / "models", tmp_path / "models")
-    path = tmp_path / "spec.yaml"
-    path.write_text(text)
-    return path
-
-
-def mutate(old: str, new: str, text: str = VALID) -> str:
-    assert text.count(old) == 1, f"fixture text {old!r} must occur exactly once"
-    return text.replace(old, new)
-
-
-def where(text: str, needle: str, nth: int = 1) -> tuple[int, int]:
-    pos = -1
-    for _ in range(nth):
-        pos = text.index(needle, pos + 1)
-    return text.count("\n", 0, pos) + 1, pos - (text.rfind("\n", 0, pos) + 1) + 1
-
-
-def errors(problems: list[Problem]) -> list[Problem]:
-    return [p for p in problems if p.severity == "error"]
-
-
-def one_error(path: Path) -> Problem:
-    found = errors(check_spec(path))
-    assert len(found) == 1, "\n".join(str(p) for p in found)
-    return found[0]
-
-
-def assert_at(problem: Problem, path: Path, text: str, needle: str, nth: int = 1, shift: int = 0):
-    line, column = where(text, needle, nth)
-    assert problem.location == Location(str(path), line, column + shift), str(problem)
-
-
-def by_message(problems: list[Problem], fragment: str) -> Problem:
-    matches = [p for p in problems if fragment in p.message]
-    assert len(matches) == 1, "\n".join(str(p) for p in problems)
-    return matches[0]
+sys.path.insert(0, str(Path(__file__).parent))
+from spec_helpers import (  # noqa: E402
+    FMU_SOURCE,
+    SPECS,
+    VALID,
+    assert_at,
+    by_message,
+    errors,
+    make_spec,
+    mutate,
+    one_error,
+    where,
+)
 
 
 # --------------------------------------------------------------------------------------------
@@ -72,8 +43,13 @@ def test_dangling_verifies_link(tmp_path):
     assert_at(p, path, text, "REQ-22")
     assert p.message == "maneuvers[0].criteria[1].verifies[0]: dangling link: no requirement 'REQ-22'"
     assert p.hint == "did you mean 'REQ-2'? requirements: REQ-1, REQ-2, REQ-3, REQ-4, REQ-7"
-    # REQ-2 lost its only criterion
-    assert by_message(problems, "requirement REQ-2 is verified by no criterion")
+    assert p.code is None
+    # REQ-2 lost its only criterion: a coverage gap, the only problem with a code
+    gap = by_message(problems, "is verified by no criterion")
+    assert "requirement REQ-2 is verified by no criterion" in gap.message
+    assert gap.code == "not-covered"
+    with pytest.raises(SpecError):  # the dangling link blocks loading
+        load_spec(path)
 
 
 def test_dangling_derived_from_link(tmp_path):
@@ -131,7 +107,12 @@ def test_requirement_with_no_criterion(tmp_path):
     assert p.message == ("requirements[3]: requirement REQ-4 is verified by no criterion; add a "
                          "criterion with verifies: [REQ-4] or declare waived: <reason>")
     assert "verifies: [REQ-4]" in p.hint and "waived:" in p.hint
-    assert p.code == "not-covered"  # an error of check, but not one that blocks load_spec
+    assert p.code == "not-covered" and p.severity == "error"
+    # an error of check, but not one that blocks load_spec: the run reports REQ-4 as NOT COVERED
+    spec = load_spec(path)
+    assert spec.warnings == (p,)
+    assert_at(spec.warnings[0], path, text, "REQ-4")
+    assert spec.warnings[0].message.startswith("requirements[3]: requirement REQ-4 is verified by no criterion")
 
 
 def test_criterion_with_no_requirement(tmp_path):
@@ -440,18 +421,8 @@ def test_every_problem_of_a_broken_document(tmp_path):
 
 
 # --------------------------------------------------------------------------------------------
-# coverage gaps do not block a run (Problem.code "not-covered")
-
-
-def test_uncovered_requirement_does_not_block_loading(tmp_path):
-    text = mutate("verifies: [REQ-4]", "verifies: [REQ-3]")
-    path = make_spec(tmp_path, text)
-    (p,) = errors(check_spec(path))
-    assert p.code == "not-covered" and p.severity == "error"
-    spec = load_spec(path)  # does not raise: the run reports REQ-4 as NOT COVERED
-    assert spec.warnings == (p,)
-    assert_at(spec.warnings[0], path, text, "REQ-4")
-    assert spec.warnings[0].message.startswith("requirements[3]: requirement REQ-4 is verified by no criterion")
+# coverage gaps do not block a run (Problem.code "not-covered"); a lone gap loads:
+# test_requirement_with_no_criterion; a gap next to a dangling link: test_dangling_verifies_link
 
 
 def test_uncovered_requirement_with_other_errors_still_raises(tmp_path):
@@ -464,22 +435,8 @@ def test_uncovered_requirement_with_other_errors_still_raises(tmp_path):
     assert codes == [(None, "project.confidence"), ("not-covered", "requirements[3]")]
 
 
-def test_only_the_coverage_error_has_a_code(tmp_path):
-    text = mutate("verifies: [REQ-2]", "verifies: [REQ-22]")
-    path = make_spec(tmp_path, text)
-    problems = errors(check_spec(path))
-    assert by_message(problems, "dangling link").code is None
-    assert by_message(problems, "is verified by no criterion").code == "not-covered"
-    with pytest.raises(SpecError):
-        load_spec(path)
-
-
 # --------------------------------------------------------------------------------------------
 # the FMU's variables at check time (the checks of FmuModel, at the spec's keys)
-
-ROOT = Path(__file__).resolve().parents[1]
-FMU_SOURCE = ROOT / "models" / "single_track"
-
 
 def fmu_text(text: str = VALID, source: str | None = "st") -> str:
     new = "  fmu: build/single_track.fmu\n" + (f"  fmu_source: {source}\n" if source else "")

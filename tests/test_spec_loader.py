@@ -7,62 +7,31 @@ import hashlib
 import math
 import os
 import shutil
+import sys
 from pathlib import Path
 
 import pytest
 
 from vdspec.catalog import load_catalog
-from vdspec.errors import Location, Problem, SpecError
+from vdspec.errors import Location, SpecError
 from vdspec.spec import Allowance, check_spec, load_spec
 from vdspec.spec.yaml_loader import MarkedDict, MarkedList, index_locations, load_yaml_text
 
-SPECS = Path(__file__).parent / "specs"
-SINGLE_TRACK_XML = Path(__file__).resolve().parents[1] / "models" / "single_track" / "modelDescription.xml"
-VALID = (SPECS / "valid.yaml").read_text()
+sys.path.insert(0, str(Path(__file__).parent))
+from spec_helpers import (  # noqa: E402
+    FMU_SOURCE,
+    SPECS,
+    VALID,
+    assert_at,
+    errors,
+    make_spec,
+    mutate,
+    one_error,
+    where,
+)
+
+SINGLE_TRACK_XML = FMU_SOURCE / "modelDescription.xml"
 DEG = math.pi / 180.0
-
-
-# --------------------------------------------------------------------------------------------
-# helpers
-
-
-def make_spec(tmp_path: Path, text: str) -> Path:
-    """Write `text` as spec.yaml next to copies of the fixture runs and model."""
-    shutil.copytree(SPECS / "data", tmp_path / "data")
-    shutil.copytree(SPECS / "models", tmp_path / "models")
-    path = tmp_path / "spec.yaml"
-    path.write_text(text)
-    return path
-
-
-def mutate(old: str, new: str, text: str = VALID) -> str:
-    assert text.count(old) == 1, f"fixture text {old!r} must occur exactly once"
-    return text.replace(old, new)
-
-
-def where(text: str, needle: str, nth: int = 1) -> tuple[int, int]:
-    """1-based (line, column) of the nth occurrence of `needle` in `text`."""
-    pos = -1
-    for _ in range(nth):
-        pos = text.index(needle, pos + 1)
-    line = text.count("\n", 0, pos) + 1
-    column = pos - (text.rfind("\n", 0, pos) + 1) + 1
-    return line, column
-
-
-def errors(problems: list[Problem]) -> list[Problem]:
-    return [p for p in problems if p.severity == "error"]
-
-
-def one_error(path: Path) -> Problem:
-    found = errors(check_spec(path))
-    assert len(found) == 1, "\n".join(str(p) for p in found)
-    return found[0]
-
-
-def assert_at(problem: Problem, path: Path, text: str, needle: str, nth: int = 1) -> None:
-    line, column = where(text, needle, nth)
-    assert problem.location == Location(str(path), line, column), str(problem)
 
 
 # --------------------------------------------------------------------------------------------
@@ -542,8 +511,7 @@ def test_channel_shorthand_needs_a_unit(tmp_path):
     text = mutate("time: {column: t, unit: s}", "time: t")
     path = make_spec(tmp_path, text)
     p = one_error(path)
-    line, column = where(text, "time: t\n")
-    assert p.location == Location(str(path), line, column + len("time: "))
+    assert_at(p, path, text, "time: t\n", shift=len("time: "))
     assert p.message == "maneuvers[0].channels.time: expected {column, unit}, got the text 't'"
     assert p.hint == "e.g. time: {column: t, unit: s}  (a unit is never guessed)"
 
