@@ -221,3 +221,109 @@ class TestVehicle:
             "side_slip_angle": np.arctan2(Z[IX_VY], Z[IX_VX]),
             "roll_angle": Z[IX_ROLL].copy(),
         }
+
+
+# --- reusable helpers for the example generators (added with the sine sweeps) -------------------
+
+
+class SampledSignal:
+    """A signal given on a uniform grid, as a fast callable of time (linear interpolation).
+
+    ``TestVehicle.simulate`` calls the hand-wheel angle once per right-hand-side evaluation, so a
+    precomputed history (e.g. a driver model filtered on a fine grid) is passed in this form.
+    Outside the grid the end values are held.
+    """
+
+    __slots__ = ("t0", "dt", "values", "_n")
+
+    def __init__(self, t0: float, dt: float, values):
+        self.t0 = float(t0)
+        self.dt = float(dt)
+        self.values = [float(v) for v in np.asarray(values, dtype=float)]
+        self._n = len(self.values)
+        if self._n < 2:
+            raise ValueError("SampledSignal needs at least two samples")
+
+    def __call__(self, t: float) -> float:
+        x = (t - self.t0) / self.dt
+        if x <= 0.0:
+            return self.values[0]
+        i = int(x)
+        if i >= self._n - 1:
+            return self.values[-1]
+        v = self.values
+        return v[i] + (x - i) * (v[i + 1] - v[i])
+
+
+def _smooth_ramp(t: float, t_end: float) -> float:
+    """0 -> 1 over [0, t_end] with zero slope at both ends (raised cosine)."""
+    if t <= 0.0:
+        return 0.0
+    if t >= t_end:
+        return 1.0
+    return 0.5 - 0.5 * math.cos(math.pi * t / t_end)
+
+
+def steady_state_response(
+    swa: float,
+    speed_kmh: float,
+    vehicle: "TestVehicle | None" = None,
+    ramp_time: float = 1.0,
+    duration: float = 8.0,
+    hold: float = 2.0,
+) -> dict[str, float]:
+    """Steady-state cornering of the noise-free test vehicle at a constant hand-wheel angle.
+
+    The hand-wheel angle ``swa`` (rad) is ramped in smoothly over ``ramp_time`` starting at t = 0,
+    held, and the signals are averaged over the last ``hold`` seconds of ``duration``; the cruise
+    control holds ``speed_kmh``.  Returns means of speed (m/s), yaw rate (rad/s), lateral
+    acceleration (m/s^2), road-wheel angle (rad) and roll angle (rad), and the spread
+    (max - min) of the lateral acceleration over the hold, a check that it is steady.
+    """
+    vehicle = vehicle if vehicle is not None else TestVehicle()
+    dt = 0.01
+    t = np.arange(0.0, duration + dt / 2, dt)
+    out = vehicle.simulate(t, lambda x: swa * _smooth_ramp(x, ramp_time), speed_kmh / 3.6)
+    m = t >= duration - hold
+    ay = out["lateral_acceleration"][m]
+    return {
+        "swa": float(swa),
+        "speed": float(out["speed"][m].mean()),
+        "yaw_rate": float(out["yaw_rate"][m].mean()),
+        "lateral_acceleration": float(ay.mean()),
+        "lateral_acceleration_spread": float(ay.max() - ay.min()),
+        "road_wheel_angle": float(out["road_wheel_angle"][m].mean()),
+        "roll_angle": float(out["roll_angle"][m].mean()),
+    }
+
+
+def swa_for_steady_lateral_acceleration(
+    ay_target: float,
+    speed_kmh: float,
+    vehicle: "TestVehicle | None" = None,
+    rtol: float = 1e-4,
+    max_iter: int = 8,
+) -> dict:
+    """Hand-wheel angle (rad) at which the test vehicle corners steadily with ``ay_target`` (m/s^2).
+
+    What a test engineer does on the skid pad before a sine sweep (seed 4.4.1: "the sweep
+    amplitude ... is determined by driving a steady state curve with a selected lateral
+    acceleration"), done on the noise-free test vehicle: start from the linear single-track
+    estimate, simulate steady cornering (``steady_state_response``) and correct the angle by the
+    measured gain, swa <- swa * ay_target / ay, until |ay/ay_target - 1| < rtol.  Deterministic.
+    Returns the angle, the steady-state response at it and the iterations [(swa, ay), ...].
+    """
+    vehicle = vehicle if vehicle is not None else TestVehicle()
+    c = vehicle.config
+    st = single_track_parameters(c)
+    vx = speed_kmh / 3.6
+    swa = ay_target / (vx * linear_yaw_gain(st, vx)) * c.steering_ratio  # neutral-steer first guess
+    history = []
+    for _ in range(max_iter):
+        res = steady_state_response(swa, speed_kmh, vehicle)
+        ay = res["lateral_acceleration"]
+        history.append((swa, ay))
+        if abs(ay / ay_target - 1.0) < rtol:
+            return {"swa": swa, "response": res, "iterations": history}
+        swa = swa * ay_target / ay
+    raise RuntimeError(f"no convergence to ay = {ay_target} m/s^2: {history}")
