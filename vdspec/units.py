@@ -64,8 +64,13 @@ def format_dimension(dim: Dimension) -> str:
     """``(1, 0, -1)`` -> ``'angle/time'``; ``(0, 0, 0)`` -> ``'dimensionless'``."""
     if tuple(dim) == DIMENSIONLESS:
         return "dimensionless"
+    return _compose(BASE_NAMES, dim)
+
+
+def _compose(names: tuple[str, ...], dim: Dimension) -> str:
+    """Write a dimension with one name per base: numerator, then '/' and the denominator."""
     num, den = [], []
-    for name, exp in zip(BASE_NAMES, dim):
+    for name, exp in zip(names, dim):
         if exp > 0:
             num.append(name if exp == 1 else f"{name}^{exp}")
         elif exp < 0:
@@ -97,16 +102,7 @@ def si_unit_text(dim: Dimension) -> str:
     """The SI unit of a dimension as text: ``(0, 1, -2)`` -> ``'m/s^2'``."""
     if tuple(dim) == DIMENSIONLESS:
         return "1"
-    num, den = [], []
-    for name, exp in zip(_SI_NAMES, dim):
-        if exp > 0:
-            num.append(name if exp == 1 else f"{name}^{exp}")
-        elif exp < 0:
-            den.append(name if exp == -1 else f"{name}^{-exp}")
-    text = "*".join(num) if num else "1"
-    if den:
-        text += "/" + (den[0] if len(den) == 1 else "(" + "*".join(den) + ")")
-    return text
+    return _compose(_SI_NAMES, dim)
 
 
 def dimension_examples(dim: Dimension) -> tuple[str, ...]:
