@@ -183,13 +183,13 @@ def test_problems_sorted_by_location(tmp_path):
 
 
 def test_planned_maneuver_type(tmp_path):
-    text = mutate("type: iso7401-step", "type: iso7401-sine-sweep")
+    text = mutate("type: iso7401-step", "type: iso7401-pulse")
     path = make_spec(tmp_path, text)
     p = one_error(path)
-    assert_at(p, path, text, "iso7401-sine-sweep")
-    assert p.message == ("maneuvers[0].type: maneuver type 'iso7401-sine-sweep' is in the catalog but "
+    assert_at(p, path, text, "iso7401-pulse")
+    assert p.message == ("maneuvers[0].type: maneuver type 'iso7401-pulse' is in the catalog but "
                          "has no analysis yet")
-    assert p.hint.startswith("implemented types: iso7401-step")
+    assert p.hint.startswith("implemented types: iso7401-sine-sweep, iso7401-step")
 
 
 def test_unknown_maneuver_type(tmp_path):
@@ -199,7 +199,8 @@ def test_unknown_maneuver_type(tmp_path):
     assert_at(p, path, text, "iso7401-stp")
     assert p.message == "maneuvers[0].type: unknown maneuver type 'iso7401-stp'"
     assert p.hint.startswith("did you mean 'iso7401-step'")
-    assert "implemented types: iso7401-step; planned (in the catalog, no analysis yet): " in p.hint
+    assert ("implemented types: iso7401-sine-sweep, iso7401-step; planned (in the catalog, no analysis "
+            "yet): ") in p.hint
 
 
 def test_metric_not_available_for_the_type(tmp_path):

@@ -529,7 +529,7 @@ def test_catalog_entries():
         "iso9816-power-off-in-a-turn", "nhtsa-fishhook", "continuous-sinusoidal", "slalom",
     }
     assert expected <= set(catalog)
-    assert [t for t, e in catalog.items() if e.implemented] == ["iso7401-step"]
+    assert [t for t, e in catalog.items() if e.implemented] == ["iso7401-sine-sweep", "iso7401-step"]
     for entry in catalog.values():
         assert entry.status in ("implemented", "planned")
         assert entry.input and entry.domain and entry.application and entry.response
@@ -556,7 +556,9 @@ def test_step_catalog_entry():
 def test_catalog_classification_from_table_3_1():
     c = load_catalog()
     assert c["iso7401-sine-sweep"].domain == ("frequency",)
-    assert c["iso7401-sine-sweep"].response == ("stochastic",)
+    assert c["iso7401-sine-sweep"].response == ("periodic", "stochastic")
+    assert c["iso7401-sine-sweep"].input == ("open-loop",)
+    assert c["iso7401-sine-sweep"].application == ("fundamental",)
     assert c["iso3888-1-double-lane-change"].input == ("closed-loop",)
     assert c["iso3888-1-double-lane-change"].application == ("purpose-dependent",)
     assert c["iso3888-1-double-lane-change"].performed_by["robot"] == "not-possible"

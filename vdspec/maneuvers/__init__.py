@@ -13,8 +13,12 @@ def pipeline_for(maneuver_type: str) -> Callable:
         from vdspec.maneuvers.step_steer import analyse
 
         return analyse
+    if maneuver_type == "iso7401-sine-sweep":
+        from vdspec.maneuvers.sine_sweep import analyse
+
+        return analyse
     raise VdspecError(f"maneuver type {maneuver_type!r} has no analysis pipeline yet",
-                      hint="implemented types: iso7401-step")
+                      hint=f"implemented types: {', '.join(IMPLEMENTED)}")
 
 
-IMPLEMENTED = ("iso7401-step",)
+IMPLEMENTED = ("iso7401-step", "iso7401-sine-sweep")

@@ -62,8 +62,35 @@ METRICS: dict[str, MetricDef] = {
     )
 }
 
+#: Curve criteria of the frequency-response maneuvers (compare ``band``): the averaged
+#: simulation's gain or phase over frequency must stay inside the experimental interval plus
+#: allowance over the declared range (the EDZ analogue in frequency, seed 4.4.3).
+def _curve(*_args, **_kw) -> float:
+    raise TypeError("a curve criterion is judged by the pipeline over frequency, not called")
+
+
+CURVE_METRICS: dict[str, MetricDef] = {
+    "gain": MetricDef(name="gain", func=_curve, unit="gain",
+                      title="Gain of the transfer function over frequency", kind="curve"),
+    "phase": MetricDef(name="phase", func=_curve, unit="deg",
+                       title="Phase of the transfer function over frequency", kind="curve"),
+}
+
+
+def registry_for(maneuver_type: str | None) -> dict[str, MetricDef]:
+    """The metric registry of one maneuver type: metric names are per type (the step's
+    ``steady_state_gain`` and the sine sweep's are different functions of different data)."""
+    if maneuver_type == "iso7401-sine-sweep":
+        from vdspec.metrics.frequency import FREQUENCY_METRICS
+
+        return {**CURVE_METRICS, **FREQUENCY_METRICS}
+    return METRICS
+
+
 __all__ = [
+    "CURVE_METRICS",
     "METRICS",
+    "registry_for",
     "MetricDef",
     "delay_time",
     "overshoot_ratio",

@@ -627,7 +627,7 @@ def check_criterion(ctx: Context, c, m, entry, outputs: set[str], have_model: bo
                       f"e.g. {name}: 90 %")
 
     if "metrics_of_average" in c.compare and c.allowance.get("metrics_of_average") is None \
-            and not ctx.is_bad(cpath) and c.metric != "edz":
+            and not ctx.is_bad(cpath) and c.metric != "edz" and c.compare != ("band",):
         ctx.warning(cpath, f"criterion {c.id} has no allowance for metrics_of_average; that comparison "
                            "has no confidence interval, so only an exact match passes",
                     "add allowance: 5 % (or a mapping per comparison)",
@@ -792,13 +792,14 @@ def _channel_names_function():
     return channel_names
 
 
-def metrics_registry() -> Mapping[str, Any] | None:
-    """``vdspec.metrics.METRICS`` if the registry exists yet, else None."""
+def metrics_registry(maneuver_type: str | None = None) -> Mapping[str, Any] | None:
+    """The metric registry of a maneuver type (``vdspec.metrics.registry_for``; the step's
+    ``METRICS`` for None), or None if the registry does not exist yet."""
     try:
-        from vdspec.metrics import METRICS
+        from vdspec.metrics import registry_for
     except ImportError:
         return None
-    return METRICS
+    return registry_for(maneuver_type)
 
 
 def join(path: str, key: str) -> str:

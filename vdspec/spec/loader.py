@@ -44,7 +44,9 @@ from vdspec.spec.yaml_loader import (
     read_text,
 )
 from vdspec.units import (
+    ANGLE,
     DIMENSIONLESS,
+    FREQUENCY,
     SIGNAL_DIMENSIONS,
     SIGNALS,
     TIME,
@@ -352,7 +354,8 @@ def _load(path: str | os.PathLike) -> tuple[Spec | None, Context]:
     checks.check_links(ctx, id_registry, real_events, requirements, maneuvers)
     checks.check_model_files(ctx, model)
     for m in maneuvers:
-        checks.check_maneuver(ctx, m, catalog.get(m.type), model, catalog, registry)
+        checks.check_maneuver(ctx, m, catalog.get(m.type), model, catalog,
+                              checks.metrics_registry(m.type) if registry is not None else None)
         checks.check_runs(ctx, m)
 
     spec = Spec(
@@ -691,6 +694,10 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
     analysis = _analysis(ctx, view, entry, options, explicit)
     if entry is not None and entry.type == "iso7401-step" and analysis:
         _check_step_analysis(ctx, view.p("analysis"), analysis)
+    if entry is not None and entry.type == "iso7401-sine-sweep" and analysis:
+        _check_sweep_analysis(ctx, view.p("analysis"), analysis)
+    if registry is not None:
+        registry = checks.metrics_registry(mtype)  # metric names are per maneuver type
     criteria = tuple(_criterion(ctx, cv, mid, entry, registry)
                      for cv in view.items_list("criteria", MANEUVER_KEYS["criteria"]))
     if "criteria" in view and not criteria and not ctx.is_bad(view.p("criteria")):
@@ -805,6 +812,44 @@ def _check_step_analysis(ctx: Context, path: str, a: Mapping[str, Any]) -> None:
                   f"got {order:g}", "e.g. lowpass: {cutoff: 5 Hz, order: 2}")
 
 
+ESTIMATORS = ("fft", "h1")
+SWEEP_WINDOWS = ("sweep", "none")
+
+
+def _check_sweep_analysis(ctx: Context, path: str, a: Mapping[str, Any]) -> None:
+    """Settings of iso7401-sine-sweep that are each valid but do not fit together."""
+    f0, f1 = a["f_range"]
+    nyquist = 0.5 / a["sample_time"]
+    if not 0.0 < f0 < f1 <= nyquist:
+        ctx.error(join(path, "f_range"), f"the frequency range [{f0:g} Hz, {f1:g} Hz] must be "
+                  f"[low, high] with 0 < low < high <= the Nyquist frequency {nyquist:g} Hz of the "
+                  f"{a['sample_time']:g} s grid", "e.g. f_range: [0.2 Hz, 2 Hz]")
+    thr = a["coherence_threshold"]
+    if not 0.0 < thr < 1.0:
+        ctx.error(join(path, "coherence_threshold"), f"the coherence threshold must lie between 0 and "
+                  f"1, got {thr:g}", "e.g. coherence_threshold: 0.9")
+    if a["estimator"] not in ESTIMATORS:
+        ctx.error(join(path, "estimator"), f"unknown estimator {a['estimator']!r}",
+                  did_you_mean(a["estimator"], ESTIMATORS, "estimators")
+                  + " (fft: ratio of spectra per run, seed eq. 4.5; h1: Pxy/Pxx)")
+    if a["window"]["type"] not in SWEEP_WINDOWS:
+        ctx.error(join(path, "window.type"), f"unknown window {a['window']['type']!r}",
+                  did_you_mean(a["window"]["type"], SWEEP_WINDOWS, "windows"))
+    if not 0.0 < a["window"]["flank"] <= 1.0:
+        ctx.error(join(path, "window.flank"), f"the window flank is a share of the margin in "
+                  f"(0, 100 %], got {100 * a['window']['flank']:g} %", "e.g. flank: 50 %")
+    if a["margin"] < 0.0:
+        ctx.error(join(path, "margin"), f"the margin cannot be negative, got {a['margin']:g} s",
+                  "e.g. margin: 1 s")
+    if not 0.0 < a["min_lobe"] <= 1.0:
+        ctx.error(join(path, "min_lobe"), f"min_lobe is a share of the largest lobe in (0, 100 %], "
+                  f"got {100 * a['min_lobe']:g} %", "e.g. min_lobe: 20 %")
+    h1 = a["h1"]
+    if not 0.0 <= h1["overlap"] < 1.0:
+        ctx.error(join(path, "h1.overlap"), f"the segment overlap must lie in [0, 100 %), got "
+                  f"{100 * h1['overlap']:g} %", "e.g. overlap: 50 %")
+
+
 def _plain(value: Any) -> Any:
     if isinstance(value, Mapping):
         return {k: _plain(v) for k, v in value.items()}
@@ -911,9 +956,16 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry) -> 
     signals = view.text_list("signals", "signal names", "signals: [yaw_rate]") or ()
     metric_info = entry.metrics.get(metric) if entry is not None else None
     input_signal = entry.input_signal if entry is not None else None
+    reg_def = registry.get(metric) if registry is not None and metric else None
 
     # compare
-    if metric == "edz":
+    if reg_def is not None and getattr(reg_def, "kind", None) == "curve":
+        compare = ("band",)
+        if "compare" in view:
+            ctx.error(view.p("compare"), f"compare does not apply to metric {metric} (the curve is "
+                                         "checked bin by bin over the declared frequency range)",
+                      "remove compare:", key=True)
+    elif metric == "edz":
         compare: tuple[str, ...] = ("edz",)
         if "compare" in view:
             ctx.error(view.p("compare"), "compare does not apply to metric edz (the experimental "
@@ -938,7 +990,7 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry) -> 
                 if chosen:
                     compare = tuple(c for c in COMPARISONS if c in chosen)
 
-    allowance = _allowances(ctx, view, compare, metric_info, signals, input_signal)
+    allowance = _allowances(ctx, view, compare, metric_info, signals, input_signal, metric)
     options = _metric_options(ctx, view, metric, metric_info, registry)
 
     exclude = None
@@ -972,7 +1024,7 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry) -> 
 
 
 def _allowances(ctx: Context, view: _View, compare: tuple[str, ...], metric_info, signals,
-                input_signal) -> dict[str, Allowance | None]:
+                input_signal, metric: str = "") -> dict[str, Allowance | None]:
     out: dict[str, Allowance | None] = {c: None for c in compare}
     if "allowance" not in view:
         return out
@@ -980,9 +1032,10 @@ def _allowances(ctx: Context, view: _View, compare: tuple[str, ...], metric_info
     p = view.p("allowance")
     loc = view.data.value_loc("allowance")
     if isinstance(value, MarkedDict) and "any_of" not in value:
-        if compare == ("edz",):
-            ctx.error(p, "metric edz takes one allowance, not a mapping per comparison",
-                      "e.g. allowance: 5 %")
+        if compare in (("edz",), ("band",)):
+            ctx.error(p, f"metric {metric or 'edz'} takes one allowance, not a mapping per comparison",
+                      "e.g. allowance: 5 %" if compare == ("edz",) else
+                      ("e.g. allowance: 10 % at 1 Hz" if metric == "gain" else "e.g. allowance: 15 deg"))
             return out
         for key, v in value.items():
             kp = join(p, key)
@@ -996,8 +1049,64 @@ def _allowances(ctx: Context, view: _View, compare: tuple[str, ...], metric_info
                 continue
             out[key] = _allowance(ctx, kp, v, value.value_loc(key), metric_info, signals, input_signal)
         return out
-    single = _allowance(ctx, p, value, loc, metric_info, signals, input_signal)
+    if compare == ("band",):
+        single = _curve_allowance(ctx, p, value, loc, metric, metric_info, signals, input_signal)
+    else:
+        single = _allowance(ctx, p, value, loc, metric_info, signals, input_signal)
     return {c: single for c in compare}
+
+
+_AT = re.compile(r"^(?P<pct>.*%)\s+at\s+(?P<f>.+)$")
+GAIN_REFERENCE_FREQUENCY = 1.0  # Hz: a bare percent on a gain curve is of the gain at 1 Hz (seed 4.4.3)
+
+
+def _curve_allowance(ctx: Context, path: str, value: Any, loc: Location, metric: str, metric_info,
+                     signals, input_signal) -> Allowance | None:
+    """Allowances of the frequency-response curves (seed 4.4.3): gain ``10 % at 1 Hz`` (a percent
+    of the experimental gain at a reference frequency; a bare ``10 %`` means at 1 Hz) or an
+    absolute gain; phase an angle (``15 deg``; compared in deg like the phases)."""
+    if value is None:
+        return None
+    if isinstance(value, MarkedDict):
+        ctx.error(path, f"the allowance of a {metric} curve is one value",
+                  "e.g. allowance: 10 % at 1 Hz" if metric == "gain" else "e.g. allowance: 15 deg")
+        return None
+    text = value.strip() if isinstance(value, str) else None
+    if metric == "phase":
+        if text is not None and (text.endswith("%") or _AT.match(text)):
+            ctx.error(path, f"a phase allowance is an angle, not a percent, got {text!r}",
+                      "e.g. allowance: 15 deg")
+            return None
+        try:
+            q = parse_quantity(value, path, loc, ANGLE)
+        except SpecError as exc:
+            ctx.extend([Problem(pr.location, pr.message, "e.g. allowance: 15 deg") for pr in exc.problems],
+                       path)
+            return None
+        if q.value_si < 0:
+            ctx.error(path, f"an allowance cannot be negative, got {q.text!r}", "e.g. allowance: 15 deg")
+            return None
+        return Allowance("absolute", q.value_si, q.text)
+    match = _AT.match(text) if text is not None else None
+    if match is not None:
+        pct = _allowance(ctx, path, match["pct"], loc, metric_info, signals, input_signal)
+        try:
+            f = parse_quantity(match["f"], path, loc, FREQUENCY).value_si
+        except SpecError as exc:
+            ctx.extend([Problem(pr.location, f"the reference frequency of {text!r}: {pr.message}",
+                                "e.g. allowance: 10 % at 1 Hz") for pr in exc.problems], path)
+            return None
+        if pct is None:
+            return None
+        if f <= 0:
+            ctx.error(path, f"the reference frequency must be positive, got {match['f']!r}",
+                      "e.g. allowance: 10 % at 1 Hz")
+            return None
+        return Allowance("percent", pct.value, text, at=f)
+    single = _allowance(ctx, path, value, loc, metric_info, signals, input_signal)
+    if single is not None and single.kind == "percent":
+        return Allowance("percent", single.value, single.text, at=GAIN_REFERENCE_FREQUENCY)
+    return single
 
 
 def _any_of(ctx: Context, path: str, value: MarkedDict, metric_info, signals,

@@ -30,6 +30,9 @@ class Allowance:
     value: float
     text: str  # as written, e.g. "5 %"
     parts: tuple["Allowance", ...] = ()  # for "any_of": passing inside any of them is enough
+    # for a percent on a frequency-response gain curve: the reference frequency (Hz) whose
+    # experimental gain the percent is taken of ("10 % at 1 Hz", seed 4.4.3); None elsewhere
+    at: float | None = None
 
     def width(self, reference: float) -> float:
         """Half-width added to each side of the interval for a given reference value."""

@@ -1,0 +1,426 @@
+"""ISO 7401 sine sweep (frequency response): the analysis pipeline of seed section 4.4.
+
+For every run:
+
+1. the effective span of the sweep from the steering's zero crossings (`effective_span`);
+2. the measured steering (and speed) drive the model under test (trace-driven simulation);
+3. measurement and simulation are cut alike (span plus `analysis.margin`), windowed alike
+   (composite Hann fitted to the cut, or none) and zero-padded to one length, so all runs and
+   their simulations share one frequency grid (`common_length`);
+4. transfer functions from the steering-wheel angle to every analysed signal (FFT ratio, seed
+   eq. 4.5, or H1) and the coherence of the measurement (eq. 4.4);
+5. the usable band of every run: the coherent band (>= `analysis.coherence_threshold`)
+   overlapping the declared `analysis.f_range`; the judged band of a signal is the
+   intersection over runs.
+
+Then the experimental transfer functions are averaged (real and imaginary parts, eq. 4.6-4.7)
+with Student-t gain and phase intervals (eq. 4.8-4.9); the simulation is averaged alike.
+Curve criteria (`gain`, `phase`, comparison `band`) judge the averaged simulation against the
+interval plus allowance bin by bin over the judged band and report the validity limit (the
+highest frequency up to which the simulation stays inside); characteristic values (steady-state
+gain, peak frequency, ...) go through `vdspec.criteria` like the step's metrics.
+
+Phases are in deg everywhere here (results included); angle allowances are converted to deg.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from vdspec import criteria as crit
+from vdspec.data import Run, load_runs
+from vdspec.display import display_unit
+from vdspec.errors import AnalysisError, VdspecError
+from vdspec.maneuvers.step_steer import _json_num, _metric_key, _signal_doc
+from vdspec.metrics import registry_for
+from vdspec.metrics.frequency import validity_limit
+from vdspec.models import ModelRunner
+from vdspec.signals.spectral import (
+    average_transfer,
+    coherence,
+    common_length,
+    cut_run,
+    effective_span,
+    gain_phase_intervals,
+    h1_estimate,
+    sweep_window,
+    transfer_function,
+    unwrapped_phase,
+)
+from vdspec.spec.model import Allowance, Criterion, Maneuver, Spec, node_id
+
+TYPE = "iso7401-sine-sweep"
+STEERING = "steering_wheel_angle"
+CURVES = ("gain", "phase")
+SOURCES = ("experiment", "simulation")
+
+
+@dataclass(frozen=True)
+class Cut:
+    """One run cut to its effective span plus margins, with its simulation cut alike."""
+
+    run: Run
+    span: tuple[float, float]
+    t: np.ndarray
+    u: np.ndarray
+    outputs: dict[str, np.ndarray]      # measured, per signal
+    simulated: dict[str, np.ndarray]    # simulated, per signal
+
+
+def _fail(run: Run, exc: VdspecError, what: str = "") -> AnalysisError:
+    return AnalysisError(f"run {run.name} ({run.path}): {what}{exc.message}", hint=exc.hint)
+
+
+def _simulate(model: ModelRunner, spec: Spec, run: Run) -> dict[str, np.ndarray]:
+    inputs = {}
+    for var in spec.model.inputs:
+        if var.signal not in run.signals:
+            raise AnalysisError(
+                f"run {run.name}: the model input {var.signal} is not among the measured channels "
+                f"({', '.join(sorted(run.signals))})",
+                hint=f"map a column to {var.signal} under the maneuver's channels:")
+        inputs[var.signal] = run.signals[var.signal]
+    try:
+        return model.simulate(run.t, inputs)
+    except VdspecError as exc:
+        raise type(exc)(f"run {run.name}: {exc.message}", hint=exc.hint) from None
+
+
+def cut(run: Run, sim: dict, signals: list[str], analysis: dict) -> Cut:
+    """Steps 1 and 3 for one run: effective span and the cut of measurement and simulation."""
+    t, u = run.t, run.signals[STEERING]
+    try:
+        span = effective_span(t, u, float(analysis["min_lobe"]))
+        ys = [run.signals[s] for s in signals] + [np.asarray(sim[s], float) for s in signals]
+        tc, (uc, *yc) = cut_run(t, span, u, *ys, margin=float(analysis["margin"]))
+    except AnalysisError as exc:
+        raise _fail(run, exc) from None
+    n = len(signals)
+    return Cut(run, span, tc, uc, dict(zip(signals, yc[:n])), dict(zip(signals, yc[n:])))
+
+
+def _window(analysis: dict, c: Cut):
+    if analysis["window"]["type"] == "none":
+        return None
+    flank = float(analysis["window"]["flank"])
+    return lambda t, u: sweep_window(t, c.span, flank=flank)
+
+
+def _transfer(analysis: dict, c: Cut, y: np.ndarray, n_fft: int):
+    """(f, H, f_coh, coherence) of one run and signal."""
+    try:
+        if analysis["estimator"] == "h1":
+            dt = float(c.t[1] - c.t[0])
+            nperseg = max(int(round(float(analysis["h1"]["segment"]) / dt)), 8)
+            nperseg = min(nperseg, c.t.size)
+            f, H, C = h1_estimate(c.t, c.u, y, nperseg, float(analysis["h1"]["overlap"]))
+            return f, H, f, C
+        f, H = transfer_function(c.t, c.u, y, n_fft, _window(analysis, c))
+        fc, C = coherence(c.t, c.u, y)
+        return f, H, fc, C
+    except AnalysisError as exc:
+        raise _fail(c.run, exc) from None
+
+
+def run_band(fc: np.ndarray, C: np.ndarray, threshold: float, f_range: tuple[float, float]) -> tuple[float, float]:
+    """Usable band of one run: the coherent band overlapping the declared range, clipped to it.
+    The coherence grid is coarser than the transfer function's; where the coherent band goes on
+    past the first (last) coherence bin inside the range, the band reaches the range's edge."""
+    from vdspec.signals.spectral import usable_band
+
+    lo, hi = usable_band(fc, C, threshold, f_range)
+    a, b = int(np.searchsorted(fc, lo)), int(np.searchsorted(fc, hi))
+    if a > 0 and fc[a - 1] > 0 and C[a - 1] >= threshold:
+        lo = f_range[0]
+    if b + 1 < fc.size and C[b + 1] >= threshold:
+        hi = f_range[1]
+    return float(lo), float(hi)
+
+
+def _deg(allowance: Allowance | None) -> Allowance | None:
+    """An angle allowance (SI rad) in deg, the unit of the phases."""
+    if allowance is None or allowance.kind == "percent":
+        return allowance
+    if allowance.kind == "any_of":
+        return replace(allowance, parts=tuple(_deg(p) for p in allowance.parts))
+    return replace(allowance, value=math.degrees(allowance.value))
+
+
+def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
+    """Run the whole sine-sweep analysis of one maneuver; returns its results-document part."""
+    analysis = dict(maneuver.analysis)
+    registry = registry_for(TYPE)
+    confidence = spec.project.confidence
+    dt = float(analysis["sample_time"])
+    f_range = tuple(float(v) for v in analysis["f_range"])
+    threshold = float(analysis["coherence_threshold"])
+    runs = load_runs(maneuver, dt)
+    if len(runs) < 2:
+        raise AnalysisError(f"maneuver {maneuver.id}: {len(runs)} run found, an interval needs at least 2",
+                            hint="add runs or widen the runs: pattern")
+    signals = sorted({s for c in maneuver.criteria for s in c.signals})
+    for r in runs:
+        missing = [s for s in signals if s not in r.signals]
+        if missing:
+            raise AnalysisError(f"run {r.name} ({r.path}): no channel for {', '.join(missing)}",
+                                hint="map the signal under the maneuver's channels:")
+    cuts = [cut(r, _simulate(model, spec, r), signals, analysis) for r in runs]
+    try:
+        n_fft, _ = common_length([c.t for c in cuts])
+    except AnalysisError as exc:
+        raise AnalysisError(f"maneuver {maneuver.id} (runs {', '.join(r.name for r in runs)}): "
+                            f"{exc.message}", hint=exc.hint) from None
+
+    H: dict[tuple[str, str], np.ndarray] = {}
+    coh: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    bands: dict[str, list[tuple[float, float]]] = {}
+    f = None
+    for s in signals:
+        rows = {src: [] for src in SOURCES}
+        cs, fc = [], None
+        for c in cuts:
+            f, He, fc, C = _transfer(analysis, c, c.outputs[s], n_fft)
+            _, Hm, _, _ = _transfer(analysis, c, c.simulated[s], n_fft)
+            rows["experiment"].append(He)
+            rows["simulation"].append(Hm)
+            cs.append(C)
+        for src in SOURCES:
+            H[(src, s)] = np.vstack(rows[src])
+        C = np.vstack(cs)
+        coh[s] = (fc, C)
+        per_run = []
+        for c, Ci in zip(cuts, C):
+            try:
+                per_run.append(run_band(fc, Ci, threshold, f_range))
+            except AnalysisError as exc:
+                raise _fail(c.run, exc, f"coherence of {s}: ") from None
+        bands[s] = per_run
+    judged = {}
+    for s in signals:
+        lo = max(b[0] for b in bands[s])
+        hi = min(b[1] for b in bands[s])
+        if not lo < hi:
+            desc = ", ".join(f"{c.run.name} {b[0]:.3g}-{b[1]:.3g} Hz" for c, b in zip(cuts, bands[s]))
+            raise AnalysisError(f"maneuver {maneuver.id}: the usable bands of {s} (coherence >= "
+                                f"{threshold:g}) of the runs do not overlap: {desc}",
+                                hint="check the runs with the narrowest band, or lower "
+                                "analysis.coherence_threshold")
+        judged[s] = (lo, hi)
+
+    # curves on the declared range; phases unwrapped from its first bin
+    sel = (f >= f_range[0] - 1e-9) & (f <= f_range[1] + 1e-9)
+    fr = f[sel]
+    curves: dict = {"f": fr, "f_range": list(f_range), "threshold": threshold}
+    intervals = {}
+    for s in signals:
+        He, Hm = H[("experiment", s)][:, sel], H[("simulation", s)][:, sel]
+        g, g_lo, g_hi, p, p_lo, p_hi = gain_phase_intervals(He, confidence)
+        Hm_avg = average_transfer(Hm)
+        pm = unwrapped_phase(Hm_avg)
+        # the simulation's phase on the branch of the experiment's (both start at low f)
+        k = int(np.flatnonzero(np.isfinite(p) & np.isfinite(pm))[0]) if np.any(np.isfinite(p) & np.isfinite(pm)) else 0
+        pm = pm - 360.0 * np.round((pm[k] - p[k]) / 360.0) if np.isfinite(pm[k]) and np.isfinite(p[k]) else pm
+        intervals[s] = {"gain": (g, g_lo, g_hi, np.abs(Hm_avg)), "phase": (p, p_lo, p_hi, pm)}
+        fc, C = coh[s]
+        csel = (fc > 0) & (fc <= 2.0 * f_range[1])
+        curves[s] = {
+            "experiment_gain_mean": g, "experiment_gain_lower": g_lo, "experiment_gain_upper": g_hi,
+            "experiment_phase_mean": p, "experiment_phase_lower": p_lo, "experiment_phase_upper": p_hi,
+            "simulation_gain": np.abs(Hm_avg), "simulation_phase": pm,
+            "coherence": {"f": fc[csel], "min": np.nanmin(C[:, csel], axis=0)},
+            "usable_band": list(judged[s]),
+            "validity_limit": {"gain": None, "phase": None},
+        }
+
+    # characteristic values per run and of the averaged transfer functions, on the judged band
+    used: dict[str, dict] = {}
+    per_run = [{src: {s: {} for s in signals} for src in SOURCES} for _ in cuts]
+    average = {src: {s: {} for s in signals} for src in SOURCES}
+    values: dict[tuple[str, str], dict] = {}
+    for c in maneuver.criteria:
+        if c.metric in CURVES or c.metric not in registry:
+            continue
+        key = _metric_key(c, used)
+        func = registry[c.metric].func
+        for s in c.signals:
+            b = (f >= judged[s][0] - 1e-9) & (f <= judged[s][1] + 1e-9) & (f > 0)
+            v = {src: [] for src in SOURCES}
+            avg = {}
+            for src in SOURCES:
+                for i, cu in enumerate(cuts):
+                    val = _value(func, f[b], H[(src, s)][i, b], c.options, cu.run)
+                    v[src].append(val)
+                    per_run[i][src][s][key] = _json_num(val)
+                avg[src] = _value(func, f[b], average_transfer(H[(src, s)])[b], c.options, None)
+                average[src][s][key] = _json_num(avg[src])
+            values[(c.id, s)] = {"runs": v, "average": avg}
+
+    checks = []
+    for c in maneuver.criteria:
+        for s in c.signals:
+            for comparison in c.compare:
+                check = _check(c, s, comparison, values, registry, fr, intervals, judged, f_range,
+                               confidence)
+                checks.append(check)
+                band = check.get("band")
+                if band and curves[s]["validity_limit"][c.metric] is None:
+                    curves[s]["validity_limit"][c.metric] = band["validity_limit"]
+
+    return {
+        "runs": [{
+            "name": cu.run.name,
+            "path": cu.run.path,
+            "span": list(cu.span),
+            "usable_band": {s: list(bands[s][i]) for s in signals},
+            "metrics": per_run[i],
+        } for i, cu in enumerate(cuts)],
+        "average": average,
+        "signals": {s: _signal_doc(s) for s in [STEERING, *signals]},
+        "series": {},
+        "curves": curves,
+        "mvw": {},
+        "checks": checks,
+    }
+
+
+def _value(func, f, H, options, run: Run | None) -> float:
+    ok = np.isfinite(H)
+    try:
+        return float(func(f[ok], H[ok], **dict(options)))
+    except AnalysisError as exc:
+        if run is None:
+            raise AnalysisError(f"averaged transfer function: {exc.message}", hint=exc.hint) from None
+        raise _fail(run, exc) from None
+
+
+def metric_unit(metric: str, signal: str, registry) -> str:
+    kind = registry[metric].unit if metric in registry else "gain"
+    if kind == "gain":
+        unit = display_unit(signal)[0]
+        return {"rad/s": "1/s"}.get(unit, f"({unit})/rad")
+    return kind
+
+
+def _head(c: Criterion, signal: str, comparison: str, registry) -> dict:
+    return {
+        "node": node_id(c, signal, comparison),
+        "criterion": c.id,
+        "title": c.title,
+        "verifies": list(c.verifies),
+        "metric": c.metric,
+        "metric_title": registry[c.metric].title if c.metric in registry else c.metric,
+        "signal": signal,
+        "comparison": comparison,
+        "unit": metric_unit(c.metric, signal, registry),
+    }
+
+
+def _check(c: Criterion, signal: str, comparison: str, values, registry, f, intervals, judged,
+           f_range, confidence) -> dict:
+    head = _head(c, signal, comparison, registry)
+    allowance = c.allowance.get(comparison)
+    if c.metric in CURVES:
+        return {**head, **band_check(c.metric, f, *intervals[signal][c.metric], allowance,
+                                     judged[signal], f_range)}
+    if registry[c.metric].unit == "deg":
+        allowance = _deg(allowance)
+    v = values[(c.id, signal)]
+    if comparison == "average_of_metrics":
+        result = crit.average_of_metrics(v["runs"]["experiment"], v["runs"]["simulation"], allowance,
+                                         c.metric, confidence)
+    else:
+        result = crit.metrics_of_average(v["average"]["experiment"], v["average"]["simulation"],
+                                         allowance, c.metric)
+    return {**head, **result.as_dict(), "band": None}
+
+
+def _interp(f: np.ndarray, y: np.ndarray, x: float) -> float:
+    ok = np.isfinite(y)
+    if not ok.any() or not f[ok][0] <= x <= f[ok][-1]:
+        return float("nan")
+    return float(np.interp(x, f[ok], y[ok]))
+
+
+def band_check(quantity: str, f, mean, lower, upper, sim, allowance: Allowance | None,
+               judged: tuple[float, float], f_range: tuple[float, float]) -> dict:
+    """The curve check (seed 4.4.3): the averaged simulation's gain or phase (deg) inside the
+    experimental interval +- allowance at every bin of the judged band (the declared range where
+    every run is coherent). Returns the check's part of the results document."""
+    unit = "deg" if quantity == "phase" else ""
+    reference = None
+    if allowance is None:
+        width = 0.0
+    elif quantity == "phase":
+        width = _deg(allowance).width(0.0)
+    elif allowance.kind == "percent":
+        reference = allowance.at if allowance.at is not None else 1.0
+        ref_gain = _interp(f, mean, reference)
+        width = abs(ref_gain) * allowance.value if math.isfinite(ref_gain) else float("nan")
+    else:
+        width = allowance.width(0.0)
+    allowance_doc = None if allowance is None else {"text": allowance.text, "width": width,
+                                                   "reference_frequency": reference}
+    sel = (f >= judged[0] - 1e-9) & (f <= judged[1] + 1e-9)
+    if not math.isfinite(width):
+        part = crit._error_comparison(
+            f"the allowance {allowance.text} refers to the experimental gain at {reference:g} Hz, "
+            f"outside the analysed range {f_range[0]:g}-{f_range[1]:g} Hz").as_dict()
+        return {**part, "allowance": allowance_doc, "band": None}
+    if not sel.any():
+        part = crit._error_comparison(f"no frequency bin lies in the judged band "
+                                      f"{judged[0]:.3g}-{judged[1]:.3g} Hz").as_dict()
+        return {**part, "allowance": allowance_doc, "band": None}
+    lo, hi = lower - width, upper + width
+    limit = validity_limit(f[sel], sim[sel], lo[sel], hi[sel], (judged[0], judged[1]))
+    fs, ss, ls, hs = f[sel], sim[sel], lo[sel], hi[sel]
+    excess = np.where(np.isfinite(ss) & np.isfinite(ls) & np.isfinite(hs),
+                      np.maximum(ls - ss, ss - hs), np.inf)
+    outside = excess > 0
+    n, n_out = int(sel.sum()), int(outside.sum())
+    first_exit = float(fs[np.argmax(outside)]) if n_out else None
+    u = f" {unit}" if unit else ""
+    truncated = (judged[0] > f_range[0] + 1e-9 or judged[1] < f_range[1] - 1e-9)
+    scope = (f"judged {judged[0]:.3g}-{judged[1]:.3g} Hz of the declared {f_range[0]:g}-{f_range[1]:g} Hz "
+             "(coherence below the threshold elsewhere)" if truncated else
+             f"judged over the declared {f_range[0]:g}-{f_range[1]:g} Hz")
+    if not math.isfinite(limit):
+        limit_text = f"{quantity} invalid from the first judged bin ({fs[0]:.3g} Hz)"
+    else:
+        limit_text = f"{quantity} not invalid up to {limit:.3g} Hz"
+    if n_out == 0:
+        message = f"validity limit: {limit_text}; {scope}"
+    else:
+        message = (f"the averaged simulation's {quantity} leaves the experimental interval + allowance "
+                   f"at {first_exit:.3g} Hz; validity limit: {limit_text}; {n_out} of {n} judged bins "
+                   f"outside; {scope}")
+    diff = ss - mean[sel]
+    rms = float(np.sqrt(np.nanmean(diff ** 2))) if np.any(np.isfinite(diff)) else None
+    ref = _interp(f, mean, 1.0)
+    return {
+        "experiment": {"value": ref, "lower": _interp(f, lower, 1.0), "upper": _interp(f, upper, 1.0),
+                       "n": None, "std": None},
+        "allowance": allowance_doc,
+        "bounds": None,
+        "simulation": {"value": _interp(f, sim, 1.0), "n": None},
+        "error": {"absolute": rms,
+                  "percent": (100.0 * rms / abs(ref) if rms is not None and ref and quantity == "gain"
+                              else None)},
+        "verdict": crit.PASS if n_out == 0 else crit.FAIL,
+        "message": message,
+        "edz": None,
+        "band": {
+            "quantity": quantity,
+            "unit": unit or None,
+            "f_range": list(f_range),
+            "judged": [float(judged[0]), float(judged[1])],
+            "allowance_width": width,
+            "bins": n,
+            "outside": n_out,
+            "first_exit": first_exit,
+            "max_excess": float(np.max(excess[np.isfinite(excess)])) if n_out and np.isfinite(excess).any() else 0.0,
+            "validity_limit": limit if math.isfinite(limit) else None,
+        },
+    }
