@@ -142,3 +142,42 @@ def test_unwritable_report_path_is_a_clear_error(project):
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     out = result.stdout.str()
     assert "cannot write the results JSON to spec.yaml/r.json" in out and "Traceback" not in out
+
+
+# -- sine sweep (iso7401-sine-sweep) -----------------------------------------------------------
+
+import synthetic_sweep  # noqa: E402
+
+SWEEP_NODES = [
+    "spec.yaml::SWEEP::C-GAIN::yaw_rate::band",
+    "spec.yaml::SWEEP::C-GAIN::lateral_acceleration::band",
+    "spec.yaml::SWEEP::C-PHASE::yaw_rate::band",
+    "spec.yaml::SWEEP::C-SSG::yaw_rate::average_of_metrics",
+    "spec.yaml::SWEEP::C-SSG::yaw_rate::metrics_of_average",
+    "spec.yaml::SWEEP::C-PHI1::yaw_rate::average_of_metrics",
+    "spec.yaml::SWEEP::C-PHI1::yaw_rate::metrics_of_average",
+]
+
+
+def test_sweep_items_per_criterion_signal_comparison(pytester):
+    synthetic_sweep.make_project(pytester.path)
+    result = pytester.runpytest("--vd-spec", "spec.yaml", "--collect-only", "-q")
+    assert result.ret == 0
+    assert [line for line in result.outlines if "::" in line] == SWEEP_NODES
+    result = pytester.runpytest("--vd-spec", "spec.yaml", "-q")
+    result.assert_outcomes(passed=len(SWEEP_NODES))
+
+
+def test_sweep_phase_failure_shows_the_validity_limit(pytester):
+    synthetic_sweep.make_project(pytester.path, model_params={"delay": 0.05})
+    result = pytester.runpytest("--vd-spec", "spec.yaml", "-k", "C-PHASE")
+    result.assert_outcomes(failed=1, deselected=len(SWEEP_NODES) - 1)
+    result.stdout.fnmatch_lines([
+        "*C-PHASE: Phase of the transfer function over frequency of yaw_rate, band (verifies REQ-2)*",
+        "*Declared frequency range*0.2 … 2 Hz*",
+        "*Judged band (coherent in every run)*0.2 … 2 Hz*",
+        "*Allowance*15 deg = ±15 deg*",
+        "*Validity limit*phase not invalid up to 0.8* Hz*",
+        "*Result*FAIL (invalid)*",
+        "*leaves the experimental interval + allowance at*validity limit: phase not invalid up to 0.8*",
+    ])

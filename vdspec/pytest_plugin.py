@@ -280,6 +280,8 @@ def format_check(check: dict, doc: dict) -> str:
                 ("First exit", f"{_fmt(e.get('first_exit'))} s"),
                 ("Largest excess", _fmt(e.get("max_excess"), scale)),
                 ("RMS error", _fmt((check.get("error") or {}).get("absolute"), scale))]
+    elif check["comparison"] == "band":
+        rows = _band_rows(check)
     else:
         exp, b = check["experiment"], check.get("bounds") or {}
         err = check.get("error") or {}
@@ -306,6 +308,27 @@ def format_check(check: dict, doc: dict) -> str:
     if check["message"]:
         lines.append(f"  {check['message']}")
     return "\n".join(line for line in lines if line != "")
+
+
+def _band_rows(check: dict) -> list[tuple[str, str]]:
+    """A frequency-response curve check (seed 4.4.3): judged band, allowance, validity limit."""
+    b = check.get("band") or {}
+    quantity = b.get("quantity", check["metric"])
+    unit = " deg" if quantity == "phase" else ""
+    allowance = check.get("allowance")
+    limit = b.get("validity_limit")
+    judged = b.get("judged") or [None, None]
+    declared = b.get("f_range") or [None, None]
+    return [("Declared frequency range", f"{_fmt(declared[0])} … {_fmt(declared[1])} Hz"),
+            ("Judged band (coherent in every run)", f"{_fmt(judged[0])} … {_fmt(judged[1])} Hz"),
+            ("Allowance", f"{allowance['text']} = ±{_fmt(allowance['width'])}{unit}" if allowance
+             else "none (confidence interval only)"),
+            ("Judged bins", _fmt(b.get("bins"))),
+            ("Bins outside the interval", _fmt(b.get("outside"))),
+            ("First exit", f"{_fmt(b.get('first_exit'))} Hz"),
+            ("Largest excess", f"{_fmt(b.get('max_excess'))}{unit}"),
+            ("Validity limit", f"{quantity} not invalid up to {_fmt(limit)} Hz" if limit is not None
+             else f"{quantity} invalid from the first judged bin")]
 
 
 def _targets(option: str | None, files: list[SpecFile], suffix: str) -> list[tuple[SpecFile, Path]]:

@@ -22,11 +22,12 @@ from vdspec.catalog import catalog_entry
 from vdspec.errors import VdspecError
 from vdspec.files import write_atomic
 from vdspec.maneuvers import pipeline_for
-from vdspec.metrics import METRICS
+from vdspec.metrics import registry_for
 from vdspec.models import open_model
 from vdspec.spec.model import Maneuver, Spec, node_id
 
 SCHEMA = "vdspec-results/1"
+SWEEP = "iso7401-sine-sweep"
 
 
 def sha256_file(path: Path) -> str:
@@ -50,6 +51,7 @@ def _version(pkg: str) -> str | None:
 
 
 def _error_checks(maneuver: Maneuver, message: str) -> list[dict]:
+    registry = registry_for(maneuver.type)
     checks = []
     for c in maneuver.criteria:
         for s in c.signals:
@@ -57,10 +59,12 @@ def _error_checks(maneuver: Maneuver, message: str) -> list[dict]:
                 checks.append({
                     "node": node_id(c, s, comparison), "criterion": c.id,
                     "title": c.title, "verifies": list(c.verifies), "metric": c.metric,
-                    "metric_title": METRICS[c.metric].title if c.metric in METRICS else "Experimental data zone",
+                    "metric_title": (registry[c.metric].title if c.metric in registry
+                                     else "Experimental data zone"),
                     "signal": s, "comparison": comparison, "unit": None,
                     "experiment": None, "allowance": None, "bounds": None, "simulation": None,
-                    "error": None, "verdict": "ERROR", "message": message, "edz": None})
+                    "error": None, "verdict": "ERROR", "message": message, "edz": None,
+                    **({"band": None} if maneuver.type == SWEEP else {})})
     return checks
 
 
@@ -78,8 +82,9 @@ def analyse_maneuver(spec: Spec, maneuver: Maneuver) -> dict:
             part = pipeline_for(maneuver.type)(spec, maneuver, model)
     except VdspecError as exc:
         text = str(exc)
+        extra = {"curves": {}} if maneuver.type == SWEEP else {}
         return {**head, "error": text, "runs": [], "average": {}, "signals": {}, "series": {},
-                "mvw": {}, "checks": _error_checks(maneuver, text)}
+                "mvw": {}, **extra, "checks": _error_checks(maneuver, text)}
     for run in part["runs"]:
         run["path"] = rel(run["path"], spec)
     return {**head, **part}

@@ -1093,7 +1093,7 @@ def _curve_allowance(ctx: Context, path: str, value: Any, loc: Location, metric:
         try:
             f = parse_quantity(match["f"], path, loc, FREQUENCY).value_si
         except SpecError as exc:
-            ctx.extend([Problem(pr.location, f"the reference frequency of {text!r}: {pr.message}",
+            ctx.extend([Problem(pr.location, f"{pr.message} (the reference frequency of {text!r})",
                                 "e.g. allowance: 10 % at 1 Hz") for pr in exc.problems], path)
             return None
         if pct is None:
