@@ -510,3 +510,60 @@ def test_catalog_classification_lists_and_missing_mvw(doc):
     yaw = next(s for s in svgs(page) if 'id="plot-STEP-70-yaw_rate"' in s)
     assert 'class="box"' not in yaw
     assert 'id="plot-STEP-70-yaw_rate-detail"' not in page
+
+
+# -- frequency response (iso7401-sine-sweep) --------------------------------------------------
+
+
+def test_log_ticks_are_1_2_5_per_decade():
+    from vdspec.report.svg import log_ticks
+
+    assert log_ticks(0.2, 2.0) == ([0.2, 0.5, 1.0, 2.0], 1)
+    assert log_ticks(0.05, 4.0) == ([0.05, 0.1, 0.2, 0.5, 1.0, 2.0], 2)
+    assert log_ticks(0.3, 0.9)[0] == [0.3, 0.5, 0.7]  # less than a decade: more mantissas
+    assert log_ticks(0.0, 1.0) == ([], 0)
+
+
+def test_a_log_axis_places_decades_evenly():
+    import re as _re
+    import xml.etree.ElementTree as ET
+
+    from vdspec.report import svg as _svg
+
+    plot = _svg.Plot(x=[0.1, 1.0, 10.0], title="t", desc="d", x_label="f", y_label="g", id="p",
+                     lines=[_svg.Line("l", [1.0, 2.0, 3.0])], xlog=True)
+    text = _svg.render(plot)
+    ET.fromstring(text)
+    xs = [float(v) for v in _re.findall(r'<polyline[^>]*points="([^"]+)"', text)[0].replace(",", " ").split()[::2]]
+    assert xs[1] - xs[0] == pytest.approx(xs[2] - xs[1], abs=0.02)
+
+
+def test_report_renders_a_sweep_maneuver(tmp_path):
+    import re as _re
+    import sys as _sys
+    import xml.etree.ElementTree as ET
+
+    _sys.path.insert(0, str(Path(__file__).parent))
+    import synthetic_sweep
+
+    from vdspec.report.html import validate_results
+    from vdspec.results import validate as _validate
+    from vdspec.spec import load_spec as _load
+
+    spec = synthetic_sweep.make_project(tmp_path / "p", model_params={"delay": 0.05})
+    doc = _validate(_load(spec))
+    assert validate_results(doc) == []
+    out = write_html(doc, tmp_path / "report.html")
+    html = out.read_text() if hasattr(out, "read_text") else (tmp_path / "report.html").read_text()
+    assert "<h3>Frequency response</h3>" in html
+    svgs = _re.findall(r"<svg .*?</svg>", html, _re.S)
+    # gain + phase + coherence of yaw rate, gain + phase + coherence of lateral acceleration
+    assert len(svgs) == 6
+    for s in svgs:
+        ET.fromstring(s)
+    assert sum("frequency in Hz (log)" in s for s in svgs) == 6
+    assert ">0.2</text>" in svgs[0] and ">0.5</text>" in svgs[0] and ">1.0</text>" in svgs[0]
+    assert "validity limit 0.8" in html  # the phase figure's caption
+    assert "phase not invalid up to 0.8" in html
+    assert "threshold 0.9" in html
+    assert "Metric tables" in html and "Steady-state gain" in html

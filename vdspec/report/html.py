@@ -36,7 +36,7 @@ DASH = "—"
 
 VERDICTS = ("PASS", "FAIL", "ERROR")
 STATUSES = ("PASS", "FAIL", "ERROR", "NOT COVERED", "WAIVED")
-COMPARISONS = ("average_of_metrics", "metrics_of_average", "edz")
+COMPARISONS = ("average_of_metrics", "metrics_of_average", "edz", "band")
 
 #: the Popperian reading of every verdict / status word (docs/design.md section 2)
 MEANING = {
@@ -444,6 +444,13 @@ class _View:
                 return DASH
             return (f"{fmt_num(e.get('outside'))} of {fmt_num(e.get('samples'))} samples outside "
                     f"({fmt_percent(_scale_pct(e.get('fraction_outside')))})")
+        if c.get("comparison") == "band":
+            b = _d(c.get("band"))
+            if not b:
+                return DASH
+            limit = b.get("validity_limit")
+            return (f"{fmt_num(b.get('outside'))} of {fmt_num(b.get('bins'))} bins outside; validity limit "
+                    + (f"{fmt_num(limit)} Hz" if _finite(limit) else "none"))
         unit, k = _display(c, _d(m.get("signals")))
         sim = _d(c.get("simulation")).get("value")
         b = _d(c.get("bounds"))
@@ -551,6 +558,7 @@ class _View:
             "tables": [] if m.get("error") else self._metric_tables(m, checks, signals, conf),
             "figures": self._figures(m, series, signals, checks, runs, conf),
             "edz": [] if m.get("error") else self._edz_table(m, checks, signals),
+            "bode": [] if m.get("error") else self._bode_figures(m, checks),
             "error_checks": self._error_checks(m, checks) if m.get("error") else [],
             "n_checks": len(checks),
         }
@@ -580,7 +588,7 @@ class _View:
         """Per-run metric values (experiment / simulation) per output signal, SI -> display."""
         disp: dict[tuple[str, str], tuple[str, float, str]] = {}
         for c in checks:
-            if c.get("comparison") != "edz":
+            if c.get("comparison") not in ("edz", "band"):
                 unit, k = _display(c, signals)
                 disp.setdefault((_s(c.get("signal")), _s(c.get("metric"))),
                                 (unit, k, _s(c.get("metric_title") or c.get("metric"))))
@@ -626,7 +634,7 @@ class _View:
         groups: dict[tuple[str, str], list[dict]] = {}
         for c in checks:
             comp = _s(c.get("comparison"))
-            if comp == "edz":
+            if comp in ("edz", "band"):
                 continue
             groups.setdefault((_s(c.get("criterion")), comp), []).append(c)
         order = self._signal_order(signals, [_s(c.get("signal")) for c in checks])
@@ -802,6 +810,95 @@ class _View:
                 "mvw": _mvw_text(mv, k, unit) if mv else None,
                 "summaries": summaries,
             })
+        return figs
+
+    def _bode_figures(self, m: Mapping, checks: list[dict]) -> list[dict]:
+        """Frequency-response maneuvers (results "curves"): per signal a Bode plot of gain and
+        phase (log frequency axis, experimental interval, allowance, averaged simulation, declared
+        range and validity limits) and the coherence with its threshold."""
+        curves = _d(m.get("curves"))
+        f = _l(curves.get("f"))
+        if not f:
+            return []
+        f_range = _l(curves.get("f_range"))
+        threshold = curves.get("threshold")
+        figs = []
+        for s, cur in curves.items():
+            if not isinstance(cur, Mapping):
+                continue
+            band = _l(cur.get("usable_band"))
+            limits = _d(cur.get("validity_limit"))
+            spans = []
+            if len(band) == 2 and len(f_range) == 2:
+                if _finite(band[0]) and band[0] > f_range[0]:
+                    spans.append(svg.Span("not judged (coherence below threshold)", f_range[0], band[0]))
+                if _finite(band[1]) and band[1] < f_range[1]:
+                    spans.append(svg.Span("not judged (coherence below threshold)", band[1], f_range[1]))
+            for quantity in ("gain", "phase"):
+                cs = [c for c in checks if c.get("comparison") == "band" and c.get("signal") == s
+                      and _d(c.get("band")).get("quantity") == quantity]
+                width = _d(cs[0].get("allowance")).get("width") if cs else None
+                mean = _l(cur.get(f"experiment_{quantity}_mean"))
+                lo, hi = _l(cur.get(f"experiment_{quantity}_lower")), _l(cur.get(f"experiment_{quantity}_upper"))
+                unit = "deg" if quantity == "phase" else _text(cs[0].get("unit")) if cs else ""
+                bands = [svg.Band("experimental interval", lo, hi)]
+                if _finite(width) and width > 0:
+                    bands.append(svg.Band(
+                        "interval + allowance",
+                        [v - width if _finite(v) else None for v in lo],
+                        [v + width if _finite(v) else None for v in hi],
+                        fill=False, outline_dash="4 3", color=svg.OKABE_ITO["blue"]))
+                limit = limits.get(quantity)
+                vlines = [v for v in f_range if _finite(v)]
+                if _finite(limit):
+                    vlines.append(limit)
+                self.figure_no += 1
+                pid = self.a("plot", f"{m.get('id')}-{s}-{quantity}")
+                title = f"{m.get('id')} · {signal_title(s)}: {quantity} of the transfer function"
+                plot = svg.Plot(
+                    x=f, title=title, id=pid,
+                    desc=(f"{quantity.capitalize()} over frequency (logarithmic axis) of the experimental mean "
+                          "with its interval, the allowance and the averaged simulation; dotted lines: the "
+                          "declared range and the validity limit"),
+                    x_label="frequency in Hz (log)", y_label=f"{quantity} in {pretty_unit(unit)}" if unit else quantity,
+                    lines=[svg.Line("experimental mean", mean),
+                           svg.Line("averaged simulation", _l(cur.get(f"simulation_{quantity}")),
+                                    color=svg.OKABE_ITO["vermillion"], dash="6 4")],
+                    bands=bands, spans=list(spans), vlines=vlines, xlog=True,
+                    xlim=(float(f_range[0]), float(f_range[1])) if len(f_range) == 2 else None)
+                summaries = [{"link": self.check_link(_s(c.get("node"))), "verdict": _verdict(c.get("verdict")),
+                              "text": _text(c.get("message"))} for c in cs]
+                figs.append({
+                    "no": self.figure_no, "anchor": pid + "-fig", "title": title,
+                    "svg": Markup(svg.render(plot)),
+                    "caption": (f"{quantity.capitalize()} of {signal_title(s)} per steering-wheel angle"
+                                + (" (deg)" if quantity == "phase" else "")
+                                + f"; declared range {fmt_num(f_range[0])}–{fmt_num(f_range[1])} Hz"
+                                + (f", validity limit {fmt_num(limit)} Hz" if _finite(limit) else "")
+                                + ". Hatched: not judged."),
+                    "summaries": summaries,
+                })
+            coh = _d(cur.get("coherence"))
+            fc = _l(coh.get("f"))
+            if fc:
+                self.figure_no += 1
+                pid = self.a("plot", f"{m.get('id')}-{s}-coherence")
+                title = f"{m.get('id')} · {signal_title(s)}: coherence (minimum over runs)"
+                plot = svg.Plot(
+                    x=fc, title=title, id=pid,
+                    desc="Minimum over runs of the coherence of steering-wheel angle and output, with the threshold",
+                    x_label="frequency in Hz (log)", y_label="coherence",
+                    lines=[svg.Line("minimum coherence", _l(coh.get("min"))),
+                           svg.Line(f"threshold {fmt_num(threshold)}", [threshold] * len(fc),
+                                    color=svg.OKABE_ITO["vermillion"], dash="6 4")],
+                    vlines=[v for v in f_range if _finite(v)], ylim=(0.0, 1.0), xlog=True)
+                figs.append({
+                    "no": self.figure_no, "anchor": pid + "-fig", "title": title,
+                    "svg": Markup(svg.render(plot)),
+                    "caption": (f"Coherence of {signal_title(s)}; usable band "
+                                f"{fmt_num(band[0]) if band else '—'}–{fmt_num(band[1]) if band else '—'} Hz."),
+                    "summaries": [],
+                })
         return figs
 
     def _edz_table(self, m, checks, signals) -> list[dict]:
@@ -1030,7 +1127,8 @@ def validate_results(doc: Any) -> list[str]:
         for j, r in enumerate(_l(m.get("runs"))):
             wr = f"{w}.runs[{j}]"
             if typ(r, dict, wr):
-                keys(r, ("name", "path", "reference_time", "levels", "metrics"), wr)
+                keys(r, ("name", "path", "span", "usable_band", "metrics") if "curves" in m
+                     else ("name", "path", "reference_time", "levels", "metrics"), wr)
                 num(r.get("reference_time"), f"{wr}.reference_time")
                 for side in ("experiment", "simulation"):
                     for s, mv in _d(_d(r.get("metrics")).get(side)).items():

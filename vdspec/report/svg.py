@@ -126,6 +126,7 @@ class Plot:
     xlim: tuple[float, float] | None = None  # fixed axis limits; data outside is clipped
     ylim: tuple[float, float] | None = None
     legend: bool = True
+    xlog: bool = False  # logarithmic x axis (Bode plots); x values <= 0 are not drawn
 
 
 # --------------------------------------------------------------------------- numbers
@@ -182,6 +183,22 @@ def _fitting_ticks(lo: float, hi: float, length: float, horizontal: bool) -> tup
             return ticks, d
         best = (ticks, d)
     return best
+
+
+def log_ticks(lo: float, hi: float) -> tuple[list[float], int]:
+    """Ticks of a logarithmic axis: 1, 2 and 5 times the powers of ten inside [lo, hi] (more
+    mantissas when the range spans less than a decade), and the decimals to print them."""
+    if not (lo > 0 and hi > lo):
+        return [], 0
+    for mantissas in ((1.0, 2.0, 5.0), (1.0, 1.5, 2.0, 3.0, 5.0, 7.0)):
+        ticks = [m * 10.0 ** e for e in range(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1)
+                 for m in mantissas if lo * (1 - 1e-9) <= m * 10.0 ** e <= hi * (1 + 1e-9)]
+        if len(ticks) >= 3:
+            break
+    decimals = max(max(0, -math.floor(math.log10(v) + 1e-9)) for v in ticks)
+    if any(abs(v / 10.0 ** math.floor(math.log10(v) + 1e-9) - 1.5) < 1e-6 for v in ticks):
+        decimals += 1
+    return [float(f"{v:.6g}") for v in ticks], decimals
 
 
 def fmt_tick(v: float, decimals: int) -> str:
@@ -255,8 +272,12 @@ class _Frame:
         self.w = plot.width - self.left - self.right
         self.h = plot.height - self.top - self.bottom
         self.xlo, self.xhi, self.ylo, self.yhi = xlo, xhi, ylo, yhi
+        self.xlog = plot.xlog
 
     def px(self, x: float) -> float:
+        if self.xlog:
+            return self.left + (math.log10(max(x, self.xlo)) - math.log10(self.xlo)) / (
+                math.log10(self.xhi) - math.log10(self.xlo)) * self.w
         return self.left + (x - self.xlo) / (self.xhi - self.xlo) * self.w
 
     def py(self, y: float) -> float:
@@ -274,7 +295,7 @@ def _data_range(plot: Plot) -> tuple[float, float, float, float] | None:
     lim = plot.xlim
 
     def inside(x) -> bool:
-        return _finite(x) and (lim is None or lim[0] <= x <= lim[1])
+        return _finite(x) and (lim is None or lim[0] <= x <= lim[1]) and (not plot.xlog or x > 0)
 
     xs = [float(x) for x in plot.x if inside(x)]
     ys: list[float] = []
@@ -421,7 +442,7 @@ def render(plot: Plot) -> str:
     )
 
     # grid and ticks
-    xt, xd = _fitting_ticks(xlo, xhi, fr.w, horizontal=True)
+    xt, xd = log_ticks(xlo, xhi) if plot.xlog else _fitting_ticks(xlo, xhi, fr.w, horizontal=True)
     yt, yd = _fitting_ticks(ylo, yhi, fr.h, horizontal=False)
     x0, x1 = fr.left, fr.left + fr.w
     y0, y1 = fr.top, fr.top + fr.h
