@@ -16,7 +16,7 @@ classification:
   input: [open-loop]
   domain: [frequency]
   application: [fundamental]
-  response: [periodic, stochastic]
+  response: [stochastic]               # table 3.1 and 4.1; "defined as stochastic in the standards" (4.4.1)
   performed_by: {driver: primary, robot: secondary}
 signals:
   input: steering_wheel_angle          # transfer functions are taken per this signal

@@ -556,7 +556,7 @@ def test_step_catalog_entry():
 def test_catalog_classification_from_table_3_1():
     c = load_catalog()
     assert c["iso7401-sine-sweep"].domain == ("frequency",)
-    assert c["iso7401-sine-sweep"].response == ("periodic", "stochastic")
+    assert c["iso7401-sine-sweep"].response == ("stochastic",)
     assert c["iso7401-sine-sweep"].input == ("open-loop",)
     assert c["iso7401-sine-sweep"].application == ("fundamental",)
     assert c["iso3888-1-double-lane-change"].input == ("closed-loop",)

@@ -889,7 +889,7 @@ class _View:
                     desc="Minimum over runs of the coherence of steering-wheel angle and output, with the threshold",
                     x_label="frequency in Hz (log)", y_label="coherence",
                     lines=[svg.Line("minimum coherence", _l(coh.get("min"))),
-                           svg.Line(f"threshold {fmt_num(threshold)}", [threshold] * len(fc),
+                           svg.Line(f"threshold {threshold:g}" if _finite(threshold) else "threshold", [threshold] * len(fc),
                                     color=svg.OKABE_ITO["vermillion"], dash="6 4")],
                     vlines=[v for v in f_range if _finite(v)], ylim=(0.0, 1.0), xlog=True)
                 figs.append({
