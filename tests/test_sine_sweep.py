@@ -278,3 +278,13 @@ def test_load_spec_raises_on_sweep_errors(tmp_path, runs):
                                         analysis="analysis: {estimator: welch}\n")
     with pytest.raises(SpecError, match="unknown estimator 'welch'"):
         load_spec(spec)
+
+
+def test_phase_option_of_frequency_at_phase_is_an_angle_in_deg(tmp_path, runs):
+    criteria = _criterion("frequency_at_phase_45", "10 %", "    options: {phase: -60 deg}\n")
+    spec = load_spec(synthetic_sweep.make_project(tmp_path / "p", runs_from=runs, criteria=criteria))
+    assert spec.maneuvers[0].criteria[0].options == {"phase": pytest.approx(-60.0)}
+    p = _one(_problems(tmp_path / "q", runs,
+                       criteria=_criterion("frequency_at_phase_45", "10 %", "    options: {phase: -60}\n")))
+    assert p.message.startswith("maneuvers[0].criteria[0].options.phase: expected a quantity of")
+    assert p.hint == "e.g. phase: -45 deg"

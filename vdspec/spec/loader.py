@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import hashlib
+import math
 import os
 import re
 from pathlib import Path
@@ -1227,7 +1228,16 @@ def _metric_options(ctx: Context, view: _View, metric: str, metric_info, registr
                          + ("" if defaults_text else f" ({metric} takes no options)"), hint, key=True)
             continue
         default = defaults_text[key]
-        if isinstance(default, float) and not isinstance(default, bool):
+        if getattr(reg_def, "kind", None) == "frequency" and key == "phase":
+            # the frequency-response metrics take phases in deg (docs/frequency.md)
+            try:
+                q = parse_quantity(value, p, opts.data.value_loc(key), ANGLE)
+            except SpecError as exc:
+                ctx.extend([Problem(pr.location, pr.message, "e.g. phase: -45 deg")
+                            for pr in exc.problems], p)
+                continue
+            converted = math.degrees(q.value_si)
+        elif isinstance(default, float) and not isinstance(default, bool):
             dim = None  # a registry default in SI: any unit of the right kind is accepted
             try:
                 converted = parse_quantity(value, p, opts.data.value_loc(key), dim).value_si
