@@ -567,3 +567,5 @@ def test_report_renders_a_sweep_maneuver(tmp_path):
     assert "phase not invalid up to 0.8" in html
     assert "threshold 0.9" in html
     assert "Metric tables" in html and "Steady-state gain" in html
+    assert "effective span in s" in html and "usable band of yaw_rate in Hz" in html
+    assert "<td>run01</td><td><code>runs/run01.csv</code></td>" in html

@@ -564,6 +564,14 @@ class _View:
         }
 
     def _runs(self, runs: list[dict], signals: Mapping) -> dict:
+        if runs and all("span" in r for r in runs):  # frequency response: spans and bands
+            band_keys = [s for s in _d(runs[0].get("usable_band"))]
+            rows = [{"i": i, "name": r.get("name"), "path": r.get("path"),
+                     "span": "–".join(fmt_num(v) for v in _l(r.get("span"))),
+                     "bands": ["–".join(fmt_num(v) for v in _l(_d(r.get("usable_band")).get(s)))
+                               for s in band_keys]}
+                    for i, r in enumerate(runs, 1)]
+            return {"sweep": True, "band_keys": band_keys, "rows": rows}
         swa = _d(signals.get("steering_wheel_angle"))
         k = float(swa["display_scale"]) if _finite(swa.get("display_scale")) else 1.0
         unit = pretty_unit(swa.get("display_unit") or swa.get("unit") or "rad")
@@ -582,7 +590,7 @@ class _View:
                 "reference_time": fmt_num(r.get("reference_time")),
                 "levels": [fmt_num(lv.get(key), k) for key in keys],
             })
-        return {"level_keys": keys, "level_unit": unit, "rows": rows}
+        return {"sweep": False, "level_keys": keys, "level_unit": unit, "rows": rows}
 
     def _run_metrics(self, m: Mapping, runs: list[dict], checks: list[dict], signals: Mapping) -> list[dict]:
         """Per-run metric values (experiment / simulation) per output signal, SI -> display."""
