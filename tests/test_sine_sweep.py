@@ -154,10 +154,18 @@ def _edit_run(folder: Path, name: str, fn) -> None:
 def test_a_run_without_zero_crossing_is_an_error_naming_the_run(tmp_path, runs):
     spec = synthetic_sweep.make_project(tmp_path / "p", runs_from=runs)
     _edit_run(tmp_path, "run03.csv", lambda f: f.assign(SWA=f.SWA.abs() + 5.0))
-    m = validate(load_spec(spec))["maneuvers"][0]
+    doc = validate(load_spec(spec))
+    m = doc["maneuvers"][0]
     assert "run run03" in m["error"] and "never crosses zero" in m["error"]
     assert {c["verdict"] for c in m["checks"]} == {"ERROR"}
     assert all(c["band"] is None for c in m["checks"] if c["comparison"] == "band")
+    # the failed sweep still makes a valid document and report
+    from vdspec.report import write_html
+    from vdspec.report.html import validate_results
+
+    assert validate_results(doc) == []
+    write_html(doc, tmp_path / "report.html")
+    assert "never crosses zero" in (tmp_path / "report.html").read_text()
 
 
 def test_output_unrelated_to_the_input_is_an_error_naming_the_run(tmp_path, runs):
