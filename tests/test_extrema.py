@@ -89,7 +89,9 @@ def test_noise_creates_no_extra_extrema(seed, snr, dt):
     np.testing.assert_allclose(ext.t[wave_ext], times[wave_ext], atol=0.03, rtol=0)
     np.testing.assert_allclose(ext.value[wave_ext], clean.value[wave_ext], atol=3 * sigma,
                                rtol=0)
-    assert 3.43 < ext.t[2] < 5.0  # on the plateau between the waves
+    # on the plateau between the waves, which starts at t1 + 1 / f1 = 2 + 1 / 0.7 = 3.4286 s (the
+    # bound was 3.43, which the plateau sample at 3.43 s itself fails: seed 69263, SNR 50, dt 0.01)
+    assert 2.0 + 1 / 0.7 < ext.t[2] < 5.0
 
 
 @SETTINGS
