@@ -50,15 +50,18 @@ def sweep(t: np.ndarray, t0: float, duration: float, f0: float, f1: float, ampli
     return u
 
 
-def write_runs(folder: Path, n_runs: int = 6, seed: int = 11, duration: float = 24.0) -> list[Path]:
+def write_runs(folder: Path, n_runs: int = 6, seed: int = 11, duration: float = 24.0,
+               durations: list[float] | None = None) -> list[Path]:
     """Sweeps 0.2 -> 2.5 Hz of 20 deg +- 2 deg at 80 +- 1 km/h after 3 s straight ahead,
-    0.1 deg steering noise and 1 % output noise."""
+    0.1 deg steering noise and 1 % output noise; `durations` gives each run its own sweep length
+    (the record stays `duration` + 6 s long)."""
     rng = np.random.default_rng(seed)
     folder.mkdir(parents=True, exist_ok=True)
     t = np.round(np.arange(0.0, duration + 6.0, 0.01), 10)
     paths = []
     for i in range(n_runs):
-        swa = sweep(t, 3.0 + rng.uniform(0, 0.3), duration, 0.2, 2.5, np.deg2rad(20 + rng.uniform(-2, 2)))
+        length = durations[i] if durations is not None else duration
+        swa = sweep(t, 3.0 + rng.uniform(0, 0.3), length, 0.2, 2.5, np.deg2rad(20 + rng.uniform(-2, 2)))
         vx = (80.0 + rng.uniform(-1, 1)) / 3.6
         system = signal.lti([TRUE["K"] * TRUE["wn"] ** 2], [1.0, 2 * TRUE["zeta"] * TRUE["wn"], TRUE["wn"] ** 2])
         _, r, _ = signal.lsim(system, swa, t)

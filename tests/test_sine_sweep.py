@@ -296,3 +296,17 @@ def test_phase_option_of_frequency_at_phase_is_an_angle_in_deg(tmp_path, runs):
                        criteria=_criterion("frequency_at_phase_45", "10 %", "    options: {phase: -60}\n")))
     assert p.message.startswith("maneuvers[0].criteria[0].options.phase: expected a quantity of")
     assert p.hint == "e.g. phase: -45 deg"
+
+
+def test_runs_of_different_sweep_lengths_share_one_grid(tmp_path):
+    """Cut lengths differ from run to run (the seed's runs do): one FFT grid (padding to the
+    longest) and one coherence grid (segments of the shortest) for all runs."""
+    folder = tmp_path / "runs"
+    synthetic_sweep.write_runs(folder, durations=[24.0, 21.0, 24.0, 22.5, 23.0, 24.0])
+    doc = _doc(tmp_path, folder)
+    m = doc["maneuvers"][0]
+    assert m["error"] is None
+    spans = [r["span"][1] - r["span"][0] for r in m["runs"]]
+    assert max(spans) - min(spans) > 2.5
+    assert {c["verdict"] for c in m["checks"]} == {"PASS"}, \
+        {c["node"]: c["message"] for c in m["checks"] if c["verdict"] != "PASS"}

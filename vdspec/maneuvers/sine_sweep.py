@@ -109,8 +109,9 @@ def _window(analysis: dict, c: Cut):
     return lambda t, u: sweep_window(t, c.span, flank=flank)
 
 
-def _transfer(analysis: dict, c: Cut, y: np.ndarray, n_fft: int):
-    """(f, H, f_coh, coherence) of one run and signal."""
+def _transfer(analysis: dict, c: Cut, y: np.ndarray, n_fft: int, nperseg: int):
+    """(f, H, f_coh, coherence) of one run and signal; `nperseg` is the coherence's segment
+    length, common to all runs so that their coherences share one grid."""
     try:
         if analysis["estimator"] == "h1":
             dt = float(c.t[1] - c.t[0])
@@ -119,7 +120,7 @@ def _transfer(analysis: dict, c: Cut, y: np.ndarray, n_fft: int):
             f, H, C = h1_estimate(c.t, c.u, y, nperseg, float(analysis["h1"]["overlap"]))
             return f, H, f, C
         f, H = transfer_function(c.t, c.u, y, n_fft, _window(analysis, c))
-        fc, C = coherence(c.t, c.u, y)
+        fc, C = coherence(c.t, c.u, y, nperseg)
         return f, H, fc, C
     except AnalysisError as exc:
         raise _fail(c.run, exc) from None
@@ -174,6 +175,8 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
         raise AnalysisError(f"maneuver {maneuver.id} (runs {', '.join(r.name for r in runs)}): "
                             f"{exc.message}", hint=exc.hint) from None
 
+    # MATLAB's default segmentation (8 segments at 50 % overlap) of the shortest cut run, for all
+    nperseg = max(int(min(c.t.size for c in cuts) / 4.5), 8)
     H: dict[tuple[str, str], np.ndarray] = {}
     coh: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     bands: dict[str, list[tuple[float, float]]] = {}
@@ -182,8 +185,8 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
         rows = {src: [] for src in SOURCES}
         cs, fc = [], None
         for c in cuts:
-            f, He, fc, C = _transfer(analysis, c, c.outputs[s], n_fft)
-            _, Hm, _, _ = _transfer(analysis, c, c.simulated[s], n_fft)
+            f, He, fc, C = _transfer(analysis, c, c.outputs[s], n_fft, nperseg)
+            _, Hm, _, _ = _transfer(analysis, c, c.simulated[s], n_fft, nperseg)
             rows["experiment"].append(He)
             rows["simulation"].append(Hm)
             cs.append(C)
