@@ -58,6 +58,20 @@ requirements:
       The 5 % settling time of yaw rate and lateral acceleration lies within the measured
       interval plus 0.1 s.
     derived_from: [RE-1]
+  - id: REQ-8
+    title: Frequency response gain up to 2 Hz at 80 km/h
+    text: >-
+      The yaw-rate and lateral-acceleration gains to the hand-wheel angle lie within the
+      measured 95 % interval plus 10 % of the gain at 1 Hz from 0.2 Hz to 2 Hz, and the
+      steady-state (low-frequency) gain within the interval plus 5 %.
+    derived_from: [RE-1]
+  - id: REQ-9
+    title: Frequency response phase up to 2 Hz at 80 km/h
+    text: >-
+      The yaw-rate and lateral-acceleration phase lags lie within the measured interval plus
+      15 deg from 0.2 Hz to 2 Hz; the phase at 1 Hz within the interval plus 5 deg and the
+      equivalent time lag within the interval plus 0.02 s.
+    derived_from: [RE-1]
   - id: REQ-7
     title: Roll angle response
     text: The roll angle gain to the step lies within the measured interval plus 10 %.
@@ -154,3 +168,49 @@ maneuvers:
         signals: [yaw_rate, lateral_acceleration]
         exclude: [-0.1 s, 0.8 s]
         allowance: 5 %
+
+  - id: SWEEP-80
+    type: iso7401-sine-sweep
+    title: Log sine sweep 0.2-2 Hz, 22 deg hand-wheel amplitude at 80 km/h
+    runs: ../data/sine_sweep_80kph/run*.csv
+    channels:
+      time: {column: t, unit: s}
+      steering_wheel_angle: {column: SWA, unit: deg}
+      yaw_rate: {column: YawRate, unit: deg/s}
+      lateral_acceleration: {column: Ay, unit: m/s^2}
+      speed: {column: vx, unit: km/h}
+    analysis:
+      f_range: [0.2 Hz, 2 Hz]
+      coherence_threshold: 0.9
+    criteria:
+      # the seed's allowances (section 4.4.3): 10 % of the gain at 1 Hz, 15 deg on the phase
+      - id: C-FR-GAIN
+        title: Gain over frequency
+        verifies: [REQ-8]
+        metric: gain
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: 10 % at 1 Hz
+      - id: C-FR-PHASE
+        title: Phase over frequency
+        verifies: [REQ-9]
+        metric: phase
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: 15 deg
+      - id: C-FR-SSG
+        title: Low-frequency gain
+        verifies: [REQ-8]
+        metric: steady_state_gain
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: 5 %
+      - id: C-FR-PHI1
+        title: Phase at 1 Hz
+        verifies: [REQ-9]
+        metric: phase_at
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: 5 deg
+      - id: C-FR-LAG
+        title: Equivalent time lag
+        verifies: [REQ-9]
+        metric: equivalent_time_lag
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: 0.02 s

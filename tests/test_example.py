@@ -44,8 +44,9 @@ def test_every_requirement_reaches_a_verdict_and_the_report(doc):
     html = render_html(doc).replace("<wbr>", "")
     for rid in status:
         assert rid in html
-    for check in doc["maneuvers"][0]["checks"]:
-        assert check["node"] in html
+    for maneuver in doc["maneuvers"]:
+        for check in maneuver["checks"]:
+            assert check["node"] in html
 
 
 def test_runs_are_analysed_with_their_reference_times(doc):
@@ -64,4 +65,15 @@ def test_results_json_is_byte_identical_across_runs(doc):
     text = results_json(doc)
     assert "NaN" not in text and "Infinity" not in text
     provenance = doc["provenance"]
-    assert provenance["model"]["sha256"] and len(provenance["data"]) == len(doc["maneuvers"][0]["runs"])
+    assert provenance["model"]["sha256"]
+    assert len(provenance["data"]) == sum(len(m["runs"]) for m in doc["maneuvers"])
+
+
+def test_sweep_reports_validity_limits(doc):
+    sweep = next(m for m in doc["maneuvers"] if m["type"] == "iso7401-sine-sweep")
+    assert len(sweep["runs"]) == 24
+    bands = [c for c in sweep["checks"] if c["comparison"] == "band"]
+    assert {(c["metric"], c["signal"]) for c in bands} == {
+        (q, s) for q in ("gain", "phase") for s in ("yaw_rate", "lateral_acceleration")}
+    for c in bands:
+        assert "validity limit" in c["message"]
