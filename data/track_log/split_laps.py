@@ -1,0 +1,35 @@
+"""Split the track log into its 5 complete laps: data/track_log/laps/lap1.csv ... lap5.csv.
+
+Deterministic: the lap start/end times are those of PROVENANCE.md ("Laps": the times at which
+the car is back at the log's first position, found by correlating the yaw-rate profile over
+distance); a lap holds the samples with start <= t < end. Every line is copied as text,
+unchanged (header included); the partial sixth lap (642.32-699.99 s) is left out.
+
+    .venv/bin/python data/track_log/split_laps.py
+"""
+
+from __future__ import annotations
+
+import gzip
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+LAPS = ((149.99, 253.43), (253.43, 349.94), (349.94, 451.40), (451.40, 547.21), (547.21, 642.32))
+
+
+def main() -> None:
+    out = HERE / "laps"
+    out.mkdir(exist_ok=True)
+    with gzip.open(HERE / "track_log.csv.gz", "rt", newline="") as f:
+        header, *lines = f.read().splitlines(keepends=True)
+    times = [float(line.split(",", 1)[0]) for line in lines]
+    for k, (start, end) in enumerate(LAPS, 1):
+        # compare in hundredths of a second: the times are exact multiples of 0.01 s
+        a, b = round(start * 100), round(end * 100)
+        rows = [line for t, line in zip(times, lines) if a <= round(t * 100) < b]
+        (out / f"lap{k}.csv").write_text(header + "".join(rows), newline="")
+        print(f"lap{k}.csv: {len(rows)} samples, t = {start:.2f} ... {end:.2f} s (end excluded)")
+
+
+if __name__ == "__main__":
+    main()
