@@ -28,6 +28,7 @@ from vdspec.spec.model import Maneuver, Spec, node_id
 
 SCHEMA = "vdspec-results/1"
 SWEEP = "iso7401-sine-sweep"
+FREQUENCY = (SWEEP, "iso7401-random-steer")   # results with "curves" and check "band"
 
 
 def sha256_file(path: Path) -> str:
@@ -64,7 +65,7 @@ def _error_checks(maneuver: Maneuver, message: str) -> list[dict]:
                     "signal": s, "comparison": comparison, "unit": None,
                     "experiment": None, "allowance": None, "bounds": None, "simulation": None,
                     "error": None, "verdict": "ERROR", "message": message, "edz": None,
-                    **({"band": None} if maneuver.type == SWEEP else {})})
+                    **({"band": None} if maneuver.type in FREQUENCY else {})})
     return checks
 
 
@@ -82,7 +83,7 @@ def analyse_maneuver(spec: Spec, maneuver: Maneuver) -> dict:
             part = pipeline_for(maneuver.type)(spec, maneuver, model)
     except VdspecError as exc:
         text = str(exc)
-        extra = {"curves": {}} if maneuver.type == SWEEP else {}
+        extra = {"curves": {}} if maneuver.type in FREQUENCY else {}
         return {**head, "error": text, "runs": [], "average": {}, "signals": {}, "series": {},
                 "mvw": {}, **extra, "checks": _error_checks(maneuver, text)}
     for run in part["runs"]:

@@ -17,8 +17,12 @@ def pipeline_for(maneuver_type: str) -> Callable:
         from vdspec.maneuvers.sine_sweep import analyse
 
         return analyse
+    if maneuver_type == "iso7401-random-steer":
+        from vdspec.maneuvers.random_steer import analyse
+
+        return analyse
     raise VdspecError(f"maneuver type {maneuver_type!r} has no analysis pipeline yet",
                       hint=f"implemented types: {', '.join(IMPLEMENTED)}")
 
 
-IMPLEMENTED = ("iso7401-step", "iso7401-sine-sweep")
+IMPLEMENTED = ("iso7401-step", "iso7401-sine-sweep", "iso7401-random-steer")

@@ -154,7 +154,6 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
     """Run the whole sine-sweep analysis of one maneuver; returns its results-document part."""
     analysis = dict(maneuver.analysis)
     registry = registry_for(TYPE)
-    confidence = spec.project.confidence
     dt = float(analysis["sample_time"])
     f_range = tuple(float(v) for v in analysis["f_range"])
     threshold = float(analysis["coherence_threshold"])
@@ -177,6 +176,17 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
 
     # MATLAB's default segmentation (8 segments at 50 % overlap) of the shortest cut run, for all
     nperseg = max(int(min(c.t.size for c in cuts) / 4.5), 8)
+    f, H, coh, bands = spectra(cuts, signals, lambda c, y: _transfer(analysis, c, y, n_fft, nperseg),
+                               threshold, f_range)
+    return frequency_results(maneuver, spec.project.confidence, registry, cuts, signals, STEERING,
+                             f, H, coh, bands, f_range, threshold,
+                             run_extra=lambda cu: {"span": list(cu.span)})
+
+
+def spectra(cuts, signals, transfer, threshold: float, f_range):
+    """Per signal the transfer functions of every run (measured and simulated, rows of one
+    array), the measured coherence and the run's usable band. `transfer(cut, y) -> (f, H, f_coh,
+    C)` is the estimator (FFT ratio or H1), the same for measurement and simulation."""
     H: dict[tuple[str, str], np.ndarray] = {}
     coh: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     bands: dict[str, list[tuple[float, float]]] = {}
@@ -185,8 +195,8 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
         rows = {src: [] for src in SOURCES}
         cs, fc = [], None
         for c in cuts:
-            f, He, fc, C = _transfer(analysis, c, c.outputs[s], n_fft, nperseg)
-            _, Hm, _, _ = _transfer(analysis, c, c.simulated[s], n_fft, nperseg)
+            f, He, fc, C = transfer(c, c.outputs[s])
+            _, Hm, _, _ = transfer(c, c.simulated[s])
             rows["experiment"].append(He)
             rows["simulation"].append(Hm)
             cs.append(C)
@@ -201,6 +211,16 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
             except AnalysisError as exc:
                 raise _fail(c.run, exc, f"coherence of {s}: ") from None
         bands[s] = per_run
+    return f, H, coh, bands
+
+
+def frequency_results(maneuver: Maneuver, confidence: float, registry, cuts, signals,
+                      input_signal: str, f, H, coh, bands, f_range, threshold,
+                      run_extra=None) -> dict:
+    """The shared second half of the frequency-response pipelines (sine sweep, random steer):
+    judged bands, averaged curves with intervals, characteristic values (frequency metrics on
+    the judged band; time-domain metrics, `kind == "time"`, per run on the whole cut record),
+    curve and value checks with validity limits, and the results-document part."""
     judged = {}
     for s in signals:
         lo = max(b[0] for b in bands[s])
@@ -252,6 +272,18 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
             b = (f >= judged[s][0] - 1e-9) & (f <= judged[s][1] + 1e-9) & (f > 0)
             v = {src: [] for src in SOURCES}
             avg = {}
+            if registry[c.metric].kind == "time":
+                # a time-domain metric of each run's whole record, output against the input;
+                # averaged signals do not exist where the runs are not aligned (free driving)
+                for src in SOURCES:
+                    for i, cu in enumerate(cuts):
+                        y = (cu.outputs if src == "experiment" else cu.simulated)[s]
+                        val = _time_value(func, cu, y, c.options)
+                        v[src].append(val)
+                        per_run[i][src][s][key] = _json_num(val)
+                    avg[src] = float("nan")
+                values[(c.id, s)] = {"runs": v, "average": avg}
+                continue
             for src in SOURCES:
                 for i, cu in enumerate(cuts):
                     val = _value(func, f[b], H[(src, s)][i, b], c.options, cu.run)
@@ -276,17 +308,24 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
         "runs": [{
             "name": cu.run.name,
             "path": cu.run.path,
-            "span": list(cu.span),
+            **(run_extra(cu) if run_extra else {}),
             "usable_band": {s: list(bands[s][i]) for s in signals},
             "metrics": per_run[i],
         } for i, cu in enumerate(cuts)],
         "average": average,
-        "signals": {s: _signal_doc(s) for s in [STEERING, *signals]},
+        "signals": {s: _signal_doc(s) for s in [input_signal, *signals]},
         "series": {},
         "curves": curves,
         "mvw": {},
         "checks": checks,
     }
+
+
+def _time_value(func, cu: Cut, y, options) -> float:
+    try:
+        return float(func(cu.t, cu.u, y, **dict(options)))
+    except AnalysisError as exc:
+        raise _fail(cu.run, exc) from None
 
 
 def _value(func, f, H, options, run: Run | None) -> float:
@@ -331,6 +370,11 @@ def _check(c: Criterion, signal: str, comparison: str, values, registry, f, inte
     if registry[c.metric].unit == "deg":
         allowance = _deg(allowance)
     v = values[(c.id, signal)]
+    if registry[c.metric].kind == "time" and comparison == "metrics_of_average":
+        part = crit._error_comparison(
+            f"{c.metric} has no metrics_of_average here: the runs are free driving, not aligned "
+            "in time, so there is no averaged signal; use compare: [average_of_metrics]").as_dict()
+        return {**head, **part, "band": None}
     if comparison == "average_of_metrics":
         result = crit.average_of_metrics(v["runs"]["experiment"], v["runs"]["simulation"], allowance,
                                          c.metric, confidence)

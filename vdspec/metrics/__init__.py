@@ -84,7 +84,27 @@ def registry_for(maneuver_type: str | None) -> dict[str, MetricDef]:
         from vdspec.metrics.frequency import FREQUENCY_METRICS
 
         return {**CURVE_METRICS, **FREQUENCY_METRICS}
+    if maneuver_type == "iso7401-random-steer":
+        from vdspec.metrics.frequency import FREQUENCY_METRICS
+
+        return {**CURVE_METRICS, **FREQUENCY_METRICS, **RANDOM_STEER_TIME_METRICS}
     return METRICS
+
+
+def _time_lag(t, u, y, max_lag: float = 1.0) -> float:
+    from vdspec.metrics.lane_change import cross_correlation_lag
+
+    return cross_correlation_lag(t, u, y, None, max_lag)
+
+
+#: Time-domain metrics of a random-steer run (``kind == "time"``: ``func(t, u, y, **options)``
+#: on the run's whole record, input ``u``, output ``y``): the lag of the output behind the input
+#: by normalised cross-correlation (seed eq. 4.10, `vdspec.metrics.lane_change`).
+RANDOM_STEER_TIME_METRICS: dict[str, MetricDef] = {
+    "time_lag": _def("time_lag", _time_lag, "s",
+                     "Time lag of the output behind the input (cross-correlation)",
+                     {"max_lag": 1.0}, kind="time"),
+}
 
 
 __all__ = [

@@ -697,9 +697,14 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
         _check_step_analysis(ctx, view.p("analysis"), analysis)
     if entry is not None and entry.type == "iso7401-sine-sweep" and analysis:
         _check_sweep_analysis(ctx, view.p("analysis"), analysis)
+    input_override = None
+    if entry is not None and entry.type == "iso7401-random-steer" and analysis:
+        _check_random_analysis(ctx, view.p("analysis"), analysis, channels, view.p("channels"))
+        if analysis.get("input") in SIGNAL_DIMENSIONS:
+            input_override = analysis["input"]
     if registry is not None:
         registry = checks.metrics_registry(mtype)  # metric names are per maneuver type
-    criteria = tuple(_criterion(ctx, cv, mid, entry, registry)
+    criteria = tuple(_criterion(ctx, cv, mid, entry, registry, input_override)
                      for cv in view.items_list("criteria", MANEUVER_KEYS["criteria"]))
     if "criteria" in view and not criteria and not ctx.is_bad(view.p("criteria")):
         ctx.warning(view.p("criteria"), f"maneuver {mid} has no criteria; it verifies nothing",
@@ -851,6 +856,37 @@ def _check_sweep_analysis(ctx: Context, path: str, a: Mapping[str, Any]) -> None
                   f"{100 * h1['overlap']:g} %", "e.g. overlap: 50 %")
 
 
+INPUT_SIGNALS = ("steering_wheel_angle", "road_wheel_angle")
+
+
+def _check_random_analysis(ctx: Context, path: str, a: Mapping[str, Any], channels,
+                           channels_path: str) -> None:
+    """Settings of iso7401-random-steer that are each valid but do not fit together."""
+    f0, f1 = a["f_range"]
+    nyquist = 0.5 / a["sample_time"]
+    if not 0.0 < f0 < f1 <= nyquist:
+        ctx.error(join(path, "f_range"), f"the frequency range [{f0:g} Hz, {f1:g} Hz] must be "
+                  f"[low, high] with 0 < low < high <= the Nyquist frequency {nyquist:g} Hz of the "
+                  f"{a['sample_time']:g} s grid", "e.g. f_range: [0.1 Hz, 2 Hz]")
+    thr = a["coherence_threshold"]
+    if not 0.0 < thr < 1.0:
+        ctx.error(join(path, "coherence_threshold"), f"the coherence threshold must lie between 0 and "
+                  f"1, got {thr:g}", "e.g. coherence_threshold: 0.9")
+    if not 0.0 <= a["overlap"] < 1.0:
+        ctx.error(join(path, "overlap"), f"the segment overlap must lie in [0, 100 %), got "
+                  f"{100 * a['overlap']:g} %", "e.g. overlap: 50 %")
+    if not a["segment"] >= 8 * a["sample_time"]:
+        ctx.error(join(path, "segment"), f"the H1 segment {a['segment']:g} s is shorter than 8 "
+                  "samples", "e.g. segment: 20.48 s")
+    source = a["input"]
+    if source not in INPUT_SIGNALS:
+        ctx.error(join(path, "input"), f"the input signal must be one of {', '.join(INPUT_SIGNALS)}, "
+                  f"got {source!r}", did_you_mean(source, INPUT_SIGNALS, "input signals"))
+    elif isinstance(channels, Mapping) and source not in channels and not ctx.is_bad(channels_path):
+        ctx.error(channels_path, f"the input signal {source!r} (analysis.input) is not mapped in the "
+                  "channels", f"add e.g.  {source}: {{column: delta, unit: rad}}", key=True)
+
+
 def _plain(value: Any) -> Any:
     if isinstance(value, Mapping):
         return {k: _plain(v) for k, v in value.items()}
@@ -946,7 +982,8 @@ def _convert_like(ctx: Context, path: str, value: Any, default: Any, loc: Locati
 # -- criteria ------------------------------------------------------------------------------
 
 
-def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry) -> Criterion:
+def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry,
+               input_override: str | None = None) -> Criterion:
     view.check_keys(CRITERION_KEYS, ("id", "metric", "signals"))
     cid = view.ident()
     verifies = view.text_list("verifies", "requirement ids", "verifies: [REQ-1]")
@@ -956,7 +993,7 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry) -> 
     metric = view.text("metric", example="steady_state_gain")
     signals = view.text_list("signals", "signal names", "signals: [yaw_rate]") or ()
     metric_info = entry.metrics.get(metric) if entry is not None else None
-    input_signal = entry.input_signal if entry is not None else None
+    input_signal = input_override or (entry.input_signal if entry is not None else None)
     reg_def = registry.get(metric) if registry is not None and metric else None
 
     # compare

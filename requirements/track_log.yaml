@@ -1,0 +1,114 @@
+vdspec: 1
+# Second bundled project (docs/example.md, "The track-log project"): a real on-track log
+# (data/track_log, 100 Hz, Stanford data set via Leanza et al. 2021), split into its 5 complete
+# laps by data/track_log/split_laps.py. The driver's free, closed-loop steering on the circuit is
+# used as a random-steer-like excitation of an open-loop frequency-response analysis (H1 with
+# coherence, ISO 7401 random input); the lap is the repeated run.
+project:
+  name: Track car, lateral dynamics in spirited driving
+  purpose: >-
+    Predict yaw rate and lateral acceleration of a small passenger car from its road-wheel
+    angle and speed in spirited driving on a dry race track at 60-220 km/h, in the frequency
+    band the driver excites (below about 0.5 Hz).
+  confidence: 0.95
+
+options:
+  sample_time: 0.01 s
+
+real_events:
+  - id: RE-1
+    title: Spirited driving on a dry race track at 60-220 km/h
+    text: >-
+      A driver laps a 3.1 km circuit at speed: corners at 60-70 km/h, straights up to 220 km/h,
+      the steering the driver's own. The vehicle's yaw rate and lateral acceleration follow the
+      road-wheel angle through the corner sequence of the lap.
+
+requirements:
+  - id: REQ-1
+    title: Yaw-rate and lateral-acceleration gain over the driven band
+    text: >-
+      The gains of yaw rate and lateral acceleration to the road-wheel angle lie within the
+      measured 95 % interval over the laps plus 10 % of the gain at the top of the judged band
+      wherever the coherence of every lap is at least 0.9, and the low-frequency gain within
+      the interval plus 5 %.
+    derived_from: [RE-1]
+  - id: REQ-2
+    title: Phase over the driven band
+    text: >-
+      The phases of yaw rate and lateral acceleration to the road-wheel angle lie within the
+      measured interval plus 15 deg over the same band.
+    derived_from: [RE-1]
+  - id: REQ-3
+    title: Time lag behind the steering
+    text: >-
+      The time lag of yaw rate and lateral acceleration behind the road-wheel angle (maximum
+      of the normalised cross-correlation over a whole lap) lies within the measured 95 %
+      interval over the laps plus 0.05 s.
+    derived_from: [RE-1]
+  - id: REQ-4
+    title: Time histories inside an experimental data zone
+    text: >-
+      The simulated yaw rate stays inside the measured data zone of the laps.
+    derived_from: [RE-1]
+    waived: >-
+      A per-sample data zone needs runs aligned sample by sample. Free-driving laps differ in
+      duration by up to 8 s (95-103 s) and are not aligned in time; aligning them by distance
+      along the lap is not implemented yet. The time-domain comparison here is the lag (REQ-3).
+
+model:
+  # the same C single-track FMU as compact_car.yaml, with the data set authors' parameters and
+  # steering_ratio 1: the measured road-wheel angle drives its swa input
+  fmu: ../build/single_track.fmu
+  fmu_source: ../models/single_track
+  inputs:
+    road_wheel_angle: swa
+    speed: vx
+  outputs:
+    yaw_rate: r
+    lateral_acceleration: ay
+  parameters: ../models/track_car_parameters.yaml
+
+maneuvers:
+  - id: TRACK-LAPS
+    type: iso7401-random-steer
+    title: Free driving on a race track, 5 laps used as random-steer-like runs
+    runs: ../data/track_log/laps/lap*.csv
+    channels:
+      time: {column: t, unit: s}
+      road_wheel_angle: {column: delta, unit: rad}
+      yaw_rate: {column: yawRate, unit: rad/s}
+      lateral_acceleration: {column: ayCG, unit: m/s^2}
+      speed: {column: vx, unit: m/s}
+    analysis:
+      input: road_wheel_angle
+      f_range: [0.04 Hz, 0.3 Hz]
+      coherence_threshold: 0.9
+      segment: 20.48 s
+      overlap: 50 %
+    criteria:
+      - id: C-FR-GAIN
+        title: Gain over frequency
+        verifies: [REQ-1]
+        metric: gain
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: 10 % at 0.1 Hz
+      - id: C-FR-PHASE
+        title: Phase over frequency
+        verifies: [REQ-2]
+        metric: phase
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: 15 deg
+      - id: C-FR-SSG
+        title: Low-frequency gain
+        verifies: [REQ-1]
+        metric: steady_state_gain
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: 5 %
+      - id: C-LAG
+        title: Time lag behind the road-wheel angle
+        verifies: [REQ-3]
+        metric: time_lag
+        options: {max_lag: 1 s}
+        signals: [yaw_rate, lateral_acceleration]
+        compare: [average_of_metrics]
+        allowance: 0.05 s
