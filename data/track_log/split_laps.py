@@ -17,9 +17,11 @@ HERE = Path(__file__).resolve().parent
 LAPS = ((149.99, 253.43), (253.43, 349.94), (349.94, 451.40), (451.40, 547.21), (547.21, 642.32))
 
 
-def main() -> None:
-    out = HERE / "laps"
-    out.mkdir(exist_ok=True)
+def main(out: Path | None = None) -> list[Path]:
+    """Write the laps into `out` (default data/track_log/laps); returns their paths."""
+    out = Path(out) if out is not None else HERE / "laps"
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
     with gzip.open(HERE / "track_log.csv.gz", "rt", newline="") as f:
         header, *lines = f.read().splitlines(keepends=True)
     times = [float(line.split(",", 1)[0]) for line in lines]
@@ -27,8 +29,11 @@ def main() -> None:
         # compare in hundredths of a second: the times are exact multiples of 0.01 s
         a, b = round(start * 100), round(end * 100)
         rows = [line for t, line in zip(times, lines) if a <= round(t * 100) < b]
-        (out / f"lap{k}.csv").write_text(header + "".join(rows), newline="")
+        path = out / f"lap{k}.csv"
+        path.write_text(header + "".join(rows), newline="")
+        paths.append(path)
         print(f"lap{k}.csv: {len(rows)} samples, t = {start:.2f} ... {end:.2f} s (end excluded)")
+    return paths
 
 
 if __name__ == "__main__":

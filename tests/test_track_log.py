@@ -1,0 +1,71 @@
+"""The second bundled project end to end: requirements/track_log.yaml, the real track log split
+into its 5 laps, driven through the C-source FMU with the data set authors' parameters."""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from vdspec.report import render_html, validate_results
+from vdspec.results import validate
+from vdspec.spec import check_spec, load_spec
+
+ROOT = Path(__file__).resolve().parents[1]
+SPEC = ROOT / "requirements" / "track_log.yaml"
+LAPS = ROOT / "data" / "track_log" / "laps"
+
+
+@pytest.fixture(scope="module")
+def doc():
+    return validate(load_spec(SPEC))
+
+
+def test_track_log_spec_is_clean():
+    assert [str(p) for p in check_spec(SPEC)] == []
+
+
+def test_laps_are_reproduced_by_the_split_script(tmp_path):
+    spec = importlib.util.spec_from_file_location("split_laps", ROOT / "data/track_log/split_laps.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    written = module.main(tmp_path)
+    assert [p.name for p in written] == [f"lap{k}.csv" for k in range(1, 6)]
+    for p in written:
+        assert hashlib.sha256(p.read_bytes()).digest() == hashlib.sha256((LAPS / p.name).read_bytes()).digest()
+
+
+def test_pytest_collects_the_track_log_items():
+    out = subprocess.run(
+        [sys.executable, "-m", "pytest", "--vd-spec", "requirements/track_log.yaml", "--collect-only", "-q",
+         "-p", "no:cacheprovider"],
+        cwd=ROOT, capture_output=True, text=True, timeout=300)
+    nodes = [line for line in out.stdout.splitlines() if line.startswith("requirements/track_log.yaml::")]
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "requirements/track_log.yaml::TRACK-LAPS::C-FR-GAIN::yaw_rate::band" in nodes
+    assert "requirements/track_log.yaml::TRACK-LAPS::C-LAG::lateral_acceleration::average_of_metrics" in nodes
+    assert len(nodes) == 10
+
+
+def test_every_requirement_reaches_a_verdict_and_the_report_has_bode_plots(doc):
+    status = {r["id"]: r["status"] for r in doc["requirements"]}
+    assert status["REQ-4"] == "WAIVED"
+    assert all(s in ("PASS", "FAIL") for rid, s in status.items() if rid != "REQ-4"), status
+    assert doc["summary"]["errors"] == 0
+    m = doc["maneuvers"][0]
+    assert [r["name"] for r in m["runs"]] == [f"lap{k}" for k in range(1, 6)]
+    for s in ("yaw_rate", "lateral_acceleration"):
+        band = m["curves"][s]["usable_band"]
+        assert 0.04 <= band[0] < band[1] <= 0.3
+    assert validate_results(doc) == []
+    html = render_html(doc).replace("<wbr>", "")
+    assert "<h3>Frequency response</h3>" in html
+    # gain + phase + coherence of yaw rate and of lateral acceleration
+    assert sum("frequency in Hz (log)" in s for s in re.findall(r"<svg .*?</svg>", html, re.S)) == 6
+    for check in m["checks"]:
+        assert check["node"] in html
