@@ -80,12 +80,16 @@ def test_extra_delay_fails_phase_and_lag(tmp_path, runs):
     assert checks["RANDOM::C-GAIN::yaw_rate::band"]["verdict"] == "PASS"
 
 
-def test_time_lag_has_no_metrics_of_average(tmp_path, runs):
+def test_time_lag_compares_average_of_metrics_only(tmp_path, runs):
     criteria = synthetic_random.CRITERIA.replace("    compare: [average_of_metrics]\n", "")
-    _, checks = _checks(tmp_path, runs, criteria=criteria)
-    check = checks["RANDOM::C-LAG::yaw_rate::metrics_of_average"]
-    assert check["verdict"] == "ERROR"
-    assert "not aligned" in check["message"]
+    _, checks = _checks(tmp_path, runs, criteria=criteria)   # the default: average_of_metrics
+    assert "RANDOM::C-LAG::yaw_rate::average_of_metrics" in checks
+    assert "RANDOM::C-LAG::yaw_rate::metrics_of_average" not in checks
+    criteria = synthetic_random.CRITERIA.replace(
+        "compare: [average_of_metrics]", "compare: [average_of_metrics, metrics_of_average]")
+    spec = synthetic_random.make_project(tmp_path / "q", runs_from=runs, criteria=criteria)
+    messages = [p.message for p in check_spec(spec)]
+    assert any("metrics_of_average does not apply to metric time_lag" in m for m in messages), messages
 
 
 def test_input_signal_must_be_mapped_and_an_angle(tmp_path):

@@ -1027,6 +1027,13 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry,
                               "e.g. compare: [average_of_metrics, metrics_of_average]")
                 if chosen:
                     compare = tuple(c for c in COMPARISONS if c in chosen)
+    if reg_def is not None and getattr(reg_def, "kind", None) == "time":
+        # a time-domain metric of each free-driving run: there is no averaged signal
+        if "compare" in view and "metrics_of_average" in compare:
+            ctx.error(view.p("compare"), f"metrics_of_average does not apply to metric {metric}: the "
+                                         "runs are not aligned in time, so there is no averaged signal",
+                      "compare: [average_of_metrics] (the default for this metric)", key=True)
+        compare = ("average_of_metrics",)
 
     allowance = _allowances(ctx, view, compare, metric_info, signals, input_signal, metric)
     options = _metric_options(ctx, view, metric, metric_info, registry)
