@@ -65,6 +65,7 @@ def test_every_requirement_reaches_a_verdict_and_the_report_has_bode_plots(doc):
     assert validate_results(doc) == []
     html = render_html(doc).replace("<wbr>", "")
     assert "<h3>Frequency response</h3>" in html
+    assert "analysed record in s" in html and "<td>lap1</td>" in html
     # gain + phase + coherence of yaw rate and of lateral acceleration
     assert sum("frequency in Hz (log)" in s for s in re.findall(r"<svg .*?</svg>", html, re.S)) == 6
     for check in m["checks"]:

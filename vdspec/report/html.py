@@ -553,7 +553,7 @@ class _View:
                  "display_scale": fmt_num(_d(v).get("display_scale"), sig=10)}
                 for s, v in signals.items()
             ],
-            "runs": self._runs(runs, signals),
+            "runs": self._runs(runs, signals, m.get("type")),
             "run_metrics": self._run_metrics(m, runs, checks, signals),
             "tables": [] if m.get("error") else self._metric_tables(m, checks, signals, conf),
             "figures": self._figures(m, series, signals, checks, runs, conf),
@@ -563,7 +563,7 @@ class _View:
             "n_checks": len(checks),
         }
 
-    def _runs(self, runs: list[dict], signals: Mapping) -> dict:
+    def _runs(self, runs: list[dict], signals: Mapping, m_type: str | None = None) -> dict:
         if runs and all("span" in r for r in runs):  # frequency response: spans and bands
             band_keys = [s for s in _d(runs[0].get("usable_band"))]
             rows = [{"i": i, "name": r.get("name"), "path": r.get("path"),
@@ -571,7 +571,9 @@ class _View:
                      "bands": ["–".join(fmt_num(v) for v in _l(_d(r.get("usable_band")).get(s)))
                                for s in band_keys]}
                     for i, r in enumerate(runs, 1)]
-            return {"sweep": True, "band_keys": band_keys, "rows": rows}
+            # a random-steer run is analysed whole: its span is the record, not an effective span
+            label = "analysed record" if m_type == "iso7401-random-steer" else "effective span"
+            return {"sweep": True, "band_keys": band_keys, "rows": rows, "span_label": label}
         swa = _d(signals.get("steering_wheel_angle"))
         k = float(swa["display_scale"]) if _finite(swa.get("display_scale")) else 1.0
         unit = pretty_unit(swa.get("display_unit") or swa.get("unit") or "rad")
