@@ -881,7 +881,8 @@ class _View:
                 figs.append({
                     "no": self.figure_no, "anchor": pid + "-fig", "title": title,
                     "svg": Markup(svg.render(plot)),
-                    "caption": (f"{quantity.capitalize()} of {signal_title(s)} per steering-wheel angle"
+                    "caption": (f"{quantity.capitalize()} of {signal_title(s)} per "
+                                f"{signal_title(_s(_d(m.get('analysis')).get('input') or 'steering_wheel_angle')).lower()}"
                                 + (" (deg)" if quantity == "phase" else "")
                                 + f"; declared range {fmt_num(f_range[0])}–{fmt_num(f_range[1])} Hz"
                                 + (f", validity limit {fmt_num(limit)} Hz" if _finite(limit) else "")
