@@ -32,6 +32,7 @@ defaults:
   coherence_threshold: 0.9
   segment: 20.48 s                     # Welch segment length (resolution 1 / segment)
   overlap: 50 %                        # Welch segment overlap
+  distance_step: 1 m                   # grid step of the distance-aligned EDZ (metric edz)
 metrics:
   gain:
     title: Gain of the transfer function over frequency (inside the experimental interval + allowance)
@@ -67,3 +68,12 @@ metrics:
     title: Time lag of the output behind the input by cross-correlation (whole run)
     unit: s
     options: {max_lag: 1 s}
+  edz:
+    # the runs are aligned by the distance travelled from the run start, s(t) = cumulative
+    # trapezoid integral of the measured speed (signal speed), on a common grid of
+    # analysis.distance_step from 0 to the shortest run's length; measured and simulated
+    # outputs are interpolated onto it and judged like the step's EDZ (per-sample mean and
+    # Student-t interval over the runs, averaged simulation inside it plus the allowance).
+    # No exclude: every sample of the grid is judged.
+    title: Experimental data zone over distance along the lap (runs aligned by distance travelled)
+    unit: signal

@@ -48,12 +48,10 @@ requirements:
   - id: REQ-4
     title: Time histories inside an experimental data zone
     text: >-
-      The simulated yaw rate stays inside the measured data zone of the laps.
+      The averaged simulated yaw rate and lateral acceleration stay inside the measured data
+      zone of the laps (per-sample 95 % interval over the laps aligned by distance along the
+      lap) plus 10 % of the largest measured mean.
     derived_from: [RE-1]
-    waived: >-
-      A per-sample data zone needs runs aligned sample by sample. Free-driving laps differ in
-      duration by up to 8 s (95-103 s) and are not aligned in time; aligning them by distance
-      along the lap is not implemented yet. The time-domain comparison here is the lag (REQ-3).
 
 model:
   # the same C single-track FMU as compact_car.yaml, with the data set authors' parameters and
@@ -112,3 +110,14 @@ maneuvers:
         signals: [yaw_rate, lateral_acceleration]
         compare: [average_of_metrics]
         allowance: 0.05 s
+      # The laps differ in duration (95-103 s), so the EDZ aligns them by distance travelled
+      # (integral of the measured speed; analysis.distance_step, 1 m). Allowance 10 % instead of
+      # the seed's 5 %: the interval of 5 free-driving laps is narrow where the driver repeats
+      # the line, and distance by integrated speed drifts by some metres over a 3.1 km lap,
+      # which shifts a corner's transient; 10 % is the same margin as the gain criterion's.
+      - id: C-EDZ
+        title: Time histories inside the experimental data zone over distance
+        verifies: [REQ-4]
+        metric: edz
+        signals: [yaw_rate, lateral_acceleration]
+        allowance: 10 %

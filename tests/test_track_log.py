@@ -49,13 +49,12 @@ def test_pytest_collects_the_track_log_items():
     assert out.returncode == 0, out.stdout + out.stderr
     assert "requirements/track_log.yaml::TRACK-LAPS::C-FR-GAIN::yaw_rate::band" in nodes
     assert "requirements/track_log.yaml::TRACK-LAPS::C-LAG::lateral_acceleration::average_of_metrics" in nodes
-    assert len(nodes) == 10
+    assert len(nodes) == 12
 
 
 def test_every_requirement_reaches_a_verdict_and_the_report_has_bode_plots(doc):
     status = {r["id"]: r["status"] for r in doc["requirements"]}
-    assert status["REQ-4"] == "WAIVED"
-    assert all(s in ("PASS", "FAIL") for rid, s in status.items() if rid != "REQ-4"), status
+    assert all(s in ("PASS", "FAIL") for s in status.values()), status
     assert doc["summary"]["errors"] == 0
     m = doc["maneuvers"][0]
     assert [r["name"] for r in m["runs"]] == [f"lap{k}" for k in range(1, 6)]
@@ -70,3 +69,10 @@ def test_every_requirement_reaches_a_verdict_and_the_report_has_bode_plots(doc):
     assert sum("frequency in Hz (log)" in s for s in re.findall(r"<svg .*?</svg>", html, re.S)) == 6
     for check in m["checks"]:
         assert check["node"] in html
+    # the EDZ over distance (REQ-4): laps aligned by distance travelled, one figure per signal
+    assert len(m["series"]["x"]) > 3000 and m["series"]["x"][0] == 0.0
+    assert min(r["length"] for r in m["runs"]) >= m["series"]["x"][-1]
+    edz = [c for c in m["checks"] if c["comparison"] == "edz"]
+    assert [c["signal"] for c in edz] == ["yaw_rate", "lateral_acceleration"]
+    assert all(c["edz"]["samples"] == len(m["series"]["x"]) for c in edz)
+    assert sum("distance along the lap in m" in s for s in re.findall(r"<svg .*?</svg>", html, re.S)) == 2

@@ -161,13 +161,15 @@ def _num(v):
 
 
 def edz_check(t: np.ndarray, exp_matrix: np.ndarray, sim_mean: np.ndarray, allowance: Allowance | None,
-              exclude: tuple[float, float] | None, confidence: float) -> tuple[dict, dict]:
+              exclude: tuple[float, float] | None, confidence: float,
+              x_name: str = "t", x_unit: str = "s") -> tuple[dict, dict]:
     """Seed 4.3.2 "Aligning the Output Data": the averaged simulation inside the EDZ.
 
     A percentage allowance is taken of the largest magnitude of the experimental mean (a
     per-sample percentage would vanish where the signal crosses zero). Samples inside the
     `exclude` window (relative to the reference time) are not judged. Returns the check part
-    of the results document and the EDZ series (mean, lower, upper).
+    of the results document and the EDZ series (mean, lower, upper). `t` is the grid (time in s;
+    the random steer's distance in m, with `x_name`/`x_unit` for the message).
     """
     mean, lower, upper = edz(exp_matrix, confidence)
     valid = np.isfinite(mean) & np.isfinite(lower) & np.isfinite(sim_mean)
@@ -199,7 +201,7 @@ def edz_check(t: np.ndarray, exp_matrix: np.ndarray, sim_mean: np.ndarray, allow
     else:
         verdict = PASS if n_out == 0 else FAIL
         message = "" if n_out == 0 else (
-            f"the averaged simulation leaves the EDZ at t = {first_exit:.3f} s; {n_out} of {n_judged} "
+            f"the averaged simulation leaves the EDZ at {x_name} = {first_exit:.3f} {x_unit}; {n_out} of {n_judged} "
             f"judged samples are outside ({100.0 * n_out / n_judged:.1f} %)")
         rms = float(np.sqrt(np.mean((sim_mean[judged] - mean[judged]) ** 2)))
         part = {

@@ -17,21 +17,34 @@ band of a signal is the intersection over runs, the experimental transfer functi
 alike, curve criteria report validity limits, characteristic values go through
 `vdspec.criteria`. Time-domain metrics (`time_lag`) are computed per run on the whole record.
 The record is not cut: a random-steer run has no zero crossings to cut at.
+
+Metric `edz` (experimental data zone over distance): free-driving runs (laps) differ in duration,
+so they are aligned by the distance travelled instead of time. Per run s(t) is the cumulative
+trapezoid integral of the measured speed from the run start; the common grid runs from 0 to the
+shortest run's length in steps of `analysis.distance_step`; the measured and simulated outputs
+are interpolated onto it (np.interp) and judged by the step's EDZ check
+(`vdspec.criteria.edz_check`) with the grid in metres. The results' `series.x` is that grid.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
+
+from vdspec import criteria as crit
 
 from vdspec.data import load_runs
 from vdspec.errors import AnalysisError
 from vdspec.maneuvers.sine_sweep import Cut, _fail, _simulate, frequency_results, spectra
+from vdspec.maneuvers.step_steer import _metric_unit
 from vdspec.metrics import registry_for
 from vdspec.models import ModelRunner
 from vdspec.signals.spectral import h1_estimate
-from vdspec.spec.model import Maneuver, Spec
+from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
 
 TYPE = "iso7401-random-steer"
+SPEED = "speed"
 
 
 def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
@@ -47,8 +60,10 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
         raise AnalysisError(f"maneuver {maneuver.id}: {len(runs)} run found, an interval needs at least 2",
                             hint="add runs or widen the runs: pattern")
     signals = sorted({s for c in maneuver.criteria for s in c.signals})
+    edz_criteria = [c for c in maneuver.criteria if c.metric == "edz"]
+    needed = [source, *signals] + ([SPEED] if edz_criteria and SPEED not in signals else [])
     for r in runs:
-        missing = [s for s in [source, *signals] if s not in r.signals]
+        missing = [s for s in needed if s not in r.signals]
         if missing:
             raise AnalysisError(f"run {r.name} ({r.path}): no channel for {', '.join(missing)}",
                                 hint="map the signal under the maneuver's channels:")
@@ -74,6 +89,77 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
         return f, H, f, C
 
     f, H, coh, bands = spectra(cuts, signals, transfer, threshold, f_range)
-    return frequency_results(maneuver, spec.project.confidence, registry, cuts, signals, source,
-                             f, H, coh, bands, f_range, threshold,
-                             run_extra=lambda cu: {"span": list(cu.span)})
+    frequency = replace(maneuver, criteria=tuple(c for c in maneuver.criteria if c.metric != "edz"))
+    doc = frequency_results(frequency, spec.project.confidence, registry, cuts, signals, source,
+                            f, H, coh, bands, f_range, threshold,
+                            run_extra=lambda cu: {"span": list(cu.span)})
+    if edz_criteria:
+        step = float(analysis["distance_step"])
+        grid, rows = distance_aligned(cuts, sorted({s for c in edz_criteria for s in c.signals}), step)
+        for r, cu in zip(doc["runs"], cuts):
+            r["length"] = float(distance(cu.t, cu.run.signals[SPEED])[-1])
+        series: dict = {"x": grid}
+        edz_checks = {}
+        for c in edz_criteria:
+            for s in c.signals:
+                sim_mean = np.mean(rows[("simulation", s)], axis=0)
+                part, ser = crit.edz_check(grid, rows[("experiment", s)], sim_mean, c.allowance.get("edz"),
+                                           None, spec.project.confidence, x_name="s", x_unit="m")
+                series.setdefault(s, {**ser, "simulation_mean": sim_mean})
+                edz_checks[(c.id, s)] = {**_edz_head(c, s), **part}
+        doc["series"] = series
+        # the checks in the criteria's order, as declared
+        ordered = []
+        for c in maneuver.criteria:
+            for s in c.signals:
+                if (c.id, s) in edz_checks:
+                    ordered.append(edz_checks[(c.id, s)])
+                else:
+                    ordered.extend(ch for ch in doc["checks"]
+                                   if ch["criterion"] == c.id and ch["signal"] == s)
+        doc["checks"] = ordered
+    return doc
+
+
+def distance(t: np.ndarray, vx: np.ndarray) -> np.ndarray:
+    """Distance travelled from the run start: cumulative trapezoid integral of the speed, m."""
+    t = np.asarray(t, float)
+    vx = np.asarray(vx, float)
+    return np.concatenate([[0.0], np.cumsum(0.5 * (vx[1:] + vx[:-1]) * np.diff(t))])
+
+
+def distance_aligned(cuts: list[Cut], signals: list[str], step: float):
+    """The common distance grid (0 to the shortest run's length, `step` m) and, per (source,
+    signal), the runs' outputs interpolated onto it (runs x grid samples)."""
+    if not step > 0:
+        raise AnalysisError(f"analysis.distance_step must be positive, got {step:g} m",
+                            hint="e.g. distance_step: 1 m")
+    dist = []
+    for cu in cuts:
+        d = distance(cu.t, cu.run.signals[SPEED])
+        if not np.all(np.diff(d) > 0):
+            raise AnalysisError(f"run {cu.run.name} ({cu.run.path}): the measured speed is not positive "
+                                "throughout, the distance travelled does not increase strictly",
+                                hint="the EDZ over distance needs a moving vehicle; trim standstill")
+        dist.append(d)
+    length = min(float(d[-1]) for d in dist)
+    grid = np.arange(0.0, length + 1e-9, step)
+    rows = {}
+    for s in signals:
+        rows[("experiment", s)] = np.vstack([np.interp(grid, d, cu.outputs[s]) for d, cu in zip(dist, cuts)])
+        rows[("simulation", s)] = np.vstack([np.interp(grid, d, cu.simulated[s]) for d, cu in zip(dist, cuts)])
+    return grid, rows
+
+
+def _edz_head(c: Criterion, signal: str) -> dict:
+    return {
+        "node": node_id(c, signal, "edz"),
+        "criterion": c.id,
+        "title": c.title,
+        "verifies": list(c.verifies),
+        "metric": c.metric,
+        "metric_title": "Experimental data zone over distance",
+        "signal": signal,
+        "comparison": "edz",
+        "unit": _metric_unit(c.metric, signal),
+    }

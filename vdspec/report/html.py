@@ -739,8 +739,13 @@ class _View:
         return [c for c in checks if c.get("comparison") == "edz" and c.get("signal") == signal]
 
     def _figures(self, m, series, signals, checks, runs, conf) -> list[dict]:
-        t = _l(series.get("t"))
-        names = [s for s in series if s != "t" and isinstance(series.get(s), Mapping)]
+        # series.x: the random steer's EDZ over distance along the lap (m) instead of time
+        by_distance = "x" in series and "t" not in series
+        t = _l(series.get("x" if by_distance else "t"))
+        axis = {"x_label": "distance along the lap in m", "x_desc": "distance along the lap",
+                "x_unit": "m"} if by_distance else {}
+        at = (lambda v: f"{float(v):.1f} m" if _finite(v) else DASH) if by_distance else fmt_time
+        names = [s for s in series if s not in ("t", "x") and isinstance(series.get(s), Mapping)]
         order = self._signal_order(signals, names)
         names.sort(key=lambda s: (bool(_d(series[s]).get("simulation_mean")), order.get(s, 0)))
         figs = []
@@ -776,6 +781,7 @@ class _View:
                 mvw=mvw if isinstance(mvw, Mapping) else None,
                 confidence=conf if _finite(conf) else None,
                 runs=len(runs) or None,
+                **axis,
             )
             summaries = []
             for c in edz:
@@ -785,7 +791,7 @@ class _View:
                     "verdict": _verdict(c.get("verdict")),
                     "text": (f"{fmt_num(e.get('outside'))} of {fmt_num(e.get('samples'))} evaluated samples "
                              f"outside the band ({fmt_percent(_scale_pct(e.get('fraction_outside')))}), "
-                             f"first exit {fmt_time(e.get('first_exit'))}"),
+                             f"first exit {at(e.get('first_exit'))}"),
                 })
             mv = _d(mvw) if isinstance(mvw, Mapping) else {}
             detail = ""
@@ -816,7 +822,7 @@ class _View:
                 "title": title,
                 "svg": Markup(svg_text),
                 "detail": Markup(detail) if detail else None,
-                "caption": _figure_caption(s, has_sim, bool(ec), mv, conf),
+                "caption": _figure_caption(s, has_sim, bool(ec), mv, conf, by_distance),
                 "mvw": _mvw_text(mv, k, unit) if mv else None,
                 "summaries": summaries,
             })
@@ -913,6 +919,9 @@ class _View:
         return figs
 
     def _edz_table(self, m, checks, signals) -> list[dict]:
+        series = _d(m.get("series"))
+        at = ((lambda v: f"{float(v):.1f} m" if _finite(v) else DASH)
+              if "x" in series and "t" not in series else fmt_time)
         rows = []
         for c in checks:
             if c.get("comparison") != "edz":
@@ -933,7 +942,7 @@ class _View:
                 "samples": fmt_num(e.get("samples")),
                 "outside": fmt_num(e.get("outside")),
                 "fraction": fmt_percent(_scale_pct(e.get("fraction_outside"))),
-                "first_exit": fmt_time(e.get("first_exit")),
+                "first_exit": at(e.get("first_exit")),
                 "max_excess": f"{fmt_num(e.get('max_excess'), k)} {unit}".strip(),
                 "rms": (f"{fmt_num(_d(c.get('error')).get('absolute'), k)} {unit}".strip()
                         if _finite(_d(c.get("error")).get("absolute")) else DASH),
@@ -964,13 +973,17 @@ def _mvw_text(mv: Mapping, k: float, unit: str) -> str:
             f"simulation {fmt_num(sim.get('t'))} s, {fmt_num(sim.get('value'), k)} {u}")
 
 
-def _figure_caption(signal: str, has_sim: bool, has_check: bool, mvw: Mapping, conf: Any) -> str:
+def _figure_caption(signal: str, has_sim: bool, has_check: bool, mvw: Mapping, conf: Any,
+                    by_distance: bool = False) -> str:
     conf_txt = f"{float(conf) * 100:g} %" if _finite(conf) else "confidence"
+    aligned = "the runs aligned by distance along the lap" if by_distance else "the aligned runs"
     parts = [
-        f"{signal_title(signal)}: experimental mean over the aligned runs (dashed) and its {conf_txt} "
+        f"{signal_title(signal)}: experimental mean over {aligned} (dashed) and its {conf_txt} "
         "Student-t confidence band (shaded)"
     ]
-    if has_check:
+    if has_check and by_distance:
+        parts.append("widened by the allowance (dotted outline)")
+    elif has_check:
         parts.append("widened by the allowance (dotted outline); the hatched window is excluded from the check")
     if has_sim:
         parts.append("averaged simulation (solid); samples where it leaves the band are marked")
@@ -1146,16 +1159,17 @@ def validate_results(doc: Any) -> list[str]:
                         for name, val in _d(mv).items():
                             num(val, f"{wr}.metrics.{side}.{s}.{name}")
         ser = _d(m.get("series"))
-        t = ser.get("t")
-        if ser and typ(t, list, f"{w}.series.t"):
+        xk = "x" if "x" in ser and "t" not in ser else "t"  # x: distance in m (random steer)
+        t = ser.get(xk)
+        if ser and typ(t, list, f"{w}.series.{xk}"):
             for s, sv in ser.items():
-                if s == "t":
+                if s == xk:
                     continue
                 for k, arr in _d(sv).items():
                     if k not in ("experiment_mean", "experiment_lower", "experiment_upper", "simulation_mean"):
                         p.append(f"{w}.series.{s}.{k}: unknown key")
                     if typ(arr, list, f"{w}.series.{s}.{k}") and len(arr) != len(t):
-                        p.append(f"{w}.series.{s}.{k}: expected {len(t)} values (like series.t), got {len(arr)}")
+                        p.append(f"{w}.series.{s}.{k}: expected {len(t)} values (like series.{xk}), got {len(arr)}")
         for s, mv in _d(m.get("mvw")).items():
             wm = f"{w}.mvw.{s}"
             if mv is not None and typ(mv, dict, wm):

@@ -683,12 +683,16 @@ def edz_plot(
     detail: bool = False,
     width: int = 720,
     height: int = 380,
+    x_label: str = "time relative to reference time in s",
+    x_desc: str = "time relative to the reference time",
+    x_unit: str = "s",
 ) -> str:
     """The experimental data zone of one signal with the averaged simulation, as SVG.
 
     `t` is relative to the reference time (s); all values are SI and are multiplied by
     `display_scale` for drawing. `mvw` is the results document's MVW object of the signal
     ({"metric", "t": {mean, lower, upper}, "value": {mean, lower, upper}, "simulation": {t, value}}).
+    `x_label`, `x_desc` and `x_unit` name the x axis (the random steer's EDZ: distance in m).
 
     `detail=True` draws the same layers zoomed onto the metric validity window and the
     simulation's extremum (no legend); it needs a complete `mvw`, otherwise "" is returned.
@@ -787,7 +791,7 @@ def edz_plot(
             )
             notes.append(
                 f"The simulation is outside the band at {len(exc.t)} of {exc.samples} evaluated samples, "
-                f"first at {fmt_tick(exc.t[0], 2)} s."
+                f"first at {fmt_tick(exc.t[0], 2)} {x_unit}."
             )
         else:
             notes.append(f"The simulation stays inside the band at all {exc.samples} evaluated samples.")
@@ -801,7 +805,7 @@ def edz_plot(
     n_runs = f" over {runs} runs" if runs else ""
     desc = (
         ("Detail around the metric validity window. " if detail else "")
-        + f"{quantity} in {unit} against time relative to the reference time: experimental mean (dashed)"
+        + f"{quantity} in {unit} against {x_desc}: experimental mean (dashed)"
         + (f" with its {conf}confidence band{n_runs}" if has_band else n_runs)
         + (" and the averaged simulation (solid)" if has_sim else "")
         + ". "
@@ -811,7 +815,7 @@ def edz_plot(
         x=list(t),
         title=title,
         desc=desc,
-        x_label="time relative to reference time in s",
+        x_label=x_label,
         y_label=f"{quantity} in {unit}" if unit else quantity,
         id=id,
         lines=lines,

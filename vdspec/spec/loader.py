@@ -1039,7 +1039,13 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry,
     options = _metric_options(ctx, view, metric, metric_info, registry)
 
     exclude = None
-    if "exclude" in view:
+    if "exclude" in view and entry is not None and entry.type == "iso7401-random-steer":
+        # the random-steer EDZ runs over distance along the lap from the run start; there is no
+        # reference time, and nothing to exclude (no transitional zone after a step)
+        ctx.error(view.p("exclude"), f"exclude does not apply to maneuver type {entry.type}: its EDZ "
+                                     "is over the distance along the lap, every sample is judged",
+                  "remove exclude:", key=True)
+    elif "exclude" in view:
         value = view.get("exclude")
         p = view.p("exclude")
         if isinstance(value, list) and len(value) == 2:
