@@ -137,3 +137,13 @@ def test_exclude_is_a_spec_error_for_the_random_steer(tmp_path, laps):
                                          criteria=EDZ + "  exclude: [0 m, 100 m]\n")
     problems = [str(p) for p in check_spec(spec)]
     assert any("exclude does not apply to maneuver type iso7401-random-steer" in p for p in problems), problems
+
+
+def test_edz_needs_the_speed_and_a_positive_distance_step(tmp_path, laps):
+    spec = synthetic_random.make_project(tmp_path / "p", runs_from=laps, criteria=EDZ,
+                                         analysis=ANALYSIS.replace("}", ", distance_step: 0 m}"))
+    text = spec.read_text().replace("      speed: {column: vx, unit: m/s}\n", "")
+    spec.write_text(text)
+    problems = [str(p) for p in check_spec(spec)]
+    assert any("speed is not mapped in the channels" in p for p in problems), problems
+    assert any("distance step of the EDZ over distance must be positive" in p for p in problems), problems

@@ -706,6 +706,12 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
         registry = checks.metrics_registry(mtype)  # metric names are per maneuver type
     criteria = tuple(_criterion(ctx, cv, mid, entry, registry, input_override)
                      for cv in view.items_list("criteria", MANEUVER_KEYS["criteria"]))
+    if (entry is not None and entry.type == "iso7401-random-steer" and isinstance(channels, Mapping)
+            and "speed" not in channels and not ctx.is_bad(view.p("channels"))
+            and any(c.metric == "edz" for c in criteria)):
+        ctx.error(view.p("channels"), "metric edz of iso7401-random-steer aligns the runs by the distance "
+                  "travelled, the integral of the measured speed; speed is not mapped in the channels",
+                  "add e.g.  speed: {column: vx, unit: m/s}", key=True)
     if "criteria" in view and not criteria and not ctx.is_bad(view.p("criteria")):
         ctx.warning(view.p("criteria"), f"maneuver {mid} has no criteria; it verifies nothing",
                     f"e.g. {MANEUVER_KEYS['criteria']}")
@@ -878,6 +884,9 @@ def _check_random_analysis(ctx: Context, path: str, a: Mapping[str, Any], channe
     if not a["segment"] >= 8 * a["sample_time"]:
         ctx.error(join(path, "segment"), f"the H1 segment {a['segment']:g} s is shorter than 8 "
                   "samples", "e.g. segment: 20.48 s")
+    if "distance_step" in a and not a["distance_step"] > 0:
+        ctx.error(join(path, "distance_step"), f"the distance step of the EDZ over distance must be "
+                  f"positive, got {a['distance_step']:g} m", "e.g. distance_step: 1 m")
     source = a["input"]
     if source not in INPUT_SIGNALS:
         ctx.error(join(path, "input"), f"the input signal must be one of {', '.join(INPUT_SIGNALS)}, "
