@@ -147,3 +147,20 @@ def test_edz_needs_the_speed_and_a_positive_distance_step(tmp_path, laps):
     problems = [str(p) for p in check_spec(spec)]
     assert any("speed is not mapped in the channels" in p for p in problems), problems
     assert any("distance step of the EDZ over distance must be positive" in p for p in problems), problems
+
+
+def test_an_edz_only_signal_needs_no_coherent_band(tmp_path, laps):
+    """Lateral acceleration only in the EDZ: its transfer function is not estimated (no band)."""
+    criteria = ("- {id: C-PHASE, verifies: [REQ-1], metric: phase, signals: [yaw_rate], allowance: 15 deg}\n"
+                + EDZ.replace("[REQ-1, REQ-2]", "[REQ-2]").replace("[yaw_rate]", "[lateral_acceleration]"))
+    spec = synthetic_random.make_project(tmp_path / "p", runs_from=laps, criteria=criteria, analysis=ANALYSIS)
+    assert [str(p) for p in check_spec(spec)] == []
+    doc = validate(load_spec(spec))
+    assert validate_results(doc) == []
+    m = doc["maneuvers"][0]
+    assert [c["node"] for c in m["checks"]] == ["RANDOM::C-PHASE::yaw_rate::band",
+                                                "RANDOM::C-EDZ::lateral_acceleration::edz"]
+    assert list(m["curves"]) == ["f", "f_range", "threshold", "yaw_rate"]
+    assert "lateral_acceleration" in m["signals"] and list(m["series"]) == ["x", "lateral_acceleration"]
+    assert m["checks"][1]["verdict"] in ("PASS", "FAIL")
+    render_html(doc)

@@ -33,11 +33,10 @@ from dataclasses import replace
 import numpy as np
 
 from vdspec import criteria as crit
-
 from vdspec.data import load_runs
 from vdspec.errors import AnalysisError
 from vdspec.maneuvers.sine_sweep import Cut, _fail, _simulate, frequency_results, spectra
-from vdspec.maneuvers.step_steer import _metric_unit
+from vdspec.maneuvers.step_steer import _metric_unit, _signal_doc
 from vdspec.metrics import registry_for
 from vdspec.models import ModelRunner
 from vdspec.signals.spectral import h1_estimate
@@ -88,9 +87,12 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
             raise _fail(c.run, exc) from None
         return f, H, f, C
 
-    f, H, coh, bands = spectra(cuts, signals, transfer, threshold, f_range)
+    # transfer functions of the frequency criteria's signals (of all signals if there are only
+    # EDZ criteria: the frequency-response part of the document is always there)
     frequency = replace(maneuver, criteria=tuple(c for c in maneuver.criteria if c.metric != "edz"))
-    doc = frequency_results(frequency, spec.project.confidence, registry, cuts, signals, source,
+    f_signals = sorted({s for c in frequency.criteria for s in c.signals}) or signals
+    f, H, coh, bands = spectra(cuts, f_signals, transfer, threshold, f_range)
+    doc = frequency_results(frequency, spec.project.confidence, registry, cuts, f_signals, source,
                             f, H, coh, bands, f_range, threshold,
                             run_extra=lambda cu: {"span": list(cu.span)})
     if edz_criteria:
@@ -106,6 +108,7 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
                 part, ser = crit.edz_check(grid, rows[("experiment", s)], sim_mean, c.allowance.get("edz"),
                                            None, spec.project.confidence, x_name="s", x_unit="m")
                 series.setdefault(s, {**ser, "simulation_mean": sim_mean})
+                doc["signals"].setdefault(s, _signal_doc(s))
                 edz_checks[(c.id, s)] = {**_edz_head(c, s), **part}
         doc["series"] = series
         # the checks in the criteria's order, as declared
