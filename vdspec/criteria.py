@@ -156,6 +156,17 @@ def metrics_of_average(exp_value: float, sim_value: float, allowance: Allowance 
                       _outside_message(sim_value, lower, upper))
 
 
+def compare(comparison: str, values: dict, allowance: Allowance | None, metric: str,
+            confidence: float) -> Comparison:
+    """One check of a metric: `values` holds the per-run values ("runs": {"experiment": [...],
+    "simulation": [...]}) and those of the averaged signals ("average": {...})."""
+    if comparison == "average_of_metrics":
+        return average_of_metrics(values["runs"]["experiment"], values["runs"]["simulation"],
+                                  allowance, metric, confidence)
+    return metrics_of_average(values["average"]["experiment"], values["average"]["simulation"],
+                              allowance, metric)
+
+
 def _num(v):
     return None if v is None or not math.isfinite(v) else float(v)
 

@@ -26,3 +26,21 @@ def pipeline_for(maneuver_type: str) -> Callable:
 
 
 IMPLEMENTED = ("iso7401-step", "iso7401-sine-sweep", "iso7401-random-steer")
+
+
+def load_analysed_runs(maneuver, sample_time: float, signals=()) -> list:
+    """The maneuver's runs on their grids, with the checks every pipeline needs: at least two
+    runs (an interval needs them) and every analysed signal mapped in each run."""
+    from vdspec.data import load_runs
+    from vdspec.errors import AnalysisError
+
+    runs = load_runs(maneuver, sample_time)
+    if len(runs) < 2:
+        raise AnalysisError(f"maneuver {maneuver.id}: {len(runs)} run found, an interval needs at least 2",
+                            hint="add runs or widen the runs: pattern")
+    for r in runs:
+        missing = [s for s in signals if s not in r.signals]
+        if missing:
+            raise AnalysisError(f"run {r.name} ({r.path}): no channel for {', '.join(missing)}",
+                                hint="map the signal under the maneuver's channels:")
+    return runs

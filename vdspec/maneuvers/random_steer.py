@@ -33,7 +33,7 @@ from dataclasses import replace
 import numpy as np
 
 from vdspec import criteria as crit
-from vdspec.data import load_runs
+from vdspec.maneuvers import load_analysed_runs
 from vdspec.errors import AnalysisError
 from vdspec.maneuvers.sine_sweep import Cut, _fail, _simulate, frequency_results, spectra
 from vdspec.maneuvers.step_steer import _metric_unit, _signal_doc
@@ -54,18 +54,10 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
     f_range = tuple(float(v) for v in analysis["f_range"])
     threshold = float(analysis["coherence_threshold"])
     source = str(analysis["input"])
-    runs = load_runs(maneuver, dt)
-    if len(runs) < 2:
-        raise AnalysisError(f"maneuver {maneuver.id}: {len(runs)} run found, an interval needs at least 2",
-                            hint="add runs or widen the runs: pattern")
     signals = sorted({s for c in maneuver.criteria for s in c.signals})
     edz_criteria = [c for c in maneuver.criteria if c.metric == "edz"]
     needed = [source, *signals] + ([SPEED] if edz_criteria and SPEED not in signals else [])
-    for r in runs:
-        missing = [s for s in needed if s not in r.signals]
-        if missing:
-            raise AnalysisError(f"run {r.name} ({r.path}): no channel for {', '.join(missing)}",
-                                hint="map the signal under the maneuver's channels:")
+    runs = load_analysed_runs(maneuver, dt, needed)
     cuts = []
     for r in runs:
         sim = _simulate(model, spec, r)

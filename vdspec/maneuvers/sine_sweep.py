@@ -31,7 +31,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from vdspec import criteria as crit
-from vdspec.data import Run, load_runs
+from vdspec.data import Run
+from vdspec.maneuvers import load_analysed_runs
 from vdspec.display import display_unit
 from vdspec.errors import AnalysisError, VdspecError
 from vdspec.maneuvers.step_steer import _json_num, _metric_key, _signal_doc
@@ -157,16 +158,8 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
     dt = float(analysis["sample_time"])
     f_range = tuple(float(v) for v in analysis["f_range"])
     threshold = float(analysis["coherence_threshold"])
-    runs = load_runs(maneuver, dt)
-    if len(runs) < 2:
-        raise AnalysisError(f"maneuver {maneuver.id}: {len(runs)} run found, an interval needs at least 2",
-                            hint="add runs or widen the runs: pattern")
     signals = sorted({s for c in maneuver.criteria for s in c.signals})
-    for r in runs:
-        missing = [s for s in signals if s not in r.signals]
-        if missing:
-            raise AnalysisError(f"run {r.name} ({r.path}): no channel for {', '.join(missing)}",
-                                hint="map the signal under the maneuver's channels:")
+    runs = load_analysed_runs(maneuver, dt, signals)
     cuts = [cut(r, _simulate(model, spec, r), signals, analysis) for r in runs]
     try:
         n_fft, _ = common_length([c.t for c in cuts])
@@ -369,18 +362,12 @@ def _check(c: Criterion, signal: str, comparison: str, values, registry, f, inte
                                      judged[signal], f_range)}
     if registry[c.metric].unit == "deg":
         allowance = _deg(allowance)
-    v = values[(c.id, signal)]
     if registry[c.metric].kind == "time" and comparison == "metrics_of_average":
         part = crit._error_comparison(
             f"{c.metric} has no metrics_of_average here: the runs are free driving, not aligned "
             "in time, so there is no averaged signal; use compare: [average_of_metrics]").as_dict()
         return {**head, **part, "band": None}
-    if comparison == "average_of_metrics":
-        result = crit.average_of_metrics(v["runs"]["experiment"], v["runs"]["simulation"], allowance,
-                                         c.metric, confidence)
-    else:
-        result = crit.metrics_of_average(v["average"]["experiment"], v["average"]["simulation"],
-                                         allowance, c.metric)
+    result = crit.compare(comparison, values[(c.id, signal)], allowance, c.metric, confidence)
     return {**head, **result.as_dict(), "band": None}
 
 
@@ -428,7 +415,6 @@ def band_check(quantity: str, f, mean, lower, upper, sim, allowance: Allowance |
     outside = excess > 0
     n, n_out = int(sel.sum()), int(outside.sum())
     first_exit = float(fs[np.argmax(outside)]) if n_out else None
-    u = f" {unit}" if unit else ""
     truncated = (judged[0] > f_range[0] + 1e-9 or judged[1] < f_range[1] - 1e-9)
     scope = (f"judged {judged[0]:.3g}-{judged[1]:.3g} Hz of the declared {f_range[0]:g}-{f_range[1]:g} Hz "
              "(coherence below the threshold elsewhere)" if truncated else

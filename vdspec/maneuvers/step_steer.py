@@ -22,7 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from vdspec import criteria as crit
-from vdspec.data import Run, load_runs
+from vdspec.data import Run
+from vdspec.maneuvers import load_analysed_runs
 from vdspec.display import display_unit
 from vdspec.errors import AnalysisError, VdspecError
 from vdspec.metrics import METRICS
@@ -127,10 +128,7 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
     analysis = dict(maneuver.analysis)
     confidence = spec.project.confidence
     dt = float(analysis["sample_time"])
-    runs = load_runs(maneuver, dt)
-    if len(runs) < 2:
-        raise AnalysisError(f"maneuver {maneuver.id}: {len(runs)} run found, an interval needs at least 2",
-                            hint="add runs or widen the runs: pattern")
+    runs = load_analysed_runs(maneuver, dt)
     preps = [prepare_run(r, analysis) for r in runs]
     _check_directions(maneuver, preps)
     sims = [_simulate(model, spec, p) for p in preps]
@@ -302,13 +300,7 @@ def _check(c: Criterion, signal: str, comparison: str, values, grid, rows, avera
         part, _ = crit.edz_check(grid, rows[("experiment", signal)], averages[("simulation", signal)],
                                  allowance, c.exclude, confidence)
         return {**head, **part}
-    v = values[(c.id, signal)]
-    if comparison == "average_of_metrics":
-        result = crit.average_of_metrics(v["runs"]["experiment"], v["runs"]["simulation"], allowance,
-                                         c.metric, confidence)
-    else:
-        result = crit.metrics_of_average(v["average"]["experiment"], v["average"]["simulation"],
-                                         allowance, c.metric)
+    result = crit.compare(comparison, values[(c.id, signal)], allowance, c.metric, confidence)
     return {**head, **result.as_dict()}
 
 
