@@ -46,7 +46,7 @@ from vdspec.errors import AnalysisError
 from vdspec.signals.align import align, common_grid
 from vdspec.signals.extrema import Extrema, estimate_noise, find_extrema
 # package-internal: the windows of the seed's test, before they are merged into runs
-from vdspec.signals.steady_state import _accepted_starts, _sample_counts, check_record
+from vdspec.signals.steady_state import accepted_starts, sample_counts, check_record
 
 __all__ = [
     "AlignedPortion",
@@ -147,7 +147,7 @@ def _flat_runs(u: np.ndarray, n1: int, step: int, confidence: float, flat: float
     the range condition keeps such intervals from being taken for straight driving."""
     hi = u.size if hi is None else hi
     w = 2 * n1
-    starts, ok = _accepted_starts(u, n1, step, confidence)
+    starts, ok = accepted_starts(u, n1, step, confidence)
     ok &= (starts >= lo) & (starts + w <= hi)
     acc = starts[ok]
     if acc.size:
@@ -166,8 +166,8 @@ def _entry(t, u, window, increment, confidence, wave_fraction) -> tuple[EntrySta
     opts = _opts(window, increment, confidence)
     hint = (f"record at least {window:g} s of straight-line driving at constant speed before "
             "the entry gate; or reduce analysis.steady_state.window")
-    _, n1, step = _sample_counts(t, window, increment, confidence)
-    if not np.any(_accepted_starts(u, n1, step, confidence)[1]):
+    _, n1, step = sample_counts(t, window, increment, confidence)
+    if not np.any(accepted_starts(u, n1, step, confidence)[1]):
         raise AnalysisError(
             f"no entry steady state: the steering-wheel angle never holds still for a whole "
             f"window ({opts}), so the entry value A cannot be determined", hint=hint)
@@ -287,7 +287,7 @@ def lane_change_points(t, u, window: float = 1.0, increment: float = 0.1,
             f"entry value A = {A:.4g} rad before the record ends at {t[-1]:.2f} s",
             hint="record until the vehicle drives straight in the exit lane")
     # middle portion (figs. 4.20-4.22)
-    _, n1, step = _sample_counts(t, window, increment, confidence)
+    _, n1, step = sample_counts(t, window, increment, confidence)
     steady_mid = None
     for a, b in _flat_runs(u, n1, step, confidence, ext.threshold, iB + 1, iC):
         steady_mid = (float(t[a]), float(t[b - 1]), float(u[a:b].mean()))

@@ -79,7 +79,7 @@ def check_record(t, y, name: str = "y", uniform: bool = True,
     return t, y
 
 
-def _sample_counts(t, window: float, increment: float, confidence: float) -> tuple[float, int, int]:
+def sample_counts(t, window: float, increment: float, confidence: float) -> tuple[float, int, int]:
     """dt, half-interval length N1 (samples) and start step (samples); checks the options."""
     n = t.size
     dt = (t[-1] - t[0]) / (n - 1)
@@ -112,8 +112,8 @@ def _sample_counts(t, window: float, increment: float, confidence: float) -> tup
     return dt, n1, step
 
 
-def _accepted_starts(y: np.ndarray, n1: int, step: int,
-                     confidence: float) -> tuple[np.ndarray, np.ndarray]:
+def accepted_starts(y: np.ndarray, n1: int, step: int,
+                    confidence: float) -> tuple[np.ndarray, np.ndarray]:
     """Start indices of all test intervals (2*N1 samples) and whether each is steady."""
     n = y.size
     w = 2 * n1
@@ -144,7 +144,7 @@ def _accepted_starts(y: np.ndarray, n1: int, step: int,
 
 
 def _mask_from(y: np.ndarray, n1: int, step: int, confidence: float) -> np.ndarray:
-    starts, ok = _accepted_starts(y, n1, step, confidence)
+    starts, ok = accepted_starts(y, n1, step, confidence)
     cover = np.zeros(y.size + 1, dtype=np.int64)
     acc = starts[ok]
     cover[acc] += 1  # start indices are unique, so fancy-index increments are safe
@@ -163,7 +163,7 @@ def steady_state_mask(t, y, window: float = 1.0, increment: float = 0.1,
     sampled, or a window that is not longer than 4 samples and shorter than the record.
     """
     t, y = check_record(t, y)
-    _, n1, step = _sample_counts(t, window, increment, confidence)
+    _, n1, step = sample_counts(t, window, increment, confidence)
     return _mask_from(y, n1, step, confidence)
 
 
@@ -173,7 +173,7 @@ def _runs_from(y: np.ndarray, n1: int, step: int, confidence: float) -> np.ndarr
     Accepted intervals that merely touch (no shared sample) stay separate: an instantaneous
     jump between two samples is covered on both sides but must still split the intervals.
     """
-    starts, ok = _accepted_starts(y, n1, step, confidence)
+    starts, ok = accepted_starts(y, n1, step, confidence)
     acc = starts[ok]
     if acc.size == 0:
         return np.zeros((0, 2), dtype=np.int64)
@@ -191,7 +191,7 @@ def steady_runs(t, y, window: float = 1.0, increment: float = 0.1,
     The index form of `steady_state_intervals`, for callers that need the samples of each run.
     """
     t, y = check_record(t, y)
-    _, n1, step = _sample_counts(t, window, increment, confidence)
+    _, n1, step = sample_counts(t, window, increment, confidence)
     return t, y, _runs_from(y, n1, step, confidence)
 
 
