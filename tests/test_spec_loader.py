@@ -529,8 +529,8 @@ def test_catalog_entries():
         "iso9816-power-off-in-a-turn", "nhtsa-fishhook", "continuous-sinusoidal", "slalom",
     }
     assert expected <= set(catalog)
-    assert [t for t, e in catalog.items() if e.implemented] == ["iso7401-random-steer", "iso7401-sine-sweep",
-                                                                  "iso7401-step"]
+    assert [t for t, e in catalog.items() if e.implemented] == [
+        "iso3888-1-double-lane-change", "iso7401-random-steer", "iso7401-sine-sweep", "iso7401-step"]
     for entry in catalog.values():
         assert entry.status in ("implemented", "planned")
         assert entry.input and entry.domain and entry.application and entry.response

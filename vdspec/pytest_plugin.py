@@ -151,9 +151,11 @@ class SignalNode(pytest.Collector):
         self.criterion = criterion
 
     def collect(self):
-        for comparison in self.criterion.compare:
-            yield CheckItem.from_parent(self, name=comparison, criterion=self.criterion,
-                                        signal=self.name)
+        for signal, comparison, part in self.criterion.checks():
+            if signal == self.name:
+                yield CheckItem.from_parent(self, name=comparison + (f"[{part}]" if part else ""),
+                                            criterion=self.criterion, signal=signal,
+                                            comparison=comparison, part=part)
 
 
 class CoverageNode(pytest.Collector):
@@ -205,12 +207,13 @@ class CheckFailed(Exception):
 
 
 class CheckItem(pytest.Item):
-    def __init__(self, *, criterion, signal, **kw):
+    def __init__(self, *, criterion, signal, comparison, part=None, **kw):
         super().__init__(**kw)
         self.criterion = criterion
         self.signal = signal
+        self.comparison = comparison
         self.spec_file: SpecFile = self.getparent(SpecFile)
-        self.node = node_id(criterion, signal, self.name)
+        self.node = node_id(criterion, signal, comparison, part)
         self.user_properties.append(("requirements", ",".join(criterion.verifies)))
         for rid in criterion.verifies:
             self.user_properties.append(("requirement", rid))

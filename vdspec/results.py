@@ -55,17 +55,17 @@ def _error_checks(maneuver: Maneuver, message: str) -> list[dict]:
     registry = registry_for(maneuver.type)
     checks = []
     for c in maneuver.criteria:
-        for s in c.signals:
-            for comparison in c.compare:
-                checks.append({
-                    "node": node_id(c, s, comparison), "criterion": c.id,
-                    "title": c.title, "verifies": list(c.verifies), "metric": c.metric,
-                    "metric_title": (registry[c.metric].title if c.metric in registry
-                                     else "Experimental data zone"),
-                    "signal": s, "comparison": comparison, "unit": None,
-                    "experiment": None, "allowance": None, "bounds": None, "simulation": None,
-                    "error": None, "verdict": "ERROR", "message": message, "edz": None,
-                    **({"band": None} if maneuver.type in FREQUENCY else {})})
+        for s, comparison, part in c.checks():
+            checks.append({
+                "node": node_id(c, s, comparison, part), "criterion": c.id,
+                "title": c.title, "verifies": list(c.verifies), "metric": c.metric,
+                "metric_title": (registry[c.metric].title if c.metric in registry
+                                 else "Experimental data zone"),
+                "signal": s, "comparison": comparison, "unit": None,
+                "experiment": None, "allowance": None, "bounds": None, "simulation": None,
+                "error": None, "verdict": "ERROR", "message": message, "edz": None,
+                **({"band": None} if maneuver.type in FREQUENCY else {}),
+                **({"part": part} if c.parts else {})})
     return checks
 
 

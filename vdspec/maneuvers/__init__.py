@@ -21,11 +21,16 @@ def pipeline_for(maneuver_type: str) -> Callable:
         from vdspec.maneuvers.random_steer import analyse
 
         return analyse
+    if maneuver_type == "iso3888-1-double-lane-change":
+        from vdspec.maneuvers.lane_change import analyse
+
+        return analyse
     raise VdspecError(f"maneuver type {maneuver_type!r} has no analysis pipeline yet",
                       hint=f"implemented types: {', '.join(IMPLEMENTED)}")
 
 
-IMPLEMENTED = ("iso7401-step", "iso7401-sine-sweep", "iso7401-random-steer")
+IMPLEMENTED = ("iso7401-step", "iso7401-sine-sweep", "iso7401-random-steer",
+               "iso3888-1-double-lane-change")
 
 
 def load_analysed_runs(maneuver, sample_time: float, signals=()) -> list:

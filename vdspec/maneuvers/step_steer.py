@@ -304,9 +304,9 @@ def _check(c: Criterion, signal: str, comparison: str, values, grid, rows, avera
     return {**head, **result.as_dict()}
 
 
-def _metric_unit(metric: str, signal: str) -> str:
+def _metric_unit(metric: str, signal: str, registry=METRICS) -> str:
     unit = display_unit(signal)[0]
-    kind = METRICS[metric].unit if metric in METRICS else "output"
+    kind = registry[metric].unit if metric in registry else "output"
     if kind == "s":
         return "s"
     if kind == "1":

@@ -39,6 +39,7 @@ class MetricDef:
     kind: str = "response"
     extremum_time_metric: str | None = None  # on an extremum's value: the metric giving its time
     extremum_value_metric: str | None = None  # on an extremum's time: the metric giving its value
+    parts: tuple[str, ...] = ()  # one check per part (the lane change's halves and extrema)
 
 
 def _def(name, func, unit, title, options=None, **kw) -> MetricDef:
@@ -88,6 +89,8 @@ def registry_for(maneuver_type: str | None) -> dict[str, MetricDef]:
         from vdspec.metrics.frequency import FREQUENCY_METRICS
 
         return {**CURVE_METRICS, **FREQUENCY_METRICS, **RANDOM_STEER_TIME_METRICS}
+    if maneuver_type == "iso3888-1-double-lane-change":
+        return LANE_CHANGE_METRICS
     return METRICS
 
 
@@ -107,8 +110,53 @@ RANDOM_STEER_TIME_METRICS: dict[str, MetricDef] = {
 }
 
 
+def _lane_change(*_args, **_kw) -> float:
+    raise TypeError("the lane-change metrics are computed together by "
+                    "vdspec.metrics.lane_change.lane_change_metrics")
+
+
+HALVES = ("half1", "half2")
+EXTREMA = ("extremum1", "extremum2", "extremum3", "extremum4")
+
+#: Double lane change metrics (seed 4.5.1, ``kind == "lane_change"``): all are computed at once
+#: per run and output by `vdspec.metrics.lane_change.lane_change_metrics`; a metric with parts
+#: gives one check per half or per extremum (`lane_change_key` maps a part to the value's name).
+LANE_CHANGE_METRICS: dict[str, MetricDef] = {
+    m.name: m
+    for m in (
+        _def("lag", _lane_change, "s", "Overall time lag (cross-correlation, eq. 4.10)",
+             kind="lane_change"),
+        _def("half_lag", _lane_change, "s", "Time lag per half (cross-correlation, eq. 4.10)",
+             kind="lane_change", parts=HALVES),
+        _def("lag_ratio", _lane_change, "1", "Ratio of the time lags (second half / first half)",
+             kind="lane_change"),
+        _def("extremum_time", _lane_change, "s",
+             "Times of the four extrema (from the reference point of their half)",
+             kind="lane_change", parts=EXTREMA, extremum_value_metric="extremum_value"),
+        _def("extremum_value", _lane_change, "output", "Values of the four extrema",
+             kind="lane_change", parts=EXTREMA, extremum_time_metric="extremum_time"),
+        _def("peak_ratio", _lane_change, "gain",
+             "Ratio of the maximum output to the maximum input per half", kind="lane_change",
+             parts=HALVES),
+        _def("peak_ratio_ratio", _lane_change, "1",
+             "Ratio of the peak ratios (second half / first half)", kind="lane_change"),
+    )
+}
+
+
+def lane_change_key(metric: str, part: str | None) -> str:
+    """Name of a lane-change value in `lane_change_metrics`' dict: ``half_lag``/``half2`` ->
+    ``lag_2``, ``extremum_value``/``extremum3`` -> ``extremum_value_3``."""
+    if not part:
+        return metric
+    k = part[-1]
+    return {"half_lag": f"lag_{k}", "peak_ratio": f"peak_ratio_{k}"}.get(metric, f"{metric}_{k}")
+
+
 __all__ = [
     "CURVE_METRICS",
+    "LANE_CHANGE_METRICS",
+    "lane_change_key",
     "METRICS",
     "registry_for",
     "MetricDef",

@@ -704,7 +704,11 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
             input_override = analysis["input"]
     if registry is not None:
         registry = checks.metrics_registry(mtype)  # metric names are per maneuver type
-    criteria = tuple(_criterion(ctx, cv, mid, entry, registry, input_override)
+    single_simulation = False
+    if entry is not None and entry.type == LANE_CHANGE and analysis:
+        _check_lane_change_analysis(ctx, view.p("analysis"), analysis)
+        single_simulation = analysis.get("path") == "averaged-input"
+    criteria = tuple(_criterion(ctx, cv, mid, entry, registry, input_override, single_simulation)
                      for cv in view.items_list("criteria", MANEUVER_KEYS["criteria"]))
     if (entry is not None and entry.type == "iso7401-random-steer" and isinstance(channels, Mapping)
             and "speed" not in channels and not ctx.is_bad(view.p("channels"))
@@ -813,6 +817,11 @@ def _check_step_analysis(ctx: Context, path: str, a: Mapping[str, Any]) -> None:
         ctx.error(join(path, "steady_after"), f"steady_after {after:g} s must lie after the reference "
                   f"time and leave at least one steady-state window ({ss_window:g} s) before the end "
                   f"of the analysis window ({w1:g} s)", "e.g. steady_after: 1 s with window: [-1 s, 4 s]")
+    _check_lowpass(ctx, path, a)
+
+
+def _check_lowpass(ctx: Context, path: str, a: Mapping[str, Any]) -> None:
+    """analysis.lowpass: a cutoff below the grid's Nyquist frequency and an order of 1 to 8."""
     cutoff, order = a["lowpass"]["cutoff"], a["lowpass"]["order"]
     nyquist = 0.5 / a["sample_time"]
     if not 0.0 <= cutoff < nyquist:
@@ -863,6 +872,29 @@ def _check_sweep_analysis(ctx: Context, path: str, a: Mapping[str, Any]) -> None
 
 
 INPUT_SIGNALS = ("steering_wheel_angle", "road_wheel_angle")
+LANE_CHANGE = "iso3888-1-double-lane-change"
+ALIGNMENTS = ("a", "b")
+LANE_CHANGE_PATHS = ("two-intervals", "one-interval", "averaged-input")
+
+
+def _check_lane_change_analysis(ctx: Context, path: str, a: Mapping[str, Any]) -> None:
+    """Settings of iso3888-1-double-lane-change that are each valid but do not fit together."""
+    if a["alignment"] not in ALIGNMENTS:
+        ctx.error(join(path, "alignment"), f"unknown alignment method {a['alignment']!r}",
+                  "alignment: a (50 % of the first extremum; 50 % between A and C, seed fig. 4.24) "
+                  "or b (mean of the first two / last two extrema, fig. 4.25)")
+    if a["path"] not in LANE_CHANGE_PATHS:
+        ctx.error(join(path, "path"), f"unknown simulation path {a['path']!r}",
+                  did_you_mean(a["path"], LANE_CHANGE_PATHS, "paths")
+                  + " (seed fig. 4.27: two-intervals, one-interval, averaged-input)")
+    if not 0.0 < a["wave_fraction"] < 1.0:
+        ctx.error(join(path, "wave_fraction"), f"wave_fraction is a share of the largest departure "
+                  f"from the entry level in (0, 100 %), got {100 * a['wave_fraction']:g} %",
+                  "e.g. wave_fraction: 30 %")
+    if not a["max_lag"] >= 2 * a["sample_time"]:
+        ctx.error(join(path, "max_lag"), f"the lag search range max_lag {a['max_lag']:g} s must "
+                  f"cover at least two samples ({2 * a['sample_time']:g} s)", "e.g. max_lag: 0.5 s")
+    _check_lowpass(ctx, path, a)
 
 
 def _check_random_analysis(ctx: Context, path: str, a: Mapping[str, Any], channels,
@@ -992,7 +1024,7 @@ def _convert_like(ctx: Context, path: str, value: Any, default: Any, loc: Locati
 
 
 def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry,
-               input_override: str | None = None) -> Criterion:
+               input_override: str | None = None, single_simulation: bool = False) -> Criterion:
     view.check_keys(CRITERION_KEYS, ("id", "metric", "signals"))
     cid = view.ident()
     verifies = view.text_list("verifies", "requirement ids", "verifies: [REQ-1]")
@@ -1036,6 +1068,14 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry,
                               "e.g. compare: [average_of_metrics, metrics_of_average]")
                 if chosen:
                     compare = tuple(c for c in COMPARISONS if c in chosen)
+    if single_simulation and "average_of_metrics" in compare and metric != "edz":
+        # analysis.path averaged-input: one simulation of the averaged input, no per-run values
+        if "compare" in view:
+            ctx.error(view.p("compare"), "average_of_metrics needs one simulation per run; with "
+                                         "analysis.path: averaged-input the model runs once, with "
+                                         "the averaged steering",
+                      "compare: [metrics_of_average], or analysis.path: two-intervals", key=True)
+        compare = ("metrics_of_average",)
     if reg_def is not None and getattr(reg_def, "kind", None) == "time":
         # a time-domain metric of each free-driving run: there is no averaged signal
         if "compare" in view and "metrics_of_average" in compare:
@@ -1080,7 +1120,17 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry,
         options=options,
         title=view.text("title"),
         loc=view.data.loc,
+        parts=_parts(entry, metric, reg_def),
     ), view.path)
+
+
+def _parts(entry, metric: str, reg_def) -> tuple[str, ...]:
+    """The parts a criterion is checked per: the lane change's halves (its EDZ too) or extrema."""
+    if metric == "edz" and entry is not None and entry.type == LANE_CHANGE:
+        from vdspec.metrics import HALVES
+
+        return HALVES
+    return tuple(getattr(reg_def, "parts", ()) or ())
 
 
 def _allowances(ctx: Context, view: _View, compare: tuple[str, ...], metric_info, signals,

@@ -119,6 +119,11 @@ class Criterion:
     options: Mapping[str, Any]             # metric options (thresholds, band), SI
     title: str
     loc: Location
+    parts: tuple[str, ...] = ()            # one check per part: a half or an extremum (lane change)
+
+    def checks(self):
+        """(signal, comparison, part) of every check of this criterion, in report order."""
+        return [(s, c, p) for s in self.signals for c in self.compare for p in (self.parts or (None,))]
 
 
 @dataclass(frozen=True)
@@ -157,6 +162,8 @@ class Spec:
         return tuple(c for m in self.maneuvers for c in m.criteria)
 
 
-def node_id(criterion: Criterion, signal: str, comparison: str) -> str:
-    """The id of one check: maneuver::criterion::signal::comparison (pytest node id without file)."""
-    return f"{criterion.maneuver}::{criterion.id}::{signal}::{comparison}"
+def node_id(criterion: Criterion, signal: str, comparison: str, part: str | None = None) -> str:
+    """The id of one check: maneuver::criterion::signal::comparison, with ``[part]`` for a
+    metric with parts (pytest node id without the file)."""
+    tail = f"[{part}]" if part else ""
+    return f"{criterion.maneuver}::{criterion.id}::{signal}::{comparison}{tail}"

@@ -1,0 +1,421 @@
+"""ISO 3888-1 double lane change: the analysis pipeline of seed section 4.5.1 (figs. 4.26-4.30).
+
+For every run (fig. 4.26):
+
+1. entry steady state A, the four wave extrema E1, B, C, E4, the split point (half-way between
+   the 50 % descend and ascend times) and the two reference points of the chosen alignment
+   method, (a) or (b) (`vdspec.signals.lane_change`);
+2. the measured steering (and speed) drive the model under test (trace-driven), or, on the path
+   ``averaged-input``, the averaged steering drives it once (fig. 4.28);
+3. metrics of measurement and simulation through one chain: overall lag, lag per half (eq. 4.10),
+   times and values of the four extrema (times from the reference point of their half), peak
+   ratios per half and the ratios of both (`vdspec.metrics.lane_change`); the output's entry
+   level is its mean over the steering's entry interval;
+4. averaged signals per half (fig. 4.27): ``two-intervals`` (default) aligns each half to its own
+   reference point, ``one-interval`` and ``averaged-input`` align the whole run to the first;
+   each run is cut at its own split, so the halves of the average are the averages of the halves;
+5. checks (average of metrics / metrics of the average, per half or extremum), the EDZ of every
+   half with the MVW box of every extremum (judged only when a criterion asks), and the
+   conditional validity range: the largest magnitude among the extrema whose value checks pass.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from vdspec import criteria as crit
+from vdspec.data import Run
+from vdspec.errors import AnalysisError, VdspecError
+from vdspec.maneuvers import load_analysed_runs
+from vdspec.maneuvers.sine_sweep import _fail, _simulate
+from vdspec.maneuvers.step_steer import _filtered, _json_num, _metric_unit, _signal_doc, _span_mean
+from vdspec.metrics import EXTREMA, HALVES, LANE_CHANGE_METRICS, lane_change_key
+from vdspec.metrics.lane_change import (
+    cross_correlation_lag,
+    lane_change_metrics,
+    peak_ratio,
+    portion_extrema,
+    ratio,
+)
+from vdspec.models import ModelRunner
+from vdspec.signals.align import align, common_grid
+from vdspec.signals.lane_change import LaneChangePoints, align_two_intervals, lane_change_points, reference_points
+from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
+from vdspec.stats import edz, mvw
+
+STEERING = "steering_wheel_angle"
+SOURCES = ("experiment", "simulation")
+
+
+@dataclass(frozen=True)
+class RunPrep:
+    """Step 1 for one run: its points and the reference points of alignment."""
+
+    run: Run
+    points: LaneChangePoints
+    refs: tuple[float, float]  # reference points of half 1 and half 2 (s, run time)
+
+    @property
+    def entry(self) -> tuple[float, float]:
+        return (self.points.entry.t_start, self.points.entry.t_end)
+
+    @property
+    def level(self) -> float:
+        return self.points.entry.level
+
+
+def prepare_run(run: Run, analysis: dict) -> RunPrep:
+    """Points, split and reference points of one run (seed figs. 4.23-4.25)."""
+    ss = analysis["steady_state"]
+    t, u = run.t, run.signals[STEERING]
+    try:
+        points = lane_change_points(t, u, window=ss["window"], increment=ss["increment"],
+                                    confidence=ss["confidence"],
+                                    wave_fraction=float(analysis["wave_fraction"]))
+        refs = reference_points(t, u, points, analysis["alignment"])
+    except AnalysisError as exc:
+        raise _fail(run, exc) from None
+    return RunPrep(run, points, (float(refs[0]), float(refs[1])))
+
+
+def frames(preps: list[RunPrep], path: str) -> list[tuple[float, float]]:
+    """Per run, the time each half is aligned at: its own reference point (two intervals) or
+    the first reference point for both halves (one interval, averaged input; fig. 4.27)."""
+    if path == "two-intervals":
+        return [p.refs for p in preps]
+    return [(p.refs[0], p.refs[0]) for p in preps]
+
+
+def _run_metrics(p: RunPrep, u: np.ndarray, y: np.ndarray, max_lag: float) -> dict[str, float]:
+    t = p.run.t
+    y0 = _span_mean(t, y, p.entry)
+    try:
+        return lane_change_metrics(t, u, y, p.points.split, p.refs, u0=p.level, y0=y0,
+                                   max_lag=max_lag)
+    except AnalysisError as exc:
+        raise _fail(p.run, exc) from None
+
+
+@dataclass(frozen=True)
+class Averages:
+    """The aligned records of one half: the whole runs and the runs cut at their splits."""
+
+    full_grid: np.ndarray                    # whole runs, time from the half's frame (s)
+    full: dict[tuple[str, str], np.ndarray]  # (source, signal) -> runs x grid
+    grid: np.ndarray                         # the half only (each run cut at its split)
+    part: dict[tuple[str, str], np.ndarray]
+    reference: float                         # mean reference point of the half in the frame (s)
+    split: float                             # mean split in the frame (s)
+
+
+def _aligned(records: list[tuple[np.ndarray, dict]], refs: list[float], grid: np.ndarray) -> dict:
+    names = list(records[0][1])
+    return {name: np.vstack([align(t, sig[name], r, grid) for (t, sig), r in zip(records, refs)])
+            for name in names}
+
+
+def averages(preps: list[RunPrep], signals_of_run: list[dict], frame: list[tuple[float, float]],
+             dt: float) -> tuple[Averages, Averages]:
+    """Both halves' aligned matrices; ``signals_of_run[i]`` maps (source, signal) -> values."""
+    runs = [(p.run.t, sig, p.points.split, f) for p, sig, f in zip(preps, signals_of_run, frame)]
+    halves = align_two_intervals(runs, dt)
+    out = []
+    for h in (0, 1):
+        refs = [f[h] for f in frame]
+        full_grid = common_grid([(p.run.t, r) for p, r in zip(preps, refs)], dt)
+        full = _aligned([(p.run.t, sig) for p, sig in zip(preps, signals_of_run)], refs, full_grid)
+        out.append(Averages(
+            full_grid=full_grid, full=full, grid=halves[h].grid, part=halves[h].signals,
+            reference=float(np.mean([p.refs[h] - r for p, r in zip(preps, refs)])),
+            split=float(np.mean([p.points.split - r for p, r in zip(preps, refs)]))))
+    return out[0], out[1]
+
+
+def average_metrics(h1: Averages, h2: Averages, u_key, y_key, u0: float, y0: float,
+                    max_lag: float) -> dict[str, float]:
+    """The metrics of the averaged signals (the names of `lane_change_metrics`): extrema and
+    peak ratios on each averaged half, lags with the half's steering against the whole
+    averaged output of the same alignment, the overall lag on the first half's alignment."""
+    out: dict[str, float] = {}
+
+    def avg(matrix):
+        return np.mean(matrix, axis=0)
+
+    full_u1, full_y1 = avg(h1.full[u_key]), avg(h1.full[y_key])
+    out["lag"] = cross_correlation_lag(h1.full_grid, full_u1, full_y1, None, max_lag, u0, y0)
+    lags, ratios = [], []
+    k = 1
+    for h in (h1, h2):
+        u, y = avg(h.part[u_key]), avg(h.part[y_key])
+        fu, fy = avg(h.full[u_key]), avg(h.full[y_key])
+        lags.append(cross_correlation_lag(h.full_grid, fu, fy, (h.grid[0], h.grid[-1]), max_lag, u0, y0))
+        for (te, ve) in portion_extrema(h.grid, y):
+            out[f"extremum_time_{k}"] = te - h.reference
+            out[f"extremum_value_{k}"] = ve
+            k += 1
+        ratios.append(peak_ratio(h.grid, u, y, u0, y0))
+    out["lag_1"], out["lag_2"] = lags
+    out["lag_ratio"] = ratio(lags[1], lags[0])
+    out["peak_ratio_1"], out["peak_ratio_2"] = ratios
+    out["peak_ratio_ratio"] = ratio(ratios[1], ratios[0])
+    return out
+
+
+def _simulate_average(model: ModelRunner, spec: Spec, maneuver: Maneuver, preps: list[RunPrep],
+                      frame: list[tuple[float, float]], dt: float) -> tuple[np.ndarray, dict]:
+    """Averaged-input path (fig. 4.28): the model inputs of every run aligned at the first
+    reference point and averaged; one simulation on that grid. Returns (grid, outputs)."""
+    refs = [f[0] for f in frame]
+    grid = common_grid([(p.run.t, r) for p, r in zip(preps, refs)], dt)
+    inputs = {}
+    for var in spec.model.inputs:
+        missing = [p.run.name for p in preps if var.signal not in p.run.signals]
+        if missing:
+            raise AnalysisError(f"maneuver {maneuver.id}: the model input {var.signal} is not among "
+                                f"the measured channels of run {missing[0]}",
+                                hint=f"map a column to {var.signal} under the maneuver's channels:")
+        inputs[var.signal] = np.mean(
+            _aligned([(p.run.t, {"x": p.run.signals[var.signal]}) for p in preps], refs, grid)["x"], axis=0)
+    try:
+        sim = model.simulate(grid - grid[0], inputs)
+    except VdspecError as exc:
+        raise type(exc)(f"maneuver {maneuver.id}, averaged input: {exc.message}", hint=exc.hint) from None
+    return grid, sim
+
+
+def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
+    """Run the whole double-lane-change analysis of one maneuver; its results-document part."""
+    analysis = dict(maneuver.analysis)
+    confidence = spec.project.confidence
+    dt = float(analysis["sample_time"])
+    max_lag = float(analysis["max_lag"])
+    path = analysis["path"]
+    signals = sorted({s for c in maneuver.criteria for s in c.signals})
+    runs = load_analysed_runs(maneuver, dt, [STEERING, *signals])
+    preps = [prepare_run(r, analysis) for r in runs]
+    _check_directions(maneuver, preps)
+    frame = frames(preps, path)
+    lowpass = analysis.get("lowpass")
+    outputs = [_filtered(p.run.signals, signals, dt, lowpass) for p in preps]
+
+    if path == "averaged-input":
+        sim_grid, sim_single = _simulate_average(model, spec, maneuver, preps, frame, dt)
+        sim_single = _filtered(sim_single, signals, dt, lowpass)
+        sims = [None] * len(preps)
+    else:
+        sims = [_filtered(_simulate(model, spec, p.run), signals, dt, lowpass) for p in preps]
+
+    # per-run metrics, measurement and simulation alike
+    per_run = []
+    for p, out, sim in zip(preps, outputs, sims):
+        u = p.run.signals[STEERING]
+        doc = {"experiment": {s: _run_metrics(p, u, out[s], max_lag) for s in signals},
+               "simulation": {s: (_run_metrics(p, u, np.asarray(sim[s], float), max_lag)
+                                  if sim is not None else {}) for s in signals}}
+        per_run.append(doc)
+
+    # aligned and averaged signals per half
+    rows = []
+    for p, out, sim in zip(preps, outputs, sims):
+        sig = {("experiment", STEERING): p.run.signals[STEERING]}
+        for s in signals:
+            sig[("experiment", s)] = out[s]
+            if sim is not None:
+                sig[("simulation", s)] = np.asarray(sim[s], float)
+        rows.append(sig)
+    h1, h2 = averages(preps, rows, frame, dt)
+    if path == "averaged-input":
+        for h in (h1, h2):
+            for s in signals:
+                y = np.asarray(sim_single[s], float)
+                h.full[("simulation", s)] = np.interp(h.full_grid, sim_grid, y, left=np.nan,
+                                                      right=np.nan)[None, :]
+                h.part[("simulation", s)] = np.interp(h.grid, sim_grid, y, left=np.nan,
+                                                      right=np.nan)[None, :]
+    u0 = float(np.mean([p.level for p in preps]))
+    u_key = ("experiment", STEERING)
+    average = {src: {} for src in SOURCES}
+    for s in signals:
+        for src in SOURCES:
+            if path == "averaged-input" and src == "simulation":
+                y0 = _span_mean(sim_grid, np.asarray(sim_single[s], float),
+                                (float(np.mean([p.entry[0] - f[0] for p, f in zip(preps, frame)])),
+                                 float(np.mean([p.entry[1] - f[0] for p, f in zip(preps, frame)]))))
+            else:
+                y0 = float(np.mean([_span_mean(p.run.t, r[(src, s)], p.entry)
+                                    for p, r in zip(preps, rows)]))
+            average[src][s] = average_metrics(h1, h2, u_key, (src, s), u0, y0, max_lag)
+
+    halves = (h1, h2)
+    series = [_half_series(h, signals, confidence) for h in halves]
+    mvws = {s: _mvw(preps, per_run, frame, halves, average, s, confidence) for s in signals}
+
+    checks = []
+    for c in maneuver.criteria:
+        for s, comparison, part in c.checks():
+            checks.append(_check(c, s, comparison, part, per_run, average, halves, confidence))
+
+    doc = {
+        "runs": [{
+            "name": p.run.name,
+            "path": p.run.path,
+            "points": _points_doc(p),
+            "metrics": {src: {s: {k: _json_num(v) for k, v in per_run[i][src][s].items()}
+                              for s in signals} for src in SOURCES},
+        } for i, p in enumerate(preps)],
+        "average": {src: {s: {k: _json_num(v) for k, v in average[src][s].items()} for s in signals}
+                    for src in SOURCES},
+        "signals": {s: _signal_doc(s) for s in [STEERING, *signals]},
+        "series": {"halves": series},
+        "mvw": mvws,
+        "checks": checks,
+        "validity_range": validity_range(checks, signals),
+    }
+    if analysis.get("compare_intervals"):
+        doc["intervals"] = compare_intervals(preps, dt)
+    return doc
+
+
+def _points_doc(p: RunPrep) -> dict:
+    pt = p.points
+    return {
+        "entry_level": pt.entry.level, "entry": [pt.entry.t_start, pt.entry.t_end],
+        "extrema_t": list(pt.extrema_t), "extrema_value": list(pt.extrema_value),
+        "middle_shape": pt.middle_shape, "split": pt.split, "split_rule": pt.split_rule,
+        "references": list(p.refs), "exit": pt.t_exit,
+    }
+
+
+def _half_series(h: Averages, signals: list[str], confidence: float) -> dict:
+    """EDZ of one half (seed figs. 4.33-4.36): mean and interval of the aligned runs, the
+    averaged simulation, on the half's grid (time from its reference point)."""
+    out: dict = {"t": h.grid - h.reference, "split": h.split - h.reference}
+    m, lo, hi = edz(h.part[("experiment", STEERING)], confidence)
+    out[STEERING] = {"experiment_mean": m, "experiment_lower": lo, "experiment_upper": hi}
+    for s in signals:
+        m, lo, hi = edz(h.part[("experiment", s)], confidence)
+        out[s] = {"experiment_mean": m, "experiment_lower": lo, "experiment_upper": hi,
+                  "simulation_mean": np.mean(h.part[("simulation", s)], axis=0)}
+    return out
+
+
+def _mvw(preps, per_run, frame, halves, average, signal: str, confidence: float) -> list:
+    """Metric validity window of every extremum (seed 4.5.1, "Validity Criteria"): the CI box of
+    the runs' extremum times (from the half's reference point) and values, with the extremum of
+    the averaged simulation; None where fewer than two runs have the extremum."""
+    boxes = []
+    for k in range(1, 5):
+        found = np.array([(m["experiment"][signal][f"extremum_time_{k}"],
+                           m["experiment"][signal][f"extremum_value_{k}"]) for m in per_run], float)
+        ok = np.isfinite(found).all(axis=1)
+        if ok.sum() < 2:
+            boxes.append(None)
+            continue
+        box = mvw(found[ok, 0], found[ok, 1], confidence)
+        sim = average["simulation"][signal]
+        boxes.append({
+            "extremum": k,
+            "t": {"mean": box.t.mean, "lower": box.t.lower, "upper": box.t.upper},
+            "value": {"mean": box.value.mean, "lower": box.value.lower, "upper": box.value.upper},
+            "n": int(ok.sum()),
+            "simulation": {"t": _json_num(sim[f"extremum_time_{k}"]),
+                           "value": _json_num(sim[f"extremum_value_{k}"])},
+        })
+    return boxes
+
+
+def _check(c: Criterion, signal: str, comparison: str, part: str | None, per_run, average,
+           halves, confidence: float) -> dict:
+    allowance = c.allowance.get(comparison)
+    head = {
+        "node": node_id(c, signal, comparison, part),
+        "criterion": c.id,
+        "title": c.title,
+        "verifies": list(c.verifies),
+        "metric": c.metric,
+        "metric_title": (LANE_CHANGE_METRICS[c.metric].title if c.metric in LANE_CHANGE_METRICS
+                         else "Experimental data zone"),
+        "signal": signal,
+        "comparison": comparison,
+        "part": part,
+        "unit": _metric_unit(c.metric, signal, LANE_CHANGE_METRICS),
+    }
+    if c.metric == "edz":
+        h = halves[HALVES.index(part)]
+        part_doc, _ = crit.edz_check(h.grid - h.reference, h.part[("experiment", signal)],
+                                     np.mean(h.part[("simulation", signal)], axis=0), allowance,
+                                     c.exclude, confidence)
+        return {**head, **part_doc}
+    key = lane_change_key(c.metric, part)
+    values = {"runs": {src: [m[src][signal].get(key, float("nan")) for m in per_run] for src in SOURCES},
+              "average": {src: average[src][signal][key] for src in SOURCES}}
+    result = crit.compare(comparison, values, allowance, c.metric, confidence)
+    return {**head, **result.as_dict()}
+
+
+def validity_range(checks: list[dict], signals: list[str]) -> dict:
+    """Conditional validity (seed 4.5.2, "Discussion of the Results"): per output, the largest
+    magnitude among the extrema whose value checks all pass is the range in which the model is
+    not invalid; the extrema that fail are listed with their magnitudes."""
+    out = {}
+    for s in signals:
+        mine = [c for c in checks if c["signal"] == s and c["metric"] == "extremum_value"]
+        if not mine:
+            continue
+        by_part: dict[str, list[dict]] = {}
+        for c in mine:
+            by_part.setdefault(c["part"], []).append(c)
+        passed, failed = [], []
+        for part in EXTREMA:
+            cs = by_part.get(part)
+            if not cs:
+                continue
+            values = [abs(c["experiment"]["value"]) for c in cs
+                      if c.get("experiment") and c["experiment"].get("value") is not None]
+            magnitude = max(values) if values else None
+            verdicts = {c["verdict"] for c in cs}
+            entry = {"extremum": part, "magnitude": magnitude}
+            if verdicts == {"PASS"}:
+                passed.append(entry)
+            elif "ERROR" not in verdicts:
+                failed.append(entry)
+        best = max((e for e in passed if e["magnitude"] is not None), key=lambda e: e["magnitude"],
+                   default=None)
+        out[s] = {"up_to": best["magnitude"] if best else None,
+                  "extremum": best["extremum"] if best else None,
+                  "passed": passed, "failed": failed}
+    return out
+
+
+def compare_intervals(preps: list[RunPrep], dt: float) -> dict:
+    """One- against two-interval alignment of the steering (seed table 4.11, figs. 4.31/4.32):
+    the averaged steering of the second half aligned at the first reference point and at its
+    own, with the times (from the second reference point) and values of its extrema 3 and 4."""
+    rows = [{("experiment", STEERING): p.run.signals[STEERING]} for p in preps]
+    out = {}
+    for name, path in (("one_interval", "one-interval"), ("two_intervals", "two-intervals")):
+        _, h2 = averages(preps, rows, frames(preps, path), dt)
+        u = h2.part[("experiment", STEERING)]
+        mean = np.mean(u, axis=0)
+        (t3, v3), (t4, v4) = portion_extrema(h2.grid, mean)
+        out[name] = {"t": h2.grid - h2.reference, "runs": u, "mean": mean,
+                     "extremum_3": {"t": t3 - h2.reference, "value": v3},
+                     "extremum_4": {"t": t4 - h2.reference, "value": v4}}
+    return out
+
+
+def _check_directions(maneuver: Maneuver, preps: list[RunPrep]) -> None:
+    """All runs must change lanes the same way: averaging a left and a right lane change would
+    cancel the responses."""
+    signs = [float(np.sign(p.points.extrema_value[0] - p.level)) for p in preps]
+    majority = 1.0 if signs.count(1.0) >= signs.count(-1.0) else -1.0
+    odd = [p.run.name for p, sign in zip(preps, signs) if sign != majority]
+    if odd:
+        turn = {1.0: "positive", -1.0: "negative"}
+        raise AnalysisError(
+            f"maneuver {maneuver.id}: runs {', '.join(odd)} start the lane change with a "
+            f"{turn[-majority]} steering-wheel angle while the others start it {turn[majority]}; "
+            "lane changes of different directions cannot be averaged",
+            hint="put left and right lane changes into two maneuvers")
