@@ -137,7 +137,7 @@ def _plain(obj, key: str = ""):
     if isinstance(obj, (list, tuple)):
         return [_plain(v, key) for v in obj]
     if isinstance(obj, np.ndarray):
-        return [_plain(float(v)) for v in obj.tolist()]
+        return [_plain(v) for v in obj.tolist()]  # nested lists for a matrix
     if isinstance(obj, (np.floating, float)):
         v = float(obj)
         return v if math.isfinite(v) else None
