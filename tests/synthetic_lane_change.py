@@ -55,15 +55,17 @@ def draw(rng: np.random.Generator) -> dict:
 
 
 def write_runs(folder: Path, n_runs: int = 6, seed: int = 3888, duration: float = 12.0,
-               noise: float = 0.005) -> list[dict]:
+               noise: float = 0.005, middle_extra: float = 0.0) -> list[dict]:
     """Runs with the true model's outputs plus white noise (std ``noise`` of the yaw rate's
-    amplitude); returns the drawn conditions and truths per run."""
+    amplitude); returns the drawn conditions and truths per run. ``middle_extra`` (s) lengthens
+    every middle portion, i.e. moves the second wave later (the same draws otherwise)."""
     rng = np.random.default_rng(seed)
     folder.mkdir(parents=True, exist_ok=True)
     t = np.round(np.arange(0.0, duration + DT / 2, DT), 10)
     out = []
     for i in range(n_runs):
         cond = draw(rng)
+        cond["middle"] += middle_extra
         u, truth = steering(t, **cond)
         r = TRUE["K"] * np.interp(t - TRUE["delay"], t, u, left=0.0)
         amp = TRUE["K"] * max(cond["a1"], cond["a2"])

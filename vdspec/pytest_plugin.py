@@ -19,6 +19,7 @@ import pytest
 
 from vdspec.criteria import VERDICT_MEANING
 from vdspec.errors import VdspecError
+from vdspec.metrics import PART_TITLES
 from vdspec.spec.model import node_id
 
 
@@ -260,7 +261,8 @@ def _fmt(v, scale: float = 1.0) -> str:
 def format_check(check: dict, doc: dict) -> str:
     """A failed check in the layout of the seed's tables 4.3-4.10."""
     verdict = check["verdict"]
-    head = (f"{check['criterion']}: {check['metric_title']} of {check['signal']}, "
+    part = f", {PART_TITLES.get(check['part'], check['part'])}" if check.get("part") else ""
+    head = (f"{check['criterion']}: {check['metric_title']} of {check['signal']}{part}, "
             f"{check['comparison'].replace('_', ' ')} (verifies {', '.join(check['verifies'])})")
     lines = [head]
     if check.get("experiment") is None:

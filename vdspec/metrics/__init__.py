@@ -117,6 +117,9 @@ def _lane_change(*_args, **_kw) -> float:
 
 HALVES = ("half1", "half2")
 EXTREMA = ("extremum1", "extremum2", "extremum3", "extremum4")
+PART_TITLES = {"half1": "first half", "half2": "second half", "extremum1": "first extremum",
+               "extremum2": "second extremum", "extremum3": "third extremum",
+               "extremum4": "fourth extremum"}
 
 #: Double lane change metrics (seed 4.5.1, ``kind == "lane_change"``): all are computed at once
 #: per run and output by `vdspec.metrics.lane_change.lane_change_metrics`; a metric with parts
@@ -156,6 +159,7 @@ def lane_change_key(metric: str, part: str | None) -> str:
 __all__ = [
     "CURVE_METRICS",
     "LANE_CHANGE_METRICS",
+    "PART_TITLES",
     "lane_change_key",
     "METRICS",
     "registry_for",

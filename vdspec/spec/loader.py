@@ -1068,6 +1068,7 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry,
                               "e.g. compare: [average_of_metrics, metrics_of_average]")
                 if chosen:
                     compare = tuple(c for c in COMPARISONS if c in chosen)
+    dropped: tuple[str, ...] = ()
     if single_simulation and "average_of_metrics" in compare and metric != "edz":
         # analysis.path averaged-input: one simulation of the averaged input, no per-run values
         if "compare" in view:
@@ -1075,6 +1076,8 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry,
                                          "analysis.path: averaged-input the model runs once, with "
                                          "the averaged steering",
                       "compare: [metrics_of_average], or analysis.path: two-intervals", key=True)
+        else:
+            dropped = ("average_of_metrics",)
         compare = ("metrics_of_average",)
     if reg_def is not None and getattr(reg_def, "kind", None) == "time":
         # a time-domain metric of each free-driving run: there is no averaged signal
@@ -1084,7 +1087,7 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry,
                       "compare: [average_of_metrics] (the default for this metric)", key=True)
         compare = ("average_of_metrics",)
 
-    allowance = _allowances(ctx, view, compare, metric_info, signals, input_signal, metric)
+    allowance = _allowances(ctx, view, compare, metric_info, signals, input_signal, metric, dropped)
     options = _metric_options(ctx, view, metric, metric_info, registry)
 
     exclude = None
@@ -1134,7 +1137,9 @@ def _parts(entry, metric: str, reg_def) -> tuple[str, ...]:
 
 
 def _allowances(ctx: Context, view: _View, compare: tuple[str, ...], metric_info, signals,
-                input_signal, metric: str = "") -> dict[str, Allowance | None]:
+                input_signal, metric: str = "", dropped: tuple[str, ...] = ()) -> dict[str, Allowance | None]:
+    """Allowance per comparison; ``dropped``: comparisons the maneuver's settings leave out
+    (their allowances are checked, then not used)."""
     out: dict[str, Allowance | None] = {c: None for c in compare}
     if "allowance" not in view:
         return out
@@ -1152,6 +1157,9 @@ def _allowances(ctx: Context, view: _View, compare: tuple[str, ...], metric_info
             if key not in COMPARISONS:
                 ctx.error(kp, f"unknown comparison {key!r}", did_you_mean(key, COMPARISONS, "comparisons"),
                           key=True)
+                continue
+            if key in dropped:
+                _allowance(ctx, kp, v, value.value_loc(key), metric_info, signals, input_signal)
                 continue
             if key not in compare:
                 ctx.error(kp, f"allowance for {key!r}, but compare does not include it",

@@ -1,0 +1,344 @@
+"""The double-lane-change pipeline (iso3888-1-double-lane-change) end to end on a synthetic
+project (tests/synthetic_lane_change.py): two known sine waves through a pure delay and gain, so
+the lags, extremum times and values are known; the true model passes, a wrong gain fails the
+values only; the three simulation paths of fig. 4.27, alignment (b), the one- against
+two-interval comparison (table 4.11); bad runs and bad settings give one clear message."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+import synthetic_lane_change as slc  # noqa: E402
+
+from vdspec.metrics import EXTREMA, HALVES  # noqa: E402
+from vdspec.results import validate  # noqa: E402
+from vdspec.spec import check_spec, load_spec  # noqa: E402
+
+K, DELAY = slc.TRUE["K"], slc.TRUE["delay"]
+DT = slc.DT
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("lane_change_runs")
+    truth = slc.write_runs(folder)
+    return folder, truth
+
+
+def _maneuver(tmp_path, runs, **kw) -> tuple[dict, dict]:
+    folder, _ = runs
+    spec = slc.make_project(tmp_path / "p", runs_from=folder, **kw)
+    assert [str(p) for p in check_spec(spec)] == []
+    m = validate(load_spec(spec))["maneuvers"][0]
+    return m, {c["node"]: c for c in m["checks"]}
+
+
+def _true_times(tr: dict) -> tuple[float, float, float, float]:
+    """Method (a): r1 at 50 % of E1 (phase pi/6 of wave 1), r2 at 50 % of C (pi/6 of wave 2);
+    the output's extrema are the steering's, later by the delay."""
+    T1, T2 = 1.0 / tr["f1"], 1.0 / tr["f2"]
+    return (T1 / 6 + DELAY, 2 * T1 / 3 + DELAY, T2 / 6 + DELAY, 2 * T2 / 3 + DELAY)
+
+
+def test_true_model_passes_and_gives_back_the_constructed_metrics(tmp_path, runs):
+    m, checks = _maneuver(tmp_path, runs)
+    assert m["error"] is None
+    expected = ([f"DLC::C-LAG::{s}::{c}[{h}]" for s in ("yaw_rate", "lateral_acceleration")
+                 for c in ("average_of_metrics", "metrics_of_average") for h in HALVES]
+                + [f"DLC::C-TIME::yaw_rate::{c}[{e}]" for c in ("average_of_metrics", "metrics_of_average")
+                   for e in EXTREMA]
+                + [f"DLC::C-VALUE::{s}::{c}[{e}]" for s in ("yaw_rate", "lateral_acceleration")
+                   for c in ("average_of_metrics", "metrics_of_average") for e in EXTREMA])
+    assert list(checks) == expected
+    assert {c["verdict"] for c in checks.values()} == {"PASS"}, \
+        {n: c["message"] for n, c in checks.items() if c["verdict"] != "PASS"}
+    _, truth = runs
+    for run, tr in zip(m["runs"], truth):
+        # the steering's points: E1 < 0 < B, C > 0 > E4 at the constructed times
+        pts = run["points"]
+        assert pts["extrema_t"] == pytest.approx(tr["extrema_t"], abs=DT)
+        assert pts["extrema_value"] == pytest.approx(tr["extrema_value"], rel=0.01)
+        sim = run["metrics"]["simulation"]["yaw_rate"]
+        exp = run["metrics"]["experiment"]["yaw_rate"]
+        # the simulation is a pure delay of the measured steering: lags exact to dt / 50
+        for key in ("lag", "lag_1", "lag_2"):
+            assert sim[key] == pytest.approx(DELAY, abs=DT / 50)
+            assert exp[key] == pytest.approx(DELAY, abs=DT / 2)  # 0.5 % output noise
+        for k, t_true in enumerate(_true_times(tr), start=1):
+            assert sim[f"extremum_time_{k}"] == pytest.approx(t_true, abs=DT)
+            assert exp[f"extremum_time_{k}"] == pytest.approx(t_true, abs=DT)
+        for k, v in enumerate(tr["extrema_value"], start=1):
+            assert sim[f"extremum_value_{k}"] == pytest.approx(K * v, rel=0.005)
+            assert exp[f"extremum_value_{k}"] == pytest.approx(K * v, rel=0.01)
+        assert sim["peak_ratio_1"] == pytest.approx(K, rel=0.005)
+        assert sim["peak_ratio_2"] == pytest.approx(K, rel=0.005)
+        assert sim["peak_ratio_ratio"] == pytest.approx(1.0, rel=0.01)
+        ay = run["metrics"]["simulation"]["lateral_acceleration"]
+        assert ay["extremum_value_3"] == pytest.approx(slc.VX * sim["extremum_value_3"], rel=1e-6)
+    # the averaged signals: two-interval alignment keeps every half's metrics
+    avg = m["average"]["simulation"]["yaw_rate"]
+    assert avg["lag_1"] == pytest.approx(DELAY, abs=DT / 50)
+    assert avg["lag_2"] == pytest.approx(DELAY, abs=DT / 50)
+    mean_times = np.mean([_true_times(tr) for tr in truth], axis=0)
+    assert [avg[f"extremum_time_{k}"] for k in range(1, 5)] == pytest.approx(list(mean_times), abs=2 * DT)
+    # validity range: every extremum passed, so the largest measured magnitude
+    vr = m["validity_range"]["yaw_rate"]
+    assert vr["failed"] == [] and [e["extremum"] for e in vr["passed"]] == list(EXTREMA)
+    assert vr["up_to"] == pytest.approx(max(abs(e["magnitude"]) for e in vr["passed"]))
+    assert vr["up_to"] == pytest.approx(K * np.mean([tr["a2"] for tr in truth]), rel=0.02)
+
+
+def test_series_and_mvw_boxes_per_half(tmp_path, runs):
+    m, _ = _maneuver(tmp_path, runs)
+    halves = m["series"]["halves"]
+    assert len(halves) == 2
+    for h in halves:
+        t = np.asarray(h["t"])
+        assert np.allclose(np.diff(t), DT)
+        y = h["yaw_rate"]
+        lo, mean, hi = (np.asarray(y[k], float) for k in ("experiment_lower", "experiment_mean",
+                                                          "experiment_upper"))
+        assert np.all(lo <= mean) and np.all(mean <= hi)
+    # each run is cut at its split: half 1 ends before the mean split (after its reference
+    # point), half 2 starts after it (before its reference point)
+    t1, t2 = np.asarray(halves[0]["t"]), np.asarray(halves[1]["t"])
+    assert t1[0] < 0.0 < halves[0]["split"] and t1[-1] <= halves[0]["split"] + DT
+    assert halves[1]["split"] < 0.0 < t2[-1] and t2[0] >= halves[1]["split"] - DT
+    boxes = m["mvw"]["yaw_rate"]
+    assert [b["extremum"] for b in boxes] == [1, 2, 3, 4]
+    for b in boxes:
+        assert b["t"]["lower"] <= b["t"]["mean"] <= b["t"]["upper"]
+        assert b["value"]["lower"] <= b["value"]["mean"] <= b["value"]["upper"]
+        assert b["n"] == 6
+    # the box of extremum 1 holds the per-run extremum times around their mean
+    times = [r["metrics"]["experiment"]["yaw_rate"]["extremum_time_1"] for r in m["runs"]]
+    assert boxes[0]["t"]["mean"] == pytest.approx(np.mean(times))
+
+
+def test_wrong_gain_fails_the_values_and_keeps_the_timing(tmp_path, runs):
+    m, checks = _maneuver(tmp_path, runs, model_params={"gain": 1.08})
+    for node, c in checks.items():
+        expected = "FAIL" if "::C-VALUE::" in node else "PASS"
+        assert c["verdict"] == expected, (node, c["message"])
+    vr = m["validity_range"]["yaw_rate"]
+    assert vr["up_to"] is None and vr["passed"] == []
+    assert [e["extremum"] for e in vr["failed"]] == list(EXTREMA)
+
+
+def test_extra_delay_fails_the_lags(tmp_path, runs):
+    _, checks = _maneuver(tmp_path, runs, model_params={"delay": DELAY + 0.08})
+    lag = [c for n, c in checks.items() if "::C-LAG::" in n]
+    assert {c["verdict"] for c in lag} == {"FAIL"}
+    c = checks["DLC::C-LAG::yaw_rate::metrics_of_average[half2]"]
+    assert c["simulation"]["value"] == pytest.approx(DELAY + 0.08, abs=DT / 50)
+
+
+EDZ = """\
+  - id: C-EDZ
+    verifies: [REQ-1, REQ-2]
+    metric: edz
+    signals: [yaw_rate]
+    allowance: 5 %
+"""
+
+
+def test_edz_is_judged_per_half_only_when_asked(tmp_path, runs):
+    m, checks = _maneuver(tmp_path, runs, criteria=EDZ)
+    assert list(checks) == ["DLC::C-EDZ::yaw_rate::edz[half1]", "DLC::C-EDZ::yaw_rate::edz[half2]"]
+    assert {c["verdict"] for c in checks.values()} == {"PASS"}
+    assert all(c["edz"]["samples"] > 100 for c in checks.values())
+    _, wrong = _maneuver(tmp_path / "w", runs, criteria=EDZ, model_params={"gain": 1.15})
+    assert {c["verdict"] for c in wrong.values()} == {"FAIL"}
+
+
+def test_one_interval_and_averaged_input_paths(tmp_path, runs):
+    two, _ = _maneuver(tmp_path / "two", runs)
+    one, checks_one = _maneuver(tmp_path / "one", runs, analysis="analysis: {path: one-interval}\n")
+    assert {c["verdict"] for c in checks_one.values()} == {"PASS"}
+    # per-run metrics do not depend on the path; the averages of the second half do
+    assert one["runs"][0]["metrics"] == two["runs"][0]["metrics"]
+    a1 = one["average"]["experiment"]["yaw_rate"]
+    a2 = two["average"]["experiment"]["yaw_rate"]
+    assert a1["extremum_value_1"] == pytest.approx(a2["extremum_value_1"], rel=1e-9)
+    assert abs(a1["extremum_value_3"]) < abs(a2["extremum_value_3"])  # smeared (fig. 4.31)
+    avg, checks = _maneuver(tmp_path / "avg", runs, analysis="analysis: {path: averaged-input}\n")
+    assert {c["comparison"] for c in checks.values()} == {"metrics_of_average"}
+    assert {c["verdict"] for c in checks.values()} == {"PASS"}, \
+        {n: c["message"] for n, c in checks.items() if c["verdict"] != "PASS"}
+    assert avg["runs"][0]["metrics"]["simulation"]["yaw_rate"] == {}
+    assert avg["average"]["simulation"]["yaw_rate"]["lag_1"] == pytest.approx(DELAY, abs=DT / 50)
+
+
+def test_alignment_b_puts_extrema_on_both_sides_of_the_reference(tmp_path, runs):
+    m, checks = _maneuver(tmp_path, runs, analysis="analysis: {alignment: b}\n")
+    assert {c["verdict"] for c in checks.values()} == {"PASS"}
+    _, truth = runs
+    for run, tr in zip(m["runs"], truth):
+        T1 = 1.0 / tr["f1"]
+        # (b): r1 at the mean of E1 and B, the zero crossing half a period into wave 1
+        sim = run["metrics"]["simulation"]["yaw_rate"]
+        assert sim["extremum_time_1"] == pytest.approx(DELAY - T1 / 4, abs=DT)
+        assert sim["extremum_time_1"] < 0.0 < sim["extremum_time_2"]
+
+
+def test_interval_comparison_of_table_4_11(tmp_path, runs):
+    m, _ = _maneuver(tmp_path, runs, analysis="analysis: {compare_intervals: true}\n")
+    iv = m["intervals"]
+    one, two = iv["one_interval"], iv["two_intervals"]
+    assert np.asarray(two["runs"]).shape == (6, len(two["t"]))
+    _, truth = runs
+    a2 = np.mean([tr["a2"] for tr in truth])
+    assert two["extremum_3"]["value"] == pytest.approx(a2, rel=0.02)
+    assert one["extremum_3"]["value"] < two["extremum_3"]["value"]
+    assert one["extremum_4"]["value"] > two["extremum_4"]["value"]  # negative, smaller magnitude
+    plain, _ = _maneuver(tmp_path / "plain", runs)
+    assert "intervals" not in plain
+
+
+def test_time_shift_of_the_runs_changes_nothing(tmp_path, runs):
+    folder, _ = runs
+    shifted = tmp_path / "shifted"
+    shifted.mkdir()
+    for p in sorted(folder.glob("run*.csv")):
+        data = np.loadtxt(p, delimiter=",", skiprows=1)
+        data[:, 0] = np.round(data[:, 0] + 7.5, 10)  # the recorder started 7.5 s earlier
+        np.savetxt(shifted / p.name, data, delimiter=",", header="t,swa,r,ay,vx", comments="",
+                   fmt="%.8g")
+    base, _ = _maneuver(tmp_path / "a", runs)
+    moved, _ = _maneuver(tmp_path / "b", (shifted, None))
+    for r0, r1 in zip(base["runs"], moved["runs"]):
+        assert r1["points"]["split"] == pytest.approx(r0["points"]["split"] + 7.5, abs=1e-9)
+        for src in ("experiment", "simulation"):
+            for key, v in r0["metrics"][src]["yaw_rate"].items():
+                assert r1["metrics"][src]["yaw_rate"][key] == pytest.approx(v, rel=1e-9, abs=1e-9), key
+    for src in ("experiment", "simulation"):
+        for key, v in base["average"][src]["yaw_rate"].items():
+            assert moved["average"][src]["yaw_rate"][key] == pytest.approx(v, rel=1e-9, abs=1e-9), key
+
+
+def test_moving_the_second_wave_moves_only_the_second_half(tmp_path, runs):
+    later = tmp_path / "later"
+    slc.write_runs(later, middle_extra=0.2)
+    base, _ = _maneuver(tmp_path / "a", runs)
+    moved, _ = _maneuver(tmp_path / "b", (later, None))
+    for r0, r1 in zip(base["runs"], moved["runs"]):
+        p0, p1 = r0["points"], r1["points"]
+        assert p1["references"][0] == pytest.approx(p0["references"][0], abs=1e-9)
+        assert p1["references"][1] == pytest.approx(p0["references"][1] + 0.2, abs=DT / 10)
+        assert p1["split"] == pytest.approx(p0["split"] + 0.1, abs=DT / 10)
+        for src in ("experiment", "simulation"):
+            m0, m1 = r0["metrics"][src]["yaw_rate"], r1["metrics"][src]["yaw_rate"]
+            for key in ("extremum_time_1", "extremum_value_1", "extremum_time_2", "extremum_value_2",
+                        "peak_ratio_1"):
+                assert m1[key] == pytest.approx(m0[key], rel=1e-9, abs=1e-9), key
+            # relative to its own reference point the second half is where it was, up to the
+            # noise that now falls on other samples of the wave (0.5 % of the amplitude)
+            tol = DT / 2 if src == "experiment" else DT / 10
+            for key in ("extremum_time_3", "extremum_time_4", "lag_2", "lag_1"):
+                assert m1[key] == pytest.approx(m0[key], abs=tol), key
+
+
+# -- bad runs: one message naming the run ------------------------------------------------
+
+
+def _bad_project(tmp_path, runs, edit) -> dict:
+    folder, _ = runs
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    for p in sorted(folder.glob("run*.csv")):
+        (bad / p.name).write_bytes(p.read_bytes())
+    data = np.loadtxt(bad / "run03.csv", delimiter=",", skiprows=1)
+    np.savetxt(bad / "run03.csv", edit(data), delimiter=",", header="t,swa,r,ay,vx", comments="",
+               fmt="%.8g")
+    spec = slc.make_project(tmp_path / "p", runs_from=bad)
+    m = validate(load_spec(spec))["maneuvers"][0]
+    assert {c["verdict"] for c in m["checks"]} == {"ERROR"}
+    assert all(c["message"] == m["error"] for c in m["checks"])
+    return m
+
+
+def test_run_without_entry_steady_state(tmp_path, runs):
+    def start_in_the_wave(d):
+        d = d[d[:, 0] >= 2.75].copy()  # the record starts inside the first wave
+        d[:, 0] = np.round(d[:, 0] - d[0, 0], 10)
+        return d
+    m = _bad_project(tmp_path, runs, start_in_the_wave)
+    assert "run run03" in m["error"] and "no entry steady state" in m["error"]
+
+
+def test_run_with_one_lane_change_only(tmp_path, runs):
+    def no_second_wave(d):
+        d = d.copy()
+        t = d[:, 0]
+        late = t > 5.0
+        d[late, 1:4] = d[late, 1:4] * 0.0 + np.array([0.0, 0.0, 0.0]) + d[late, 1:4] * 0.002
+        return d
+    m = _bad_project(tmp_path, runs, no_second_wave)
+    assert "run run03" in m["error"] and "fewer than four extrema" in m["error"]
+
+
+def test_run_cut_before_the_exit(tmp_path, runs):
+    _, truth = runs
+    e4 = truth[2]["extrema_t"][3]
+    m = _bad_project(tmp_path, runs, lambda d: d[d[:, 0] <= e4 + 0.1])
+    assert "run run03" in m["error"] and "ends before the exit" in m["error"]
+
+
+def test_mirrored_run_cannot_be_averaged(tmp_path, runs):
+    def mirror(d):
+        d = d.copy()
+        d[:, 1:4] *= -1.0
+        return d
+    m = _bad_project(tmp_path, runs, mirror)
+    assert "run03" in m["error"] and "cannot be averaged" in m["error"]
+
+
+# -- settings ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("analysis, key, text", [
+    ("analysis: {alignment: c}\n", "analysis.alignment", "unknown alignment method 'c'"),
+    ("analysis: {path: two-interval}\n", "analysis.path", "unknown simulation path 'two-interval'"),
+    ("analysis: {wave_fraction: 150 %}\n", "analysis.wave_fraction", "wave_fraction is a share"),
+    ("analysis: {max_lag: 0.01 s}\n", "analysis.max_lag", "must cover at least two samples"),
+    ("analysis: {compare_intervals: yes please}\n", "analysis.compare_intervals", "expected true or false"),
+])
+def test_bad_settings_name_the_key(tmp_path, runs, analysis, key, text):
+    folder, _ = runs
+    spec = slc.make_project(tmp_path / "p", runs_from=folder, analysis=analysis)
+    problems = [p for p in check_spec(spec) if p.severity == "error"]
+    assert len(problems) == 1, [str(p) for p in problems]
+    assert problems[0].message.startswith(f"maneuvers[0].{key}: ")
+    assert text in problems[0].message
+    assert problems[0].location.line is not None
+
+
+def test_averaged_input_refuses_average_of_metrics(tmp_path, runs):
+    folder, _ = runs
+    criteria = slc.CRITERIA.replace("    allowance: 0.05 s\n",
+                                    "    allowance: 0.05 s\n    compare: [average_of_metrics]\n", 1)
+    spec = slc.make_project(tmp_path / "p", runs_from=folder, criteria=criteria,
+                            analysis="analysis: {path: averaged-input}\n")
+    problems = [p for p in check_spec(spec) if p.severity == "error"]
+    assert len(problems) == 1
+    assert "average_of_metrics needs one simulation per run" in problems[0].message
+    assert "metrics_of_average" in problems[0].hint
+
+
+def test_pytest_items_per_part(pytester, runs):
+    folder, _ = runs
+    spec = slc.make_project(pytester.path, runs_from=folder)
+    result = pytester.runpytest(str(spec), "-q")
+    result.assert_outcomes(passed=32)
+    one = pytester.runpytest(f"{spec}::DLC::C-VALUE::yaw_rate::average_of_metrics[extremum3]", "-q")
+    one.assert_outcomes(passed=1)
+    wrong = slc.make_project(pytester.path / "w", runs_from=folder, model_params={"gain": 1.08})
+    failed = pytester.runpytest(str(wrong), "-q", "-k", "C-VALUE and extremum3")
+    failed.assert_outcomes(failed=4)
+    failed.stdout.fnmatch_lines(["*C-VALUE: Values of the four extrema of yaw_rate, third extremum, "
+                                 "average of metrics*"])
