@@ -166,6 +166,10 @@ def test_one_interval_and_averaged_input_paths(tmp_path, runs):
     a2 = two["average"]["experiment"]["yaw_rate"]
     assert a1["extremum_value_1"] == pytest.approx(a2["extremum_value_1"], rel=1e-9)
     assert abs(a1["extremum_value_3"]) < abs(a2["extremum_value_3"])  # smeared (fig. 4.31)
+    # the MVW of extremum 3 on the one-interval axis: same centre, wider (the middles differ)
+    b1, b2 = one["mvw"]["yaw_rate"][2]["t"], two["mvw"]["yaw_rate"][2]["t"]
+    assert b1["mean"] == pytest.approx(b2["mean"], abs=1e-9)
+    assert b1["upper"] - b1["lower"] > 2 * (b2["upper"] - b2["lower"])
     avg, checks = _maneuver(tmp_path / "avg", runs, analysis="analysis: {path: averaged-input}\n")
     assert {c["comparison"] for c in checks.values()} == {"metrics_of_average"}
     assert {c["verdict"] for c in checks.values()} == {"PASS"}, \

@@ -303,12 +303,17 @@ def _half_series(h: Averages, signals: list[str], confidence: float) -> dict:
 
 def _mvw(preps, per_run, frame, halves, average, signal: str, confidence: float) -> list:
     """Metric validity window of every extremum (seed 4.5.1, "Validity Criteria"): the CI box of
-    the runs' extremum times (from the half's reference point) and values, with the extremum of
-    the averaged simulation; None where fewer than two runs have the extremum."""
+    the runs' extremum times (on the half's EDZ axis) and values, with the extremum of the
+    averaged simulation; None where fewer than two runs have the extremum."""
     boxes = []
     for k in range(1, 5):
-        found = np.array([(m["experiment"][signal][f"extremum_time_{k}"],
-                           m["experiment"][signal][f"extremum_value_{k}"]) for m in per_run], float)
+        h = (k - 1) // 2
+        # on the plot's axis: from the half's mean reference point in the frame (with one
+        # interval the runs' second reference points scatter around it)
+        shift = [p.refs[h] - f[h] - halves[h].reference for p, f in zip(preps, frame)]
+        found = np.array([(m["experiment"][signal][f"extremum_time_{k}"] + d,
+                           m["experiment"][signal][f"extremum_value_{k}"])
+                          for m, d in zip(per_run, shift)], float)
         ok = np.isfinite(found).all(axis=1)
         if ok.sum() < 2:
             boxes.append(None)
