@@ -14,6 +14,7 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
+from synthetic_project import fill, write_project
 
 TRUE = {"K": 0.2, "delay": 0.12, "gain": 1.0}
 VX = 16.7  # m/s (60 km/h)
@@ -127,21 +128,8 @@ def spec_text(model_params: dict | None = None, criteria: str | None = None,
             criteria:
         @CRITERIA@
         """)
-    params = "{" + ", ".join(f"{k}: {v!r}" for k, v in p.items()) + "}"
-    return (text.replace("@PARAMS@", params)
-            .replace("@ANALYSIS@\n", textwrap.indent(analysis, "    ") if analysis else "")
-            .replace("@CRITERIA@\n", textwrap.indent(textwrap.dedent(criteria or CRITERIA), "      ")))
+    return fill(text, p, criteria or CRITERIA, analysis)
 
 
 def make_project(folder: Path, runs_from: Path | None = None, **spec_kw) -> Path:
-    folder.mkdir(parents=True, exist_ok=True)
-    if runs_from is not None:
-        (folder / "runs").mkdir(exist_ok=True)
-        for p in sorted(Path(runs_from).glob("run*.csv")):
-            (folder / "runs" / p.name).write_bytes(p.read_bytes())
-    else:
-        write_runs(folder / "runs")
-    (folder / "model.py").write_text(MODEL_PY)
-    spec = folder / "spec.yaml"
-    spec.write_text(spec_text(**spec_kw))
-    return spec
+    return write_project(folder, MODEL_PY, spec_text(**spec_kw), write_runs, runs_from)

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 from scipy import signal
+from synthetic_project import write_project
 
 TRUE = {"K": 0.30, "wn": 9.0, "zeta": 0.55, "delay": 0.0}  # 1/s, rad/s, -, s
 
@@ -152,14 +153,5 @@ def spec_text(model_params: dict | None = None, criteria: str | None = None, ana
 
 def make_project(folder: Path, n_runs: int = 6, runs_from: Path | None = None, **spec_kw) -> Path:
     """Write runs (or copy them from `runs_from`), model.py and spec.yaml; returns the spec path."""
-    folder.mkdir(parents=True, exist_ok=True)
-    if runs_from is not None:
-        (folder / "runs").mkdir(exist_ok=True)
-        for p in sorted(Path(runs_from).glob("run*.csv")):
-            (folder / "runs" / p.name).write_bytes(p.read_bytes())
-    else:
-        write_runs(folder / "runs", n_runs)
-    (folder / "model.py").write_text(MODEL_PY)
-    spec = folder / "spec.yaml"
-    spec.write_text(spec_text(**spec_kw))
-    return spec
+    return write_project(folder, MODEL_PY, spec_text(**spec_kw), lambda d: write_runs(d, n_runs),
+                         runs_from)
