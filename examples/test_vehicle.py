@@ -327,3 +327,102 @@ def swa_for_steady_lateral_acceleration(
             return {"swa": swa, "response": res, "iterations": history}
         swa = swa * ay_target / ay
     raise RuntimeError(f"no convergence to ay = {ay_target} m/s^2: {history}")
+
+
+# --- closed-loop driving (added with the double lane change) ------------------------------------
+
+
+class _Ramp:
+    """The hand-wheel angle within one driver period: linear from a (at t0) to b (at t0 + dt)."""
+
+    __slots__ = ("t0", "dt", "a", "b")
+
+    def __init__(self, t0: float, dt: float, a: float, b: float):
+        self.t0, self.dt, self.a, self.b = t0, dt, a, b
+
+    def __call__(self, t: float) -> float:
+        s = min(max((t - self.t0) / self.dt, 0.0), 1.0)
+        return self.a + s * (self.b - self.a)
+
+
+def simulate_closed_loop(
+    vehicle: "TestVehicle",
+    driver,
+    v_set: float,
+    duration: float,
+    period: float = 0.01,
+    x0: float = 0.0,
+    y0: float = 0.0,
+) -> dict[str, np.ndarray]:
+    """Run the test vehicle with a driver who looks at where the car is (closed loop).
+
+    The driver is sampled every ``period`` s: ``driver(t_k, z_k, swa_k)`` gets the time, the full
+    state (multibody states, e.g. ``z[IX_X]``, ``z[IX_Y]``, ``z[IX_YAW]``, then the servo and cruise
+    states) and the current hand-wheel angle, and returns the hand-wheel angle (rad) at t_k + period;
+    in between, the angle ramps linearly.  (So the driver's own dynamics -- delay, the hands' lag --
+    live in the driver object; the vehicle sees a continuous, piecewise-linear hand-wheel angle.)
+    ``driver.initial`` (rad, default 0) is the angle at the start.
+
+    The run starts at t = -settle_time (config) at (x0, y0), heading 0, at v_set, and the samples
+    at t = 0, period, ... up to ``duration`` are returned: the signals of ``TestVehicle.simulate``
+    plus ``x``, ``y`` (m, position of the multibody model's reference point, the CG) and ``yaw``
+    (rad), all SAE J670 (y to the right, yaw clockwise).  Each period is one ``solve_ivp`` call that
+    continues the state (same method, tolerances and max_step as ``simulate``).  Deterministic.
+    """
+    c = vehicle.config
+    n_pre = int(round(c.settle_time / period))
+    n = int(round(duration / period)) + 1
+    t0 = -n_pre * period
+    swa = float(getattr(driver, "initial", 0.0))
+    x_init = vehicle._init([x0, y0, swa / c.steering_ratio, v_set, 0.0, 0.0, 0.0], vehicle.p)
+    z = np.array(list(x_init) + [0.0, 0.0])
+    keep_z, keep_swa = [], []
+    nfev = 0
+    for k in range(n_pre + n):
+        tk = t0 + k * period
+        if k >= n_pre:
+            keep_z.append(z.copy())
+            keep_swa.append(swa)
+            if k == n_pre + n - 1:
+                break
+        swa_next = float(driver(tk, z, swa))
+        ramp = _Ramp(tk, period, swa, swa_next)
+        sol = solve_ivp(
+            lambda tt, zz: vehicle._rhs(tt, zz, ramp, v_set)[0],
+            (tk, tk + period),
+            z,
+            method=c.method,
+            rtol=c.rtol,
+            atol=c.atol,
+            max_step=c.max_step,
+        )
+        if not sol.success:
+            raise RuntimeError(f"test vehicle integration failed at t = {tk:.2f} s: {sol.message}")
+        nfev += int(sol.nfev)
+        z = sol.y[:, -1]
+        swa = swa_next
+    vehicle.last_nfev = nfev
+    t = np.arange(n) * period
+    Z = np.array(keep_z).T
+    sw = np.array(keep_swa)
+    ay = np.empty(n)
+    ax = np.empty(n)
+    for k in range(n):
+        f, _, _ = vehicle._rhs(t[k], Z[:, k], lambda _t, s=sw[k]: s, v_set)
+        vx, vy, r = Z[IX_VX, k], Z[IX_VY, k], Z[IX_YAW_RATE, k]
+        ay[k] = f[IX_VY] + vx * r
+        ax[k] = f[IX_VX] - r * vy
+    return {
+        "time": t,
+        "steering_wheel_angle": sw,
+        "road_wheel_angle": Z[IX_DELTA].copy(),
+        "yaw_rate": Z[IX_YAW_RATE].copy(),
+        "lateral_acceleration": ay,
+        "longitudinal_acceleration": ax,
+        "speed": Z[IX_VX].copy(),
+        "side_slip_angle": np.arctan2(Z[IX_VY], Z[IX_VX]),
+        "roll_angle": Z[IX_ROLL].copy(),
+        "x": Z[IX_X].copy(),
+        "y": Z[IX_Y].copy(),
+        "yaw": Z[IX_YAW].copy(),
+    }
