@@ -72,6 +72,21 @@ requirements:
       15 deg from 0.2 Hz to 2 Hz; the phase at 1 Hz within the interval plus 5 deg and the
       equivalent time lag within the interval plus 0.02 s.
     derived_from: [RE-1]
+  - id: REQ-10
+    title: Timing of the double lane change at 60 km/h
+    text: >-
+      In the ISO 3888-1 double lane change at 60 km/h the cross-correlation lags of yaw rate
+      and lateral acceleration behind the steering-wheel angle lie within the measured 95 %
+      interval plus 0.05 s in each half, and the times of the four extrema within the interval
+      plus 0.05 s (averaged signals: 0.1 s).
+    derived_from: [RE-1]
+  - id: REQ-11
+    title: Magnitudes of the double lane change at 60 km/h
+    text: >-
+      The values of the four extrema of yaw rate and lateral acceleration lie within the
+      measured 95 % interval plus 5 %; the largest magnitude among the extrema that pass is the
+      range in which the model is not invalid.
+    derived_from: [RE-1]
   - id: REQ-7
     title: Roll angle response
     text: The roll angle gain to the step lies within the measured interval plus 10 %.
@@ -214,3 +229,40 @@ maneuvers:
         metric: equivalent_time_lag
         signals: [yaw_rate, lateral_acceleration]
         allowance: 0.02 s
+
+  - id: DLC-60
+    type: iso3888-1-double-lane-change
+    title: Double lane change (ISO 3888-1) at 60 km/h, path-following driver
+    runs: ../data/lane_change_60kph/run*.csv
+    channels:
+      time: {column: t, unit: s}
+      steering_wheel_angle: {column: SWA, unit: deg}
+      yaw_rate: {column: YawRate, unit: deg/s}
+      lateral_acceleration: {column: Ay, unit: m/s^2}
+      speed: {column: vx, unit: km/h}
+    analysis:
+      alignment: a                 # seed fig. 4.24, as in its case study (4.5.2)
+      path: two-intervals          # one simulation per measured run, each half aligned on its own
+      compare_intervals: true      # table 4.11: one against two intervals
+    criteria:
+      # the seed's metrics and allowances (section 4.5.1, "Validity Criteria for the Case Study");
+      # the EDZ of each half is drawn with the MVWs of the four extrema and, as in the seed,
+      # not judged
+      - id: C-DLC-LAG
+        title: Time lag per half (cross-correlation)
+        verifies: [REQ-10]
+        metric: half_lag
+        signals: [lateral_acceleration, yaw_rate]
+        allowance: 0.05 s
+      - id: C-DLC-TIME
+        title: Times of the four extrema
+        verifies: [REQ-10]
+        metric: extremum_time
+        signals: [lateral_acceleration, yaw_rate]
+        allowance: {average_of_metrics: 0.05 s, metrics_of_average: 0.1 s}
+      - id: C-DLC-VALUE
+        title: Values of the four extrema
+        verifies: [REQ-11]
+        metric: extremum_value
+        signals: [lateral_acceleration, yaw_rate]
+        allowance: 5 %

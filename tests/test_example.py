@@ -77,3 +77,21 @@ def test_sweep_reports_validity_limits(doc):
         (q, s) for q in ("gain", "phase") for s in ("yaw_rate", "lateral_acceleration")}
     for c in bands:
         assert "validity limit" in c["message"]
+
+
+def test_double_lane_change_section(doc):
+    dlc = next(m for m in doc["maneuvers"] if m["type"] == "iso3888-1-double-lane-change")
+    assert dlc["error"] is None
+    assert len(dlc["runs"]) == 8
+    # 3 criteria x 2 signals x 2 comparisons x (2 halves | 4 extrema | 4 extrema)
+    assert len(dlc["checks"]) == 2 * 2 * (2 + 4 + 4)
+    for run in dlc["runs"]:
+        t = run["points"]["extrema_t"]
+        v = run["points"]["extrema_value"]
+        assert t == sorted(t) and v[0] < 0 < v[1] and v[2] > 0 > v[3]  # left lane change first
+        r1, r2 = run["points"]["references"]
+        assert r1 < t[0] and t[1] < run["points"]["split"] < r2 < t[2]
+    assert set(dlc["validity_range"]) == {"yaw_rate", "lateral_acceleration"}
+    assert [len(dlc["mvw"][s]) for s in ("yaw_rate", "lateral_acceleration")] == [4, 4]
+    assert set(dlc["intervals"]) == {"one_interval", "two_intervals"}
+    assert len(dlc["series"]["halves"]) == 2
