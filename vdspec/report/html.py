@@ -538,6 +538,7 @@ class _View:
         classification = [(k, _text(cls.get(k))) for k in CLASSIFICATION_KEYS] + [
             (k.replace("_", " "), _text(v)) for k, v in cls.items() if k not in CLASSIFICATION_KEYS
         ]
+        lc = _is_lane_change(m) and not m.get("error")
         return {
             "id": mid,
             "anchor": self.a("man", mid),
@@ -553,10 +554,11 @@ class _View:
                  "display_scale": fmt_num(_d(v).get("display_scale"), sig=10)}
                 for s, v in signals.items()
             ],
-            "runs": self._runs(runs, signals, m.get("type")),
+            "runs": {"rows": []} if lc else self._runs(runs, signals, m.get("type")),
             "run_metrics": self._run_metrics(m, runs, checks, signals),
-            "tables": [] if m.get("error") else self._metric_tables(m, checks, signals, conf),
-            "figures": self._figures(m, series, signals, checks, runs, conf),
+            "tables": [] if m.get("error") or lc else self._metric_tables(m, checks, signals, conf),
+            "figures": [] if lc else self._figures(m, series, signals, checks, runs, conf),
+            "lc": self._lane_change(m, checks, signals, runs, conf) if lc else None,
             "edz": [] if m.get("error") else self._edz_table(m, checks, signals),
             "bode": [] if m.get("error") else self._bode_figures(m, checks),
             "error_checks": self._error_checks(m, checks) if m.get("error") else [],
@@ -640,6 +642,35 @@ class _View:
         names = list(signals) + [s for s in extra if s not in signals]
         return {s: i for i, s in enumerate(names)}
 
+    def _metric_col(self, c: Mapping, signals: Mapping) -> dict:
+        """One column (one check) of a metric table: display-ready strings, anchor, verdict."""
+        unit, k = _display(c, signals)
+        e, b, s = _d(c.get("experiment")), _d(c.get("bounds")), _d(c.get("simulation"))
+        err, allow = _d(c.get("error")), _d(c.get("allowance"))
+        u = pretty_unit(unit)
+        return {
+            "anchor": self.a("check", c.get("node")),
+            "node": c.get("node"),
+            "signal": signal_title(_s(c.get("signal"))),
+            "metric_title": c.get("metric_title") or c.get("metric"),
+            "unit": u,
+            "exp": fmt_num(e.get("value"), k),
+            "upper": fmt_num(e.get("upper"), k),
+            "lower": fmt_num(e.get("lower"), k),
+            "allowance": (Markup("{}<br>± {}").format(allow.get("text") or DASH,
+                                                     fmt_short(allow.get("width"), k))
+                          if allow else "none"),
+            "accepted": (f"{fmt_num(b.get('lower'), k)} … {fmt_num(b.get('upper'), k)}"
+                         if b.get("lower") is not None or b.get("upper") is not None else DASH),
+            "sim": fmt_num(s.get("value"), k),
+            "err_pct": fmt_percent(err.get("percent")),
+            "err_abs": fmt_num(err.get("absolute"), k),
+            "n": f"{fmt_num(e.get('n'))} / {fmt_num(s.get('n'))}",
+            "verdict": _verdict(c.get("verdict")),
+            "message": c.get("message") or "",
+            "verifies": [self.req_link(v) for v in _l(c.get("verifies"))],
+        }
+
     def _metric_tables(self, m: Mapping, checks: list[dict], signals: Mapping, conf: Any) -> list[dict]:
         groups: dict[tuple[str, str], list[dict]] = {}
         for c in checks:
@@ -652,34 +683,7 @@ class _View:
         tables = []
         for (crit, comp), cs in groups.items():
             cs = sorted(cs, key=lambda c: order.get(_s(c.get("signal")), 0))
-            cols = []
-            for c in cs:
-                unit, k = _display(c, signals)
-                e, b, s = _d(c.get("experiment")), _d(c.get("bounds")), _d(c.get("simulation"))
-                err, allow = _d(c.get("error")), _d(c.get("allowance"))
-                u = pretty_unit(unit)
-                cols.append({
-                    "anchor": self.a("check", c.get("node")),
-                    "node": c.get("node"),
-                    "signal": signal_title(_s(c.get("signal"))),
-                    "metric_title": c.get("metric_title") or c.get("metric"),
-                    "unit": u,
-                    "exp": fmt_num(e.get("value"), k),
-                    "upper": fmt_num(e.get("upper"), k),
-                    "lower": fmt_num(e.get("lower"), k),
-                    "allowance": (Markup("{}<br>± {}").format(allow.get("text") or DASH,
-                                                             fmt_short(allow.get("width"), k))
-                                  if allow else "none"),
-                    "accepted": (f"{fmt_num(b.get('lower'), k)} … {fmt_num(b.get('upper'), k)}"
-                                 if b.get("lower") is not None or b.get("upper") is not None else DASH),
-                    "sim": fmt_num(s.get("value"), k),
-                    "err_pct": fmt_percent(err.get("percent")),
-                    "err_abs": fmt_num(err.get("absolute"), k),
-                    "n": f"{fmt_num(e.get('n'))} / {fmt_num(s.get('n'))}",
-                    "verdict": _verdict(c.get("verdict")),
-                    "message": c.get("message") or "",
-                    "verifies": [self.req_link(v) for v in _l(c.get("verifies"))],
-                })
+            cols = [self._metric_col(c, signals) for c in cs]
             verifies: list[dict] = []
             for col in cols:
                 for v in col["verifies"]:
@@ -687,27 +691,7 @@ class _View:
                         verifies.append(v)
             self.table_no += 1
             first = cs[0]
-            if comp == "average_of_metrics":
-                rows = [
-                    ("Average of Experimental Metrics", "exp", False),
-                    (f"Upper Bound ({conf_txt}CI)", "upper", False),
-                    (f"Lower Bound ({conf_txt}CI)", "lower", False),
-                    ("Allowance", "allowance", True),
-                    ("Accepted Range (CI ± allowance)", "accepted", True),
-                    ("Average of Simulation Metrics", "sim", False),
-                    ("Error Percentage", "err_pct", False),
-                    ("Absolute Error", "err_abs", False),
-                    ("Runs (experiment / simulation)", "n", True),
-                ]
-            else:
-                rows = [
-                    ("Metrics of Average Experiment", "exp", False),
-                    ("Allowance", "allowance", True),
-                    ("Accepted Range (value ± allowance)", "accepted", True),
-                    ("Metrics of Average Simulation", "sim", False),
-                    ("Error Percentage", "err_pct", False),
-                    ("Absolute Error", "err_abs", False),
-                ]
+            rows = _metric_rows(comp, conf_txt)
             tables.append({
                 "no": self.table_no,
                 "anchor": self.a("table", f"{m.get('id')}-{crit}-{comp}"),
@@ -828,6 +812,272 @@ class _View:
             })
         return figs
 
+    # -- the double lane change (iso3888-1-double-lane-change) ------------------------------
+    def _lane_change(self, m: Mapping, checks: list[dict], signals: Mapping, runs: list[dict],
+                     conf: Any) -> dict:
+        """Everything of the lane-change section (seed 4.5): validity statements, runs, metric
+        tables with one column per part, EDZ figures per signal and half, interval comparison."""
+        return {
+            "validity": self._lc_validity(m, signals),
+            "runs": self._lc_runs(runs, signals),
+            "tables": self._lc_tables(m, checks, signals, conf),
+            "figures": self._lc_figures(m, checks, signals, runs, conf),
+            "intervals": self._lc_intervals(m, signals),
+        }
+
+    def _lc_validity(self, m: Mapping, signals: Mapping) -> list[dict]:
+        out = []
+        order = self._signal_order(signals, list(_d(m.get("validity_range"))))
+        for s, vr in sorted(_d(m.get("validity_range")).items(), key=lambda kv: order.get(kv[0], 0)):
+            vr = _d(vr)
+            k, unit = _sig_scale(signals, s)
+            u = f" {unit}" if unit else ""
+            failed = [f"extremum {_ext_no(_d(e).get('extremum'))} (|value| {fmt_num(_d(e).get('magnitude'), k)}{u})"
+                      for e in _l(vr.get("failed"))]
+            passed = [f"extremum {_ext_no(_d(e).get('extremum'))}" for e in _l(vr.get("passed"))]
+            fail_txt = "; extrema failing: " + ", ".join(failed) if failed else "; no extremum fails"
+            if _finite(vr.get("up_to")):
+                text = (f"not invalid up to {fmt_num(abs(float(vr['up_to'])), k)}{u}, "
+                        f"extremum {_ext_no(vr.get('extremum'))}{fail_txt}")
+                status = "FAIL" if failed else "PASS"
+            else:
+                text = ("no extremum passes its value checks, so no range is found in which the model "
+                        "is not invalid" + fail_txt)
+                status = "FAIL" if failed else "ERROR"
+            out.append({"signal": signal_title(s), "text": text, "verdict": _verdict(status),
+                        "passed": ", ".join(passed) or "none"})
+        return out
+
+    def _lc_runs(self, runs: list[dict], signals: Mapping) -> dict:
+        k, unit = _sig_scale(signals, "steering_wheel_angle", "rad")
+        rows = []
+        for i, r in enumerate(runs, 1):
+            p = _d(r.get("points"))
+            et, ev = _l(p.get("extrema_t")), _l(p.get("extrema_value"))
+            entry, refs = _l(p.get("entry")), _l(p.get("references"))
+            rows.append({
+                "i": i, "name": r.get("name"), "path": r.get("path"),
+                "entry_level": fmt_num(p.get("entry_level"), k),
+                "entry": " … ".join(fmt_num(v) for v in entry) if entry else DASH,
+                "extrema": [(fmt_num(et[j] if j < len(et) else None), fmt_num(ev[j] if j < len(ev) else None, k))
+                            for j in range(4)],
+                "middle_shape": _s(p.get("middle_shape")),
+                "split": fmt_num(p.get("split")),
+                "split_rule": _s(p.get("split_rule")),
+                "references": [fmt_num(refs[j] if j < len(refs) else None) for j in range(2)],
+                "exit": fmt_num(p.get("exit")),
+            })
+        return {"rows": rows, "unit": unit}
+
+    def _lc_tables(self, m: Mapping, checks: list[dict], signals: Mapping, conf: Any) -> list[dict]:
+        groups: dict[tuple[str, str, str], list[dict]] = {}
+        for c in checks:
+            comp = _s(c.get("comparison"))
+            if comp in ("edz", "band"):
+                continue
+            groups.setdefault((_s(c.get("criterion")), _s(c.get("signal")), comp), []).append(c)
+        conf_txt = f"{float(conf) * 100:g} % " if _finite(conf) else ""
+        tables = []
+        for (crit, sig, comp), cs in groups.items():
+            cs = sorted(cs, key=lambda c: PART_ORDER.get(c.get("part"), 99))
+            cols = []
+            for c in cs:
+                col = self._metric_col(c, signals)
+                col["part"] = PART_TITLES.get(c.get("part"), _s(c.get("part")))
+                cols.append(col)
+            verifies: list[dict] = []
+            for col in cols:
+                for v in col["verifies"]:
+                    if v not in verifies:
+                        verifies.append(v)
+            self.table_no += 1
+            first = cs[0]
+            tables.append({
+                "no": self.table_no,
+                "anchor": self.a("table", f"{m.get('id')}-{crit}-{sig}-{comp}"),
+                "criterion": crit,
+                "signal": signal_title(sig),
+                "metric_title": first.get("metric_title") or first.get("metric"),
+                "unit": cols[0]["unit"],
+                "comparison": COMPARISON_TITLES.get(comp, comp),
+                "verifies": verifies,
+                "cols": cols,
+                "rows": [{"label": lbl, "key": key, "extra": extra} for lbl, key, extra in _metric_rows(comp, conf_txt)],
+                "messages": [c for c in cols if c["message"]],
+            })
+        return tables
+
+    def _lc_figures(self, m: Mapping, checks: list[dict], signals: Mapping, runs: list[dict],
+                    conf: Any) -> list[dict]:
+        halves = [_d(h) for h in _l(_d(m.get("series")).get("halves"))]
+        names: list[str] = []
+        for h in halves:
+            for s, v in h.items():
+                if isinstance(v, Mapping) and s not in names:
+                    names.append(s)
+        order = self._signal_order(signals, names)
+        names.sort(key=lambda s: (s != "steering_wheel_angle", order.get(s, 0)))
+        conf_txt = f"{float(conf) * 100:g} %" if _finite(conf) else "confidence"
+        mvws = _d(m.get("mvw"))
+        figs = []
+        for s in names:
+            k, unit = _sig_scale(signals, s)
+            for hi, half in enumerate(halves):
+                ser = _d(half.get(s))
+                if not ser:
+                    continue
+                part = f"half{hi + 1}"
+                which = ("first", "second")[hi] if hi < 2 else f"#{hi + 1}"
+                t = _l(half.get("t"))
+                edz = [c for c in self._edz_checks(checks, s) if c.get("part") == part]
+                ec = _d(edz[0].get("edz")) if edz else {}
+                boxes = [_d(b) for b in _l(mvws.get(s)) if isinstance(b, Mapping)
+                         and _ext_no(_d(b).get("extremum")) in (2 * hi + 1, 2 * hi + 2)]
+                has_sim = bool(ser.get("simulation_mean"))
+                self.figure_no += 1
+                title = (f"{m.get('id')} · {signal_title(s)}, {which} half: "
+                         + ("EDZ vs. averaged simulation" if has_sim else "experimental data zone"))
+                pid = self.a("plot", f"{m.get('id')}-{s}-{part}")
+                common = dict(
+                    quantity=signal_title(s), display_unit=unit, display_scale=k, t=t,
+                    mean=_l(ser.get("experiment_mean")),
+                    lower=_l(ser.get("experiment_lower")) or None,
+                    upper=_l(ser.get("experiment_upper")) or None,
+                    simulation=_l(ser.get("simulation_mean")) or None,
+                    exclude=_l(ec.get("exclude")) or None,
+                    allowance_width=ec.get("allowance_width"),
+                    confidence=conf if _finite(conf) else None,
+                    runs=len(runs) or None,
+                )
+                svg_text = svg.edz_plot(
+                    id=pid, title=title, mvws=boxes, split=half.get("split"),
+                    x_label=f"time from the reference point of the {which} half in s",
+                    x_desc=f"time from the reference point of the {which} half", **common)
+                details = []
+                for b in boxes:
+                    no = _ext_no(b.get("extremum"))
+                    d = svg.edz_plot(id=f"{pid}-e{no}", title=f"Extremum {no}: MVW detail",
+                                     mvw={**b, "metric": _ordinal_extremum(no)}, detail=True,
+                                     width=360, height=290, x_label="time from the reference point in s",
+                                     x_desc=f"time from the reference point of the {which} half", **common)
+                    if d:
+                        details.append(Markup(d))
+                parts = [
+                    f"{signal_title(s)}, {which} half: experimental mean over the runs aligned at the "
+                    f"half's reference point (dashed; 0 s = the reference point, dotted line) and its "
+                    f"{conf_txt} Student-t confidence band (shaded)"
+                ]
+                if ec:
+                    parts.append("widened by the EDZ check's allowance (dotted outline)")
+                if has_sim:
+                    parts.append("averaged simulation (solid); samples where it leaves the band are marked")
+                else:
+                    parts.append("the measured input, no simulation")
+                if boxes:
+                    nos = " and ".join(str(_ext_no(b.get("extremum"))) for b in boxes)
+                    parts.append(f"green boxes: the metric validity windows of extrema {nos} (confidence "
+                                 "intervals of the runs' extremum time and value), diamonds: the extrema "
+                                 "of the averaged simulation")
+                split = half.get("split")
+                if _finite(split):
+                    parts.append(f"dash-dot line: the split between the halves at {fmt_time(split)}")
+                summaries = []
+                for c in edz:
+                    e = _d(c.get("edz"))
+                    summaries.append({
+                        "link": self.check_link(_s(c.get("node"))),
+                        "verdict": _verdict(c.get("verdict")),
+                        "text": (f"{fmt_num(e.get('outside'))} of {fmt_num(e.get('samples'))} evaluated samples "
+                                 f"outside the band ({fmt_percent(_scale_pct(e.get('fraction_outside')))}), "
+                                 f"first exit {fmt_time(e.get('first_exit'))}"),
+                    })
+                no_verdict = None if edz else (
+                    "Drawn without a verdict: no EDZ check is declared for this signal and half. As in the "
+                    "seed (4.5.1), the visual comparison is then not subject to any validity criterion; it "
+                    "shows where the simulation is weak.")
+                figs.append({
+                    "no": self.figure_no, "anchor": pid + "-fig", "title": title, "signal": s, "part": part,
+                    "svg": Markup(svg_text), "details": details,
+                    "caption": "; ".join(parts) + ".",
+                    "mvw": [_mvw_text({**b, "metric": _ordinal_extremum(_ext_no(b.get("extremum")))}, k, unit)
+                            for b in boxes],
+                    "summaries": summaries, "no_verdict": no_verdict,
+                })
+        return figs
+
+    def _lc_intervals(self, m: Mapping, signals: Mapping) -> dict | None:
+        iv = _d(m.get("intervals"))
+        if not iv:
+            return None
+        k, unit = _sig_scale(signals, "steering_wheel_angle", "rad")
+        keys = [key for key in ("one_interval", "two_intervals") if isinstance(iv.get(key), Mapping)]
+        titles = {"one_interval": "One interval", "two_intervals": "Two intervals"}
+        cols = [(e, key) for e in (3, 4) for key in keys]
+        self.table_no += 1
+        table = {
+            "no": self.table_no,
+            "anchor": self.a("table", f"{m.get('id')}-intervals"),
+            "groups": [{"title": f"{PART_TITLES[f'extremum{e}']}", "span": len(keys)} for e in (3, 4)],
+            "cols": [titles[key] for _, key in cols],
+            "rows": [
+                {"label": "Time in s",
+                 "cells": [fmt_num(_d(_d(iv[key]).get(f"extremum_{e}")).get("t")) for e, key in cols]},
+                {"label": f"Amplitude in {unit}" if unit else "Amplitude",
+                 "cells": [fmt_num(_d(_d(iv[key]).get(f"extremum_{e}")).get("value"), k) for e, key in cols]},
+            ],
+        }
+        figs = []
+        styles = {"one_interval": (svg.OKABE_ITO["orange"], "6 4"), "two_intervals": (svg.OKABE_ITO["blue"], None)}
+        for key in keys:
+            d = _d(iv[key])
+            t = _l(d.get("t"))
+            color, _ = styles[key]
+            lines = [svg.Line("aligned runs" if i == 0 else "", _l(r), color=svg.OKABE_ITO["sky_blue"], width=0.8)
+                     for i, r in enumerate(_l(d.get("runs")))]
+            lines = [svg.Line(ln.label, [v * k if _finite(v) else None for v in ln.y], ln.color, ln.width)
+                     for ln in lines]
+            lines.append(svg.Line("average", [v * k if _finite(v) else None for v in _l(d.get("mean"))],
+                                  svg.OKABE_ITO["black"], 2.0))
+            ex = [_d(d.get(f"extremum_{e}")) for e in (3, 4)]
+            pts = [svg.Points("extrema 3 and 4 of the average", [e.get("t") for e in ex],
+                              [e.get("value") * k if _finite(e.get("value")) else None for e in ex],
+                              color=svg.OKABE_ITO["vermillion"], shape="diamond", size=4.0)]
+            self.figure_no += 1
+            pid = self.a("plot", f"{m.get('id')}-intervals-{key}")
+            title = f"{m.get('id')} · steering of the second half, {titles[key].lower()}"
+            plot = svg.Plot(
+                x=t, title=title, id=pid,
+                desc=(f"Steering-wheel angle in {unit} of the second half, every run (thin) and their average "
+                      f"(thick), aligned with the {titles[key].lower()} approach, against time from the second "
+                      "reference point; diamonds: the third and fourth extrema of the average."),
+                x_label="time from the second reference point in s",
+                y_label=f"steering-wheel angle in {unit}" if unit else "steering-wheel angle",
+                lines=lines, points=pts, vlines=[0.0])
+            figs.append({"no": self.figure_no, "anchor": pid + "-fig", "svg": Markup(svg.render(plot)),
+                         "caption": (f"Steering-wheel angle of the second half aligned with the "
+                                     f"{titles[key].lower()} approach: every run (thin) and the average "
+                                     "(thick), seed fig. 4.31.")})
+        if len(keys) == 2:
+            grid = _l(_d(iv[keys[-1]]).get("t"))  # the two-interval grid; the other interpolated onto it
+            series = [_on_grid(grid, _l(_d(iv[key]).get("t")), _l(_d(iv[key]).get("mean"))) for key in keys]
+            lines = [svg.Line(f"average, {titles[key].lower()}", [v * k if _finite(v) else None for v in ys],
+                              styles[key][0], 2.0, styles[key][1]) for key, ys in zip(keys, series)]
+            self.figure_no += 1
+            pid = self.a("plot", f"{m.get('id')}-intervals-average")
+            plot = svg.Plot(
+                x=grid, title=f"{m.get('id')} · averaged steering of the second half: one vs. two intervals",
+                id=pid,
+                desc=("Averaged steering-wheel angle of the second half aligned with one interval (dashed) "
+                      "and with two intervals (solid) against time from the second reference point."),
+                x_label="time from the second reference point in s",
+                y_label=f"steering-wheel angle in {unit}" if unit else "steering-wheel angle",
+                lines=lines, vlines=[0.0])
+            figs.append({"no": self.figure_no, "anchor": pid + "-fig", "svg": Markup(svg.render(plot)),
+                         "caption": ("Averaged steering-wheel angle of the second half, one interval (dashed) "
+                                     "against two intervals (solid, on its own grid; the one-interval average is "
+                                     "interpolated onto it), seed fig. 4.32.")})
+        return {"table": table, "figures": figs}
+
     def _bode_figures(self, m: Mapping, checks: list[dict]) -> list[dict]:
         """Frequency-response maneuvers (results "curves"): per signal a Bode plot of gain and
         phase (log frequency axis, experimental interval, allowance, averaged simulation, declared
@@ -936,7 +1186,8 @@ class _View:
             rows.append({
                 "anchor": self.a("check", c.get("node")),
                 "node": c.get("node"),
-                "signal": signal_title(_s(c.get("signal"))),
+                "signal": signal_title(_s(c.get("signal"))) + (
+                    f", {PART_TITLES.get(c.get('part'), _s(c.get('part'))).lower()}" if c.get("part") else ""),
                 "exclude": (f"{fmt_short(ex[0])} … {fmt_short(ex[1])} s" if len(ex) == 2 else "none"),
                 "allowance": Markup("{}<br>± {} {}").format(allow.get("text") or DASH, fmt_short(width, k), unit),
                 "samples": fmt_num(e.get("samples")),
@@ -953,11 +1204,87 @@ class _View:
         return rows
 
 
+def _metric_rows(comp: str, conf_txt: str) -> list[tuple[str, str, bool]]:
+    """(label, key, extra) of the rows of a metric table in the seed's layout (tables 4.3-4.10)."""
+    if comp == "average_of_metrics":
+        rows = [
+            ("Average of Experimental Metrics", "exp", False),
+            (f"Upper Bound ({conf_txt}CI)", "upper", False),
+            (f"Lower Bound ({conf_txt}CI)", "lower", False),
+            ("Allowance", "allowance", True),
+            ("Accepted Range (CI ± allowance)", "accepted", True),
+            ("Average of Simulation Metrics", "sim", False),
+            ("Error Percentage", "err_pct", False),
+            ("Absolute Error", "err_abs", False),
+            ("Runs (experiment / simulation)", "n", True),
+        ]
+    else:
+        rows = [
+            ("Metrics of Average Experiment", "exp", False),
+            ("Allowance", "allowance", True),
+            ("Accepted Range (value ± allowance)", "accepted", True),
+            ("Metrics of Average Simulation", "sim", False),
+            ("Error Percentage", "err_pct", False),
+            ("Absolute Error", "err_abs", False),
+        ]
+    return rows
+
+
+PART_TITLES = {
+    "half1": "First Half", "half2": "Second Half",
+    "extremum1": "First extremum", "extremum2": "Second extremum",
+    "extremum3": "Third extremum", "extremum4": "Fourth extremum",
+    None: "Whole maneuver",
+}
+PART_ORDER = {p: i for i, p in enumerate(PART_TITLES)}
+LANE_CHANGE = "iso3888-1-double-lane-change"
+
+
+def _is_lane_change(m: Mapping) -> bool:
+    return m.get("type") == LANE_CHANGE or isinstance(_d(m.get("series")).get("halves"), list)
+
+
+def _ext_no(x: Any) -> int | None:
+    """1..4 of an extremum given as 3 or "extremum3"."""
+    if isinstance(x, int) and not isinstance(x, bool):
+        return x
+    digits = re.sub(r"\D", "", str(x or ""))
+    return int(digits) if digits else None
+
+
+def _ordinal_extremum(no: int | None) -> str:
+    return PART_TITLES.get(f"extremum{no}", f"extremum {no}").lower()
+
+
+def _sig_scale(signals: Mapping, name: str, default_unit: str = "") -> tuple[float, str]:
+    sig = _d(signals.get(name))
+    k = float(sig["display_scale"]) if _finite(sig.get("display_scale")) else 1.0
+    return k, pretty_unit(str(sig.get("display_unit") or sig.get("unit") or default_unit))
+
+
+def _on_grid(grid: list, t: list, y: list) -> list[float | None]:
+    """`y` over `t` linearly interpolated onto `grid` (None outside `t` or next to a gap)."""
+    pts = [(float(a), float(b)) for a, b in zip(t, y) if _finite(a) and _finite(b)]
+    out: list[float | None] = []
+    j = 0
+    for g in grid:
+        if not _finite(g) or not pts or g < pts[0][0] or g > pts[-1][0]:
+            out.append(None)
+            continue
+        while j + 1 < len(pts) and pts[j + 1][0] < g:
+            j += 1
+        (t0, y0), (t1, y1) = pts[j], pts[min(j + 1, len(pts) - 1)]
+        out.append(y0 if t1 == t0 else y0 + (y1 - y0) * (float(g) - t0) / (t1 - t0))
+    return out
+
+
 def _what(c: Mapping) -> str:
     comp = _s(c.get("comparison"))
     parts = [_s(c.get("metric_title") or c.get("metric")), signal_title(_s(c.get("signal")))]
     if comp != "edz":
         parts.append(COMPARISON_TITLES.get(comp, comp))
+    if c.get("part") is not None:
+        parts.append(PART_TITLES.get(c.get("part"), _s(c.get("part"))))
     return " · ".join(parts)
 
 
@@ -1152,6 +1479,7 @@ def validate_results(doc: Any) -> list[str]:
             wr = f"{w}.runs[{j}]"
             if typ(r, dict, wr):
                 keys(r, ("name", "path", "span", "usable_band", "metrics") if "curves" in m
+                     else ("name", "path", "points", "metrics") if _is_lane_change(m)
                      else ("name", "path", "reference_time", "levels", "metrics"), wr)
                 num(r.get("reference_time"), f"{wr}.reference_time")
                 for side in ("experiment", "simulation"):
@@ -1159,21 +1487,37 @@ def validate_results(doc: Any) -> list[str]:
                         for name, val in _d(mv).items():
                             num(val, f"{wr}.metrics.{side}.{s}.{name}")
         ser = _d(m.get("series"))
-        xk = "x" if "x" in ser and "t" not in ser else "t"  # x: distance in m (random steer)
-        t = ser.get(xk)
-        if ser and typ(t, list, f"{w}.series.{xk}"):
-            for s, sv in ser.items():
-                if s == xk:
-                    continue
-                for k, arr in _d(sv).items():
-                    if k not in ("experiment_mean", "experiment_lower", "experiment_upper", "simulation_mean"):
-                        p.append(f"{w}.series.{s}.{k}: unknown key")
-                    if typ(arr, list, f"{w}.series.{s}.{k}") and len(arr) != len(t):
-                        p.append(f"{w}.series.{s}.{k}: expected {len(t)} values (like series.{xk}), got {len(arr)}")
+        lane = _is_lane_change(m)
+        # the lane change: series.halves, one grid per half (t from the half's reference point)
+        parts = ([(f"{w}.series.halves[{j}]", _d(h), ("split",)) for j, h in enumerate(_l(ser.get("halves")))]
+                 if lane else [(f"{w}.series", ser, ())])
+        if lane and ser:
+            typ(ser.get("halves"), list, f"{w}.series.halves")
+        for ws, ser, extra in parts:
+            xk = "x" if "x" in ser and "t" not in ser else "t"  # x: distance in m (random steer)
+            t = ser.get(xk)
+            if ser and typ(t, list, f"{ws}.{xk}"):
+                for s, sv in ser.items():
+                    if s == xk:
+                        continue
+                    if s in extra:
+                        num(sv, f"{ws}.{s}")
+                        continue
+                    for k, arr in _d(sv).items():
+                        if k not in ("experiment_mean", "experiment_lower", "experiment_upper", "simulation_mean"):
+                            p.append(f"{ws}.{s}.{k}: unknown key")
+                        if typ(arr, list, f"{ws}.{s}.{k}") and len(arr) != len(t):
+                            p.append(f"{ws}.{s}.{k}: expected {len(t)} values (like {ws.split('.', 1)[1]}.{xk}), "
+                                     f"got {len(arr)}")
+        mvws = []
         for s, mv in _d(m.get("mvw")).items():
-            wm = f"{w}.mvw.{s}"
+            if lane and isinstance(mv, list):  # the lane change: one window per extremum (or null)
+                mvws += [(f"{w}.mvw.{s}[{j}]", b, "extremum") for j, b in enumerate(mv)]
+            else:
+                mvws.append((f"{w}.mvw.{s}", mv, "metric"))
+        for wm, mv, label in mvws:
             if mv is not None and typ(mv, dict, wm):
-                keys(mv, ("metric", "t", "value", "simulation"), wm)
+                keys(mv, (label, "t", "value", "simulation"), wm)
                 for part in ("t", "value"):
                     for k in ("mean", "lower", "upper"):
                         num(_d(mv.get(part)).get(k), f"{wm}.{part}.{k}")

@@ -90,6 +90,9 @@ class Box:
     color: str = OKABE_ITO["bluish_green"]
     opacity: float = 0.15
     width: float = 2.0
+    cls: str = "box"  # class of the <rect> ("box mvw" for the lane change's metric validity windows)
+    text: str | None = None  # a short tag written above the box (e.g. "E3")
+    text_below: bool = False  # write the tag below the box (a minimum: away from the curve)
 
 
 @dataclass
@@ -121,6 +124,7 @@ class Plot:
     boxes: list[Box] = field(default_factory=list)
     points: list[Points] = field(default_factory=list)
     vlines: list[float] = field(default_factory=list)  # thin dotted reference lines (x = const)
+    vmarks: list[tuple[float, str]] = field(default_factory=list)  # labelled dash-dot lines (x, label)
     width: int = 720
     height: int = 380
     xlim: tuple[float, float] | None = None  # fixed axis limits; data outside is clipped
@@ -520,6 +524,19 @@ def render(plot: Plot) -> str:
                 f'stroke-width="1" stroke-dasharray="2 3"/>'
             )
 
+    # labelled markers (e.g. the split between the halves of a lane change)
+    for v, label in plot.vmarks:
+        if _finite(v) and xlo <= v <= xhi:
+            X = fmt_coord(fr.px(float(v)))
+            o.append(
+                f'<g class="vmark"><line x1="{X}" y1="{fmt_coord(y0)}" x2="{X}" y2="{fmt_coord(y1)}" '
+                f'stroke="{OKABE_ITO["blue"]}" stroke-width="1.2" stroke-dasharray="8 3 2 3"/>'
+                + (f'<text x="{fmt_coord(fr.px(float(v)) - 4)}" y="{fmt_coord(y0 + 12)}" text-anchor="end" '
+                   if fr.px(float(v)) > fr.left + 0.75 * fr.w else
+                   f'<text x="{fmt_coord(fr.px(float(v)) + 4)}" y="{fmt_coord(y0 + 12)}" ')
+                + f'fill="{OKABE_ITO["blue"]}" font-size="11">{_e(label)}</text></g>'
+            )
+
     # lines
     for ln in plot.lines:
         dash = f' stroke-dasharray="{ln.dash}"' if ln.dash else ""
@@ -543,10 +560,17 @@ def render(plot: Plot) -> str:
         X, Y = fr.px(xa), fr.py(yb)
         W, H = max(fr.px(xb) - X, 1.0), max(fr.py(ya) - Y, 1.0)
         o.append(
-            f'<rect class="box" x="{fmt_coord(X)}" y="{fmt_coord(Y)}" width="{fmt_coord(W)}" '
+            f'<rect class="{_e(bx.cls)}" x="{fmt_coord(X)}" y="{fmt_coord(Y)}" width="{fmt_coord(W)}" '
             f'height="{fmt_coord(H)}" fill="{bx.color}" fill-opacity="{bx.opacity:.2f}" '
             f'stroke="{bx.color}" stroke-width="{bx.width:.1f}"/>'
         )
+        if bx.text:
+            above, below = Y - 5, Y + H + 13
+            ty = below if (bx.text_below and below < fr.top + fr.h) or above <= fr.top + 10 else above
+            o.append(
+                f'<text x="{fmt_coord(X + W / 2)}" y="{fmt_coord(ty)}" text-anchor="middle" '
+                f'fill="{TEXT}" font-size="11" font-weight="600">{_e(bx.text)}</text>'
+            )
 
     # points
     for p in plot.points:
@@ -686,6 +710,8 @@ def edz_plot(
     x_label: str = "time relative to reference time in s",
     x_desc: str = "time relative to the reference time",
     x_unit: str = "s",
+    mvws: Sequence[dict] | None = None,
+    split: Number = None,
 ) -> str:
     """The experimental data zone of one signal with the averaged simulation, as SVG.
 
@@ -696,6 +722,10 @@ def edz_plot(
 
     `detail=True` draws the same layers zoomed onto the metric validity window and the
     simulation's extremum (no legend); it needs a complete `mvw`, otherwise "" is returned.
+
+    `mvws` (the lane change) are several windows, each {"extremum": k, "t", "value",
+    "simulation"}: drawn as boxes of class "box mvw" tagged "E<k>", with the simulation's
+    extrema as diamonds; `split` draws a labelled dash-dot line at the split between the halves.
     """
     k = float(display_scale) if _finite(display_scale) else 1.0
     unit = pretty_unit(display_unit)
@@ -773,6 +803,50 @@ def edz_plot(
                 f"Simulation {metric} at {fmt_tick(ms['t'], 3)} s, {fmt_tick(ms['value'] * k, 3)} {unit}."
             )
 
+    sim_t: list[float] = []
+    sim_v: list[float] = []
+    for box in mvws or []:
+        if not isinstance(box, dict):
+            continue
+        mt, mv = box.get("t") or {}, box.get("value") or {}
+        tag = f"E{box.get('extremum')}" if box.get("extremum") is not None else "MVW"
+        vals = [mt.get("lower"), mt.get("upper"), mv.get("lower"), mv.get("upper")]
+        if all(_finite(v) for v in vals):
+            boxes.append(
+                Box(
+                    "MVW (extremum time × value CI)" if not any(b.cls == "box mvw" for b in boxes) else "",
+                    float(mt["lower"]),
+                    float(mt["upper"]),
+                    float(mv["lower"]) * k,
+                    float(mv["upper"]) * k,
+                    OKABE_ITO["bluish_green"],
+                    opacity=0.25,
+                    cls="box mvw",
+                    text=tag,
+                    text_below=_finite(mv.get("mean")) and float(mv["mean"]) < 0,
+                )
+            )
+            notes.append(
+                f"Metric validity window of extremum {box.get('extremum')}: time {fmt_tick(mt['lower'], 3)} to "
+                f"{fmt_tick(mt['upper'], 3)} s, value {fmt_tick(mv['lower'] * k, 3)} to "
+                f"{fmt_tick(mv['upper'] * k, 3)} {unit}."
+            )
+        ms = box.get("simulation") or {}
+        if _finite(ms.get("t")) and _finite(ms.get("value")):
+            sim_t.append(float(ms["t"]))
+            sim_v.append(float(ms["value"]) * k)
+            notes.append(
+                f"Simulation extremum {box.get('extremum')} at {fmt_tick(ms['t'], 3)} s, "
+                f"{fmt_tick(ms['value'] * k, 3)} {unit}."
+            )
+    if sim_t:
+        points.append(Points("simulation extrema", sim_t, sim_v, color=OKABE_ITO["vermillion"],
+                             shape="diamond", size=4.0))
+    vmarks: list[tuple[float, str]] = []
+    if _finite(split):
+        vmarks.append((float(split), f"split {fmt_tick(float(split), 2)} s"))  # type: ignore[arg-type]
+        notes.append(f"The halves are split at {fmt_tick(float(split), 2)} s.")  # type: ignore[arg-type]
+
     if has_sim and has_band:
         w = allowance_width if has_allow else 0.0
         lo = _widen(lower, w, -1.0)  # type: ignore[arg-type]
@@ -797,6 +871,10 @@ def edz_plot(
             notes.append(f"The simulation stays inside the band at all {exc.samples} evaluated samples.")
 
     xlim = ylim = None
+    if vmarks and not detail:  # widen the axis so that a split just outside the grid is shown
+        ts = [float(v) for v in t if _finite(v)]
+        if ts:
+            xlim = (min(ts[0], ts[-1], vmarks[0][0]), max(ts[0], ts[-1], vmarks[0][0]))
     if detail:
         win = mvw_limits(mvw, k)
         if win is None:
@@ -824,6 +902,7 @@ def edz_plot(
         boxes=boxes,
         points=points,
         vlines=[0.0],
+        vmarks=vmarks,
         width=width,
         height=height,
         xlim=xlim,
