@@ -16,7 +16,10 @@ from pathlib import Path
 import numpy as np
 from synthetic_project import fill, write_project
 
-TRUE = {"K": 0.2, "delay": 0.12, "gain": 1.0}
+TRUE = {"K": 0.2, "delay": 0.12, "gain": 1.0, "delay2": 0.12, "t_switch": 1.0e9}
+# s: in every run of write_runs() after the response to wave 1 (the wave ends by 4.62 s, its
+# response by 4.74 s) and before that to wave 2 (from 4.99 s + delay)
+SWITCH = 4.90
 VX = 16.7  # m/s (60 km/h)
 DT = 0.01
 
@@ -26,7 +29,11 @@ import numpy as np
 
 def simulate(t, inputs, parameters):
     K = parameters["K"] * parameters["gain"]
-    u = np.interp(t - parameters["delay"], t, inputs["swa"], left=inputs["swa"][0])
+    swa = inputs["swa"]
+    u = np.interp(t - parameters["delay"], t, swa, left=swa[0])
+    # optional: another delay from t_switch on (in the steady middle of every run)
+    u2 = np.interp(t - parameters["delay2"], t, swa, left=swa[0])
+    u = np.where(t < parameters["t_switch"], u, u2)
     r = K * u
     return {"r": r, "ay": inputs["vx"] * r}
 '''

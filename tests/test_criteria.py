@@ -19,17 +19,38 @@ ABS = Allowance("absolute", 0.05, "0.05 s")
 def test_average_of_metrics_matches_scipy_interval_plus_allowance():
     exp = np.array([0.281, 0.275, 0.290, 0.284, 0.279, 0.286, 0.288, 0.277, 0.283, 0.282])
     lo, hi = stats.t.interval(0.95, exp.size - 1, loc=exp.mean(), scale=stats.sem(exp))
-    width = 0.05 * exp.mean()
-    inside = crit.average_of_metrics(exp, [hi + 0.9 * width] * 10, PCT5, "steady_state_gain", 0.95)
+    # a percentage widens each bound by that share of the bound itself (seed 4.5.1, table 4.18)
+    w_hi, w_lo = 0.05 * hi, 0.05 * lo
+    inside = crit.average_of_metrics(exp, [hi + 0.9 * w_hi] * 10, PCT5, "steady_state_gain", 0.95)
     assert inside.verdict == crit.PASS
     assert inside.experiment["lower"] == pytest.approx(lo, rel=1e-12)
     assert inside.experiment["upper"] == pytest.approx(hi, rel=1e-12)
-    assert inside.bounds["upper"] == pytest.approx(hi + width, rel=1e-12)
-    assert inside.bounds["lower"] == pytest.approx(lo - width, rel=1e-12)
-    outside = crit.average_of_metrics(exp, [hi + 1.1 * width] * 10, PCT5, "steady_state_gain", 0.95)
+    assert inside.bounds["upper"] == pytest.approx(hi + w_hi, rel=1e-12)
+    assert inside.bounds["lower"] == pytest.approx(lo - w_lo, rel=1e-12)
+    assert inside.allowance == {"text": "5 %", "width": pytest.approx(w_hi), "lower_width": pytest.approx(w_lo),
+                                "upper_width": pytest.approx(w_hi)}
+    outside = crit.average_of_metrics(exp, [hi + 1.1 * w_hi] * 10, PCT5, "steady_state_gain", 0.95)
     assert outside.verdict == crit.FAIL
     assert "above the upper bound" in outside.message
-    assert outside.error["percent"] == pytest.approx(100 * (hi + 1.1 * width - exp.mean()) / exp.mean())
+    assert outside.error["percent"] == pytest.approx(100 * (hi + 1.1 * w_hi - exp.mean()) / exp.mean())
+
+
+def test_seed_table_4_18_third_extremum_fails_and_the_others_pass():
+    """Seed table 4.18 (lateral acceleration extrema, g): mean, CI bounds and simulation as
+    printed; runs with exactly that mean and interval. With 5 % of each bound the third
+    extremum fails (0.95 x 0.897 = 0.852 > 0.851), as the seed says; 5 % of the mean would pass
+    it (0.897 - 0.048 = 0.849)."""
+    n = 6
+    t = stats.t.ppf(0.975, n - 1)
+    table = [(-0.774, -0.831, -0.717, -0.804, crit.PASS), (0.777, 0.703, 0.85, 0.817, crit.PASS),
+             (0.969, 0.897, 1.041, 0.851, crit.FAIL), (-0.832, -0.895, -0.768, -0.825, crit.PASS)]
+    for mean, b1, b2, sim, verdict in table:
+        half = abs(b2 - b1) / 2
+        base = np.array([-1.0, 1.0, -1.0, 1.0, -1.0, 1.0])
+        runs = mean + base * half / t * np.sqrt(n) / np.std(base, ddof=1)
+        result = crit.average_of_metrics(runs, [sim] * n, PCT5, "extremum_value", 0.95)
+        assert result.experiment["lower"] == pytest.approx(min(b1, b2), abs=1e-3)  # printed to 3 digits
+        assert result.verdict == verdict, (mean, result.bounds)
 
 
 def test_overshoot_percentage_works_on_the_part_above_one():

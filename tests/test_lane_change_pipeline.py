@@ -86,10 +86,13 @@ def test_true_model_passes_and_gives_back_the_constructed_metrics(tmp_path, runs
     assert avg["lag_2"] == pytest.approx(DELAY, abs=DT / 50)
     mean_times = np.mean([_true_times(tr) for tr in truth], axis=0)
     assert [avg[f"extremum_time_{k}"] for k in range(1, 5)] == pytest.approx(list(mean_times), abs=2 * DT)
-    # validity range: every extremum passed, so the largest measured magnitude
+    # validity range: every extremum passed, so the largest simulated magnitude, that of the
+    # averaged simulation (metrics of the average) as in the seed's tables 4.20/4.21
     vr = m["validity_range"]["yaw_rate"]
     assert vr["failed"] == [] and [e["extremum"] for e in vr["passed"]] == list(EXTREMA)
     assert vr["up_to"] == pytest.approx(max(abs(e["magnitude"]) for e in vr["passed"]))
+    k = vr["extremum"][-1]
+    assert vr["up_to"] == pytest.approx(abs(avg[f"extremum_value_{k}"]))
     assert vr["up_to"] == pytest.approx(K * np.mean([tr["a2"] for tr in truth]), rel=0.02)
 
 
@@ -115,16 +118,31 @@ def test_series_and_mvw_boxes_per_half(tmp_path, runs):
         assert b["t"]["lower"] <= b["t"]["mean"] <= b["t"]["upper"]
         assert b["value"]["lower"] <= b["value"]["mean"] <= b["value"]["upper"]
         assert b["n"] == 6
+    # widened by the criteria's average-of-metrics allowances (C-TIME 0.05 s, C-VALUE 5 % of
+    # each bound) into the accepted window
+    for b in boxes:
+        acc = b["accepted"]
+        assert acc["t"]["lower"] == pytest.approx(b["t"]["lower"] - 0.05)
+        assert acc["t"]["upper"] == pytest.approx(b["t"]["upper"] + 0.05)
+        assert acc["value"]["lower"] == pytest.approx(b["value"]["lower"] - 0.05 * abs(b["value"]["lower"]))
+        assert acc["value"]["upper"] == pytest.approx(b["value"]["upper"] + 0.05 * abs(b["value"]["upper"]))
     # the box of extremum 1 holds the per-run extremum times around their mean
     times = [r["metrics"]["experiment"]["yaw_rate"]["extremum_time_1"] for r in m["runs"]]
     assert boxes[0]["t"]["mean"] == pytest.approx(np.mean(times))
 
 
 def test_wrong_gain_fails_the_values_and_keeps_the_timing(tmp_path, runs):
-    m, checks = _maneuver(tmp_path, runs, model_params={"gain": 1.08})
+    # 10 % too much gain: beyond the runs' scatter (about +-3 %) plus 5 % of the bound
+    m, checks = _maneuver(tmp_path, runs, model_params={"gain": 1.10})
     for node, c in checks.items():
         expected = "FAIL" if "::C-VALUE::" in node else "PASS"
         assert c["verdict"] == expected, (node, c["message"])
+    # the message speaks the tables' display unit: deg/s for the yaw rate, m/s^2 for ay
+    c = checks["DLC::C-VALUE::yaw_rate::metrics_of_average[extremum3]"]
+    k = 180.0 / np.pi
+    assert c["message"] == (f"simulation {c['simulation']['value'] * k:.6g} deg/s is above the upper "
+                            f"bound {c['bounds']['upper'] * k:.6g} deg/s")
+    assert " m/s^2 is " in checks["DLC::C-VALUE::lateral_acceleration::metrics_of_average[extremum3]"]["message"]
     vr = m["validity_range"]["yaw_rate"]
     assert vr["up_to"] is None and vr["passed"] == []
     assert [e["extremum"] for e in vr["failed"]] == list(EXTREMA)
@@ -159,6 +177,8 @@ def test_edz_is_judged_per_half_only_when_asked(tmp_path, runs):
 def test_one_interval_and_averaged_input_paths(tmp_path, runs):
     two, _ = _maneuver(tmp_path / "two", runs)
     one, checks_one = _maneuver(tmp_path / "one", runs, analysis="analysis: {path: one-interval}\n")
+    # fig. 4.29: the averaged signals are assessed, there is no average of metrics
+    assert {c["comparison"] for c in checks_one.values()} == {"metrics_of_average"}
     assert {c["verdict"] for c in checks_one.values()} == {"PASS"}
     # per-run metrics do not depend on the path; the averages of the second half do
     assert one["runs"][0]["metrics"] == two["runs"][0]["metrics"]
@@ -166,6 +186,13 @@ def test_one_interval_and_averaged_input_paths(tmp_path, runs):
     a2 = two["average"]["experiment"]["yaw_rate"]
     assert a1["extremum_value_1"] == pytest.approx(a2["extremum_value_1"], rel=1e-9)
     assert abs(a1["extremum_value_3"]) < abs(a2["extremum_value_3"])  # smeared (fig. 4.31)
+    # the one-interval average is split at the mean split: the halves meet, nothing is left out
+    h1, h2 = one["series"]["halves"]
+    ref2 = np.mean([r["points"]["references"][1] - r["points"]["references"][0] for r in one["runs"]])
+    assert h2["t"][0] + ref2 - h1["t"][-1] == pytest.approx(0.0, abs=DT + 1e-9)
+    # extremum times of the average from the second reference point, like the runs'
+    times_3 = [r["metrics"]["experiment"]["yaw_rate"]["extremum_time_3"] for r in one["runs"]]
+    assert a1["extremum_time_3"] == pytest.approx(np.mean(times_3), abs=0.1)
     # the MVW of extremum 3 on the one-interval axis: same centre, wider (the middles differ)
     b1, b2 = one["mvw"]["yaw_rate"][2]["t"], two["mvw"]["yaw_rate"][2]["t"]
     assert b1["mean"] == pytest.approx(b2["mean"], abs=1e-9)
@@ -198,6 +225,9 @@ def test_interval_comparison_of_table_4_11(tmp_path, runs):
     _, truth = runs
     a2 = np.mean([tr["a2"] for tr in truth])
     assert two["extremum_3"]["value"] == pytest.approx(a2, rel=0.02)
+    # times from the second reference point: C is T2/6 after the 50 % point of method (a)
+    assert two["extremum_3"]["t"] == pytest.approx(np.mean([1 / (6 * tr["f2"]) for tr in truth]), abs=2 * DT)
+    assert two["extremum_4"]["t"] == pytest.approx(np.mean([2 / (3 * tr["f2"]) for tr in truth]), abs=2 * DT)
     assert one["extremum_3"]["value"] < two["extremum_3"]["value"]
     assert one["extremum_4"]["value"] > two["extremum_4"]["value"]  # negative, smaller magnitude
     plain, _ = _maneuver(tmp_path / "plain", runs)
@@ -245,6 +275,51 @@ def test_moving_the_second_wave_moves_only_the_second_half(tmp_path, runs):
             tol = DT / 2 if src == "experiment" else DT / 10
             for key in ("extremum_time_3", "extremum_time_4", "lag_2", "lag_1"):
                 assert m1[key] == pytest.approx(m0[key], abs=tol), key
+
+
+def test_a_slower_second_half_fails_only_the_second_half_lags(tmp_path, runs):
+    """The model's delay grows by 0.08 s from the steady middle on: lag_2 moves, lag_1 not
+    (the half lags take each half's steering; a window bug would mix them)."""
+    _, truth = runs
+    assert all(tr["t1"] + 1 / tr["f1"] + DELAY < slc.SWITCH < tr["t2"] + DELAY for tr in truth)
+    m, checks = _maneuver(tmp_path, runs, model_params={"delay2": DELAY + 0.08, "t_switch": slc.SWITCH})
+    for node, c in checks.items():
+        if "::C-LAG::" in node:
+            assert c["verdict"] == ("FAIL" if node.endswith("[half2]") else "PASS"), (node, c["message"])
+    for run in m["runs"]:
+        sim = run["metrics"]["simulation"]["yaw_rate"]
+        assert sim["lag_1"] == pytest.approx(DELAY, abs=DT / 50)
+        assert sim["lag_2"] == pytest.approx(DELAY + 0.08, abs=DT / 50)
+        assert sim["lag_ratio"] == pytest.approx((DELAY + 0.08) / DELAY, rel=0.01)
+    avg = m["average"]["simulation"]["yaw_rate"]
+    assert (avg["lag_1"], avg["lag_2"]) == (pytest.approx(DELAY, abs=DT / 50),
+                                            pytest.approx(DELAY + 0.08, abs=DT / 50))
+
+
+def test_entry_levels_are_taken_off(tmp_path, runs):
+    """A steering offset of 3 deg (and the outputs it gives, the model's too): lags, times and
+    peak ratios stay, the extremum values move by the offset's response (they are signed values)."""
+    folder, _ = runs
+    shifted = tmp_path / "offset"
+    shifted.mkdir()
+    off = np.deg2rad(3.0)
+    for p in sorted(folder.glob("run*.csv")):
+        d = np.loadtxt(p, delimiter=",", skiprows=1)
+        d[:, 1] += 3.0
+        d[:, 2] += K * off
+        d[:, 3] += slc.VX * K * off
+        np.savetxt(shifted / p.name, d, delimiter=",", header="t,swa,r,ay,vx", comments="", fmt="%.8g")
+    base, _ = _maneuver(tmp_path / "a", runs)
+    moved, _ = _maneuver(tmp_path / "b", (shifted, None))
+    for r0, r1 in zip(base["runs"], moved["runs"]):
+        assert r1["points"]["entry_level"] == pytest.approx(r0["points"]["entry_level"] + off, abs=1e-6)
+        for src in ("experiment", "simulation"):
+            m0, m1 = r0["metrics"][src]["yaw_rate"], r1["metrics"][src]["yaw_rate"]
+            for key in ("lag", "lag_1", "lag_2", "peak_ratio_1", "peak_ratio_2"):
+                assert m1[key] == pytest.approx(m0[key], rel=1e-4, abs=DT / 100), (src, key)
+            for k in range(1, 5):
+                assert m1[f"extremum_time_{k}"] == pytest.approx(m0[f"extremum_time_{k}"], abs=DT / 10)
+                assert m1[f"extremum_value_{k}"] == pytest.approx(m0[f"extremum_value_{k}"] + K * off, abs=1e-4)
 
 
 # -- bad runs: one message naming the run ------------------------------------------------
@@ -302,6 +377,42 @@ def test_mirrored_run_cannot_be_averaged(tmp_path, runs):
     assert "run03" in m["error"] and "cannot be averaged" in m["error"]
 
 
+def test_a_sign_convention_mismatch_is_an_error_not_a_fail(tmp_path, runs):
+    """The measured yaw rate negated (another axis convention): its checks cannot be judged;
+    one message says why; the lateral acceleration is judged as before."""
+    folder, _ = runs
+    flipped = tmp_path / "flipped"
+    flipped.mkdir()
+    for p in sorted(folder.glob("run*.csv")):
+        d = np.loadtxt(p, delimiter=",", skiprows=1)
+        d[:, 2] *= -1.0
+        np.savetxt(flipped / p.name, d, delimiter=",", header="t,swa,r,ay,vx", comments="", fmt="%.8g")
+    m, checks = _maneuver(tmp_path, (flipped, None))
+    assert m["error"] is None
+    for node, c in checks.items():
+        if "::yaw_rate::" in node:
+            assert c["verdict"] == "ERROR", node
+            assert c["message"].startswith("the measured and the simulated yaw_rate have opposite signs")
+        else:
+            assert c["verdict"] == "PASS", (node, c["message"])
+
+
+def test_every_bad_run_is_named_at_once(tmp_path, runs):
+    folder, truth = runs
+    bad = tmp_path / "bad2"
+    bad.mkdir()
+    for i, p in enumerate(sorted(folder.glob("run*.csv"))):
+        d = np.loadtxt(p, delimiter=",", skiprows=1)
+        if i in (1, 4):  # run02 and run05 stop before the second lane change ends
+            d = d[d[:, 0] <= truth[i]["extrema_t"][3] + 0.1]
+        np.savetxt(bad / p.name, d, delimiter=",", header="t,swa,r,ay,vx", comments="", fmt="%.8g")
+    spec = slc.make_project(tmp_path / "p", runs_from=bad)
+    m = validate(load_spec(spec))["maneuvers"][0]
+    assert m["error"].startswith("error: maneuver DLC: 2 of 6 runs cannot be analysed:")
+    assert "run run02" in m["error"] and "run run05" in m["error"]
+    assert m["error"].count("ends before the exit") == 2
+
+
 # -- settings ---------------------------------------------------------------------------
 
 
@@ -322,15 +433,17 @@ def test_bad_settings_name_the_key(tmp_path, runs, analysis, key, text):
     assert problems[0].location.line is not None
 
 
-def test_averaged_input_refuses_average_of_metrics(tmp_path, runs):
+@pytest.mark.parametrize("path", ["averaged-input", "one-interval"])
+def test_averages_only_paths_refuse_average_of_metrics(tmp_path, runs, path):
     folder, _ = runs
     criteria = slc.CRITERIA.replace("    allowance: 0.05 s\n",
                                     "    allowance: 0.05 s\n    compare: [average_of_metrics]\n", 1)
     spec = slc.make_project(tmp_path / "p", runs_from=folder, criteria=criteria,
-                            analysis="analysis: {path: averaged-input}\n")
+                            analysis=f"analysis: {{path: {path}}}\n")
     problems = [p for p in check_spec(spec) if p.severity == "error"]
     assert len(problems) == 1
-    assert "average_of_metrics needs one simulation per run" in problems[0].message
+    assert "average_of_metrics compares per-run metrics" in problems[0].message
+    assert f"analysis.path: {path}" in problems[0].message
     assert "metrics_of_average" in problems[0].hint
 
 

@@ -50,7 +50,7 @@ def test_wrong_model_fails_with_the_seed_table(pytester):
         "*Average of experimental metrics*",
         "*Upper bound (95 % CI, n = 5)*",
         "*Lower bound (95 % CI, n = 5)*",
-        "*Allowance*5 % = ±*",
+        "*Allowance*5 % = -* / +*",  # 5 % of each bound
         "*Accepted range*…*",
         "*Average of simulation metrics*",
         "*Error percentage*%",

@@ -303,8 +303,10 @@ def test_validity_statement_of_the_wrong_model(doc, tree):
         assert v["up_to"] is None and v["failed"]  # 8 % too much gain: every extremum fails
     assert "no extremum passes its value checks" in text
     assert "extrema failing: extremum 1" in text
-    mag = vr["yaw_rate"]["failed"][2]["magnitude"]
-    assert f"extremum 3 (|value| {report_html.fmt_num(mag, 180.0 / math.pi)} deg/s)" in text
+    e3 = vr["yaw_rate"]["failed"][2]
+    k = 180.0 / math.pi
+    assert (f"extremum 3 (simulated |value| {report_html.fmt_num(e3['magnitude'], k)} deg/s, "
+            f"measured {report_html.fmt_num(e3['experiment'], k)} deg/s)") in text
     # near the top of the maneuver section: before the runs and the tables
     page_text = visible_text(tree)
     assert page_text.index("Conditional validity range") < page_text.index("Metric tables")

@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -59,7 +60,7 @@ def _run(args) -> int:
     s = doc["summary"]
     print(f"{s['checks']} checks: {s['passed']} not invalid (PASS), {s['failed']} invalid (FAIL), "
           f"{s['errors']} not evaluated (ERROR) in {time.perf_counter() - start:.1f} s")
-    print(f"results JSON: {json_path}")
+    print(f"results JSON: {json_path.resolve()}")
     print(f"HTML report:  {html_path.resolve()}")
     if s["errors"] or any(w.severity == "error" for w in spec.warnings):
         return 2  # checks not evaluated, or requirements not covered
@@ -97,6 +98,11 @@ def main(argv: list[str] | None = None) -> int:
     except VdspecError as exc:
         print(exc, file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # the reader went away (`vdspec run ... | head`); the files are written, nothing to say
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
 
 
 if __name__ == "__main__":

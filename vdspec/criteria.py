@@ -48,22 +48,50 @@ def allowance_width(allowance: Allowance | None, reference: float, metric: str) 
     return allowance.width(reference)
 
 
+def interval_allowance(allowance: Allowance | None, mean: float, lower: float, upper: float,
+                       metric: str) -> tuple[float, float]:
+    """Widths the allowance adds below ``lower`` and above ``upper`` of an experimental interval
+    (average of metrics). A percentage is taken of each bound ("a 5 % error interval is added to
+    the top of the 95 % confidence bands", seed 4.5.1; of the seed's tables only this reading
+    gives table 4.18's FAIL of the third extremum: 0.95 x 0.897 g = 0.852 g > 0.851 g, while 5 %
+    of the mean would accept it). For the overshoot ratio the percentage is of the mean's part
+    above 1 (seed 4.3.2); an absolute allowance is the same on both sides."""
+    if allowance is None:
+        return 0.0, 0.0
+    if allowance.kind == "any_of":
+        parts = [interval_allowance(p, mean, lower, upper, metric) for p in allowance.parts]
+        return max(p[0] for p in parts), max(p[1] for p in parts)
+    if allowance.kind == "percent" and metric != "overshoot_ratio":
+        return allowance.width(lower), allowance.width(upper)
+    w = allowance_width(allowance, mean, metric)
+    return w, w
+
+
 def _errors(sim: float, exp: float) -> dict:
     absolute = abs(sim - exp)
     percent = 100.0 * absolute / abs(exp) if exp != 0 else None
     return {"absolute": absolute, "percent": percent}
 
 
-def _outside_message(sim: float, lower: float, upper: float) -> str:
+def _outside_message(sim: float, lower: float, upper: float, display: tuple[float, str] = (1.0, "")) -> str:
+    """Where the simulation lies, in the display unit ``display = (scale, unit)`` of the tables."""
+    k, unit = display
+    u = f" {unit}" if unit else ""
     if sim > upper:
-        return f"simulation {sim:.6g} is above the upper bound {upper:.6g}"
+        return f"simulation {sim * k:.6g}{u} is above the upper bound {upper * k:.6g}{u}"
     if sim < lower:
-        return f"simulation {sim:.6g} is below the lower bound {lower:.6g}"
+        return f"simulation {sim * k:.6g}{u} is below the lower bound {lower * k:.6g}{u}"
     return ""
 
 
-def _allowance_doc(allowance: Allowance | None, width: float) -> dict | None:
-    return None if allowance is None else {"text": allowance.text, "width": width}
+def _allowance_doc(allowance: Allowance | None, width: float,
+                   widths: tuple[float, float] | None = None) -> dict | None:
+    """``width``: the larger width added; ``lower_width``/``upper_width``: the widths added below
+    the lower and above the upper bound (they differ for a percentage of an interval's bounds)."""
+    if allowance is None:
+        return None
+    lo, hi = widths if widths is not None else (width, width)
+    return {"text": allowance.text, "width": max(lo, hi), "lower_width": lo, "upper_width": hi}
 
 
 @dataclass(frozen=True)
@@ -97,7 +125,7 @@ def _error_comparison(message: str, experiment: dict | None = None, sim: dict | 
 
 
 def average_of_metrics(exp_values, sim_values, allowance: Allowance | None, metric: str,
-                       confidence: float) -> Comparison:
+                       confidence: float, display: tuple[float, str] = (1.0, "")) -> Comparison:
     """Seed tables 4.3/4.5/4.7/4.9: simulation mean inside the experimental CI +- allowance.
 
     `exp_values` and `sim_values` are per run, in the same order. Runs where the experiment has
@@ -119,8 +147,8 @@ def average_of_metrics(exp_values, sim_values, allowance: Allowance | None, metr
     except AnalysisError as exc:
         return _error_comparison(exc.message)
     experiment = {"value": ci.mean, "lower": ci.lower, "upper": ci.upper, "n": int(ci.n), "std": ci.std}
-    width = allowance_width(allowance, ci.mean, metric)
-    lower, upper = ci.lower - width, ci.upper + width
+    widths = interval_allowance(allowance, ci.mean, ci.lower, ci.upper, metric)
+    lower, upper = ci.lower - widths[0], ci.upper + widths[1]
     bounds = {"lower": lower, "upper": upper}
     paired = np.isfinite(exp_all)
     sim = sim_all[paired & np.isfinite(sim_all)]
@@ -128,17 +156,17 @@ def average_of_metrics(exp_values, sim_values, allowance: Allowance | None, metr
     sim_doc = {"value": float(np.mean(sim)) if sim.size else None, "n": int(sim.size)}
     errors = _errors(sim_doc["value"], ci.mean) if sim.size else None
     if missing:
-        return Comparison(experiment, _allowance_doc(allowance, width), bounds, sim_doc, errors, FAIL,
+        return Comparison(experiment, _allowance_doc(allowance, max(widths), widths), bounds, sim_doc, errors, FAIL,
                           f"the simulation has no {metric} in {missing} of the {exp.size} runs whose "
                           f"experiment has one{note}")
     sim_mean = sim_doc["value"]
     ok = lower <= sim_mean <= upper
-    return Comparison(experiment, _allowance_doc(allowance, width), bounds, sim_doc, errors,
-                      PASS if ok else FAIL, (_outside_message(sim_mean, lower, upper) + note).strip())
+    return Comparison(experiment, _allowance_doc(allowance, max(widths), widths), bounds, sim_doc, errors,
+                      PASS if ok else FAIL, (_outside_message(sim_mean, lower, upper, display) + note).strip())
 
 
 def metrics_of_average(exp_value: float, sim_value: float, allowance: Allowance | None,
-                       metric: str) -> Comparison:
+                       metric: str, display: tuple[float, str] = (1.0, "")) -> Comparison:
     """Seed tables 4.4/4.6/4.8/4.10: metric of the averaged simulation within allowance."""
     if exp_value is None or not math.isfinite(exp_value):
         return _error_comparison(f"{metric} is undefined for the averaged experimental signal",
@@ -153,18 +181,19 @@ def metrics_of_average(exp_value: float, sim_value: float, allowance: Allowance 
     ok = lower <= sim_value <= upper
     return Comparison(experiment, _allowance_doc(allowance, width), bounds, {"value": sim_value, "n": None},
                       _errors(sim_value, exp_value), PASS if ok else FAIL,
-                      _outside_message(sim_value, lower, upper))
+                      _outside_message(sim_value, lower, upper, display))
 
 
 def compare(comparison: str, values: dict, allowance: Allowance | None, metric: str,
-            confidence: float) -> Comparison:
+            confidence: float, display: tuple[float, str] = (1.0, "")) -> Comparison:
     """One check of a metric: `values` holds the per-run values ("runs": {"experiment": [...],
-    "simulation": [...]}) and those of the averaged signals ("average": {...})."""
+    "simulation": [...]}) and those of the averaged signals ("average": {...}); ``display`` =
+    (scale, unit) of the numbers in the message (the numbers of the check stay SI)."""
     if comparison == "average_of_metrics":
         return average_of_metrics(values["runs"]["experiment"], values["runs"]["simulation"],
-                                  allowance, metric, confidence)
+                                  allowance, metric, confidence, display)
     return metrics_of_average(values["average"]["experiment"], values["average"]["simulation"],
-                              allowance, metric)
+                              allowance, metric, display)
 
 
 def _num(v):

@@ -258,6 +258,14 @@ def _fmt(v, scale: float = 1.0) -> str:
     return f"{v * scale:.4g}"
 
 
+def _widths(allowance: dict) -> str:
+    """"±w", or "-a / +b" where a percentage of the interval's bounds widens them unequally."""
+    lo, hi = allowance.get("lower_width"), allowance.get("upper_width")
+    if lo is not None and hi is not None and abs(lo - hi) > 1e-12 * max(abs(lo), abs(hi)):
+        return f"-{_fmt(lo)} / +{_fmt(hi)}"
+    return f"±{_fmt(allowance['width'])}"
+
+
 def format_check(check: dict, doc: dict) -> str:
     """A failed check in the layout of the seed's tables 4.3-4.10."""
     verdict = check["verdict"]
@@ -301,7 +309,7 @@ def format_check(check: dict, doc: dict) -> str:
             level = f"{100 * doc['project']['confidence']:g} % CI, n = {exp.get('n')}"
             rows += [(f"Upper bound ({level})", _fmt(exp.get("upper"))),
                      (f"Lower bound ({level})", _fmt(exp.get("lower")))]
-        rows += [("Allowance", f"{allowance['text']} = ±{_fmt(allowance['width'])}" if allowance else "none"),
+        rows += [("Allowance", f"{allowance['text']} = {_widths(allowance)}" if allowance else "none"),
                  ("Accepted range", f"{_fmt(b.get('lower'))} … {_fmt(b.get('upper'))}"),
                  (sim_label, _fmt((check.get("simulation") or {}).get("value"))),
                  ("Error percentage", "—" if pct is None else f"{pct:.2f} %"),

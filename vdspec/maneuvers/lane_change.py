@@ -11,9 +11,10 @@ For every run (fig. 4.26):
    times and values of the four extrema (times from the reference point of their half), peak
    ratios per half and the ratios of both (`vdspec.metrics.lane_change`); the output's entry
    level is its mean over the steering's entry interval;
-4. averaged signals per half (fig. 4.27): ``two-intervals`` (default) aligns each half to its own
-   reference point, ``one-interval`` and ``averaged-input`` align the whole run to the first;
-   each run is cut at its own split, so the halves of the average are the averages of the halves;
+4. averaged signals per half (fig. 4.27): ``two-intervals`` (default) cuts every run at its split
+   and aligns each half to its own reference point; ``one-interval`` and ``averaged-input`` align
+   the whole runs at the first reference point and split the average at the mean split; only
+   ``two-intervals`` has per-run metrics to compare (fig. 4.30), the others assess the averages;
 5. checks (average of metrics / metrics of the average, per half or extremum), the EDZ of every
    half with the MVW box of every extremum (judged only when a criterion asks), and the
    conditional validity range: the largest magnitude among the extrema whose value checks pass.
@@ -30,7 +31,14 @@ from vdspec.data import Run
 from vdspec.errors import AnalysisError, VdspecError
 from vdspec.maneuvers import load_analysed_runs
 from vdspec.maneuvers.sine_sweep import _fail, _simulate
-from vdspec.maneuvers.step_steer import _filtered, _json_num, _metric_unit, _signal_doc, _span_mean
+from vdspec.maneuvers.step_steer import (
+    _filtered,
+    _json_num,
+    _metric_unit,
+    _signal_doc,
+    _span_mean,
+    message_display,
+)
 from vdspec.metrics import EXTREMA, HALVES, LANE_CHANGE_METRICS, lane_change_key
 from vdspec.metrics.lane_change import (
     cross_correlation_lag,
@@ -80,6 +88,24 @@ def prepare_run(run: Run, analysis: dict) -> RunPrep:
     return RunPrep(run, points, (float(refs[0]), float(refs[1])))
 
 
+def _prepare_all(maneuver: Maneuver, runs: list[Run], analysis: dict) -> list[RunPrep]:
+    """`prepare_run` of every run; the problems of all runs in one error (each names its run)."""
+    preps, problems = [], []
+    for r in runs:
+        try:
+            preps.append(prepare_run(r, analysis))
+        except AnalysisError as exc:
+            problems.append(exc)
+    if len(problems) == 1:
+        raise problems[0]
+    if problems:
+        hints = list(dict.fromkeys(p.hint for p in problems if p.hint))
+        raise AnalysisError(f"maneuver {maneuver.id}: {len(problems)} of {len(runs)} runs cannot be "
+                            "analysed:\n" + "\n".join(f"  {p.message}" for p in problems),
+                            hint="; ".join(hints) or None)
+    return preps
+
+
 def frames(preps: list[RunPrep], path: str) -> list[tuple[float, float]]:
     """Per run, the time each half is aligned at: its own reference point (two intervals) or
     the first reference point for both halves (one interval, averaged input; fig. 4.27)."""
@@ -117,19 +143,31 @@ def _aligned(records: list[tuple[np.ndarray, dict]], refs: list[float], grid: np
 
 
 def averages(preps: list[RunPrep], signals_of_run: list[dict], frame: list[tuple[float, float]],
-             dt: float) -> tuple[Averages, Averages]:
-    """Both halves' aligned matrices; ``signals_of_run[i]`` maps (source, signal) -> values."""
-    runs = [(p.run.t, sig, p.points.split, f) for p, sig, f in zip(preps, signals_of_run, frame)]
-    halves = align_two_intervals(runs, dt)
+             dt: float, cut_each_run: bool) -> tuple[Averages, Averages]:
+    """Both halves' aligned matrices; ``signals_of_run[i]`` maps (source, signal) -> values.
+
+    ``cut_each_run`` (two intervals, fig. 4.30: "splitting the data for each data set"): every
+    run is cut at its own split, each half aligned at its frame. Otherwise (one interval and
+    averaged input, figs. 4.28/4.29: the midpoint is defined after averaging) the whole runs are
+    aligned at the first reference point and the average is split at the mean split."""
+    if cut_each_run:
+        runs = [(p.run.t, sig, p.points.split, f) for p, sig, f in zip(preps, signals_of_run, frame)]
+        halves = align_two_intervals(runs, dt)
     out = []
     for h in (0, 1):
         refs = [f[h] for f in frame]
         full_grid = common_grid([(p.run.t, r) for p, r in zip(preps, refs)], dt)
         full = _aligned([(p.run.t, sig) for p, sig in zip(preps, signals_of_run)], refs, full_grid)
+        split = float(np.mean([p.points.split - r for p, r in zip(preps, refs)]))
+        if cut_each_run:
+            grid, part = halves[h].grid, halves[h].signals
+        else:
+            tol = 1e-9 * max(1.0, abs(split))
+            sel = full_grid <= split + tol if h == 0 else full_grid >= split - tol
+            grid, part = full_grid[sel], {k: v[:, sel] for k, v in full.items()}
         out.append(Averages(
-            full_grid=full_grid, full=full, grid=halves[h].grid, part=halves[h].signals,
-            reference=float(np.mean([p.refs[h] - r for p, r in zip(preps, refs)])),
-            split=float(np.mean([p.points.split - r for p, r in zip(preps, refs)]))))
+            full_grid=full_grid, full=full, grid=grid, part=part,
+            reference=float(np.mean([p.refs[h] - r for p, r in zip(preps, refs)])), split=split))
     return out[0], out[1]
 
 
@@ -194,7 +232,7 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
     path = analysis["path"]
     signals = sorted({s for c in maneuver.criteria for s in c.signals})
     runs = load_analysed_runs(maneuver, dt, [STEERING, *signals])
-    preps = [prepare_run(r, analysis) for r in runs]
+    preps = _prepare_all(maneuver, runs, analysis)
     _check_directions(maneuver, preps)
     frame = frames(preps, path)
     lowpass = analysis.get("lowpass")
@@ -225,7 +263,7 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
             if sim is not None:
                 sig[("simulation", s)] = np.asarray(sim[s], float)
         rows.append(sig)
-    h1, h2 = averages(preps, rows, frame, dt)
+    h1, h2 = averages(preps, rows, frame, dt, cut_each_run=path == "two-intervals")
     if path == "averaged-input":
         for h in (h1, h2):
             for s in signals:
@@ -250,12 +288,17 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
 
     halves = (h1, h2)
     series = [_half_series(h, signals, confidence) for h in halves]
-    mvws = {s: _mvw(preps, per_run, frame, halves, average, s, confidence) for s in signals}
+    mvws = {s: _mvw(preps, per_run, frame, halves, average, s, confidence, _mvw_allowances(maneuver, s))
+            for s in signals}
 
+    opposite = _opposite_signs(h1, signals)
     checks = []
     for c in maneuver.criteria:
         for s, comparison, part in c.checks():
-            checks.append(_check(c, s, comparison, part, per_run, average, halves, confidence))
+            check = _check(c, s, comparison, part, per_run, average, halves, confidence)
+            if s in opposite:  # the numbers stay for inspection; there is no verdict
+                check.update(verdict=crit.ERROR, message=opposite[s])
+            checks.append(check)
 
     doc = {
         "runs": [{
@@ -276,6 +319,29 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
     if analysis.get("compare_intervals"):
         doc["intervals"] = compare_intervals(preps, dt)
     return doc
+
+
+def _opposite_signs(h: Averages, signals: list[str]) -> dict[str, str]:
+    """Signals whose averaged measurement and simulation are anti-correlated over the whole
+    maneuver: a sign convention differs (e.g. ISO against SAE axes), and no metric can be
+    compared. Returns signal -> message."""
+    out = {}
+    for s in signals:
+        y = np.mean(h.full[("experiment", s)], axis=0)
+        z = np.mean(h.full[("simulation", s)], axis=0)
+        ok = np.isfinite(y) & np.isfinite(z)
+        if ok.sum() < 3:
+            continue
+        y, z = y[ok] - np.mean(y[ok]), z[ok] - np.mean(z[ok])
+        den = float(np.sqrt(np.dot(y, y) * np.dot(z, z)))
+        rho = float(np.dot(y, z) / den) if den > 0 else 0.0
+        if rho < -0.5:
+            out[s] = (f"the measured and the simulated {s} have opposite signs (correlation "
+                      f"{rho:.2f} over the maneuver): the channel and the model output follow "
+                      "different sign conventions (e.g. ISO 8855 against SAE J670 axes), so no "
+                      f"metric of {s} can be compared; convert the measurement or the model "
+                      "output to the other's convention")
+    return out
 
 
 def _points_doc(p: RunPrep) -> dict:
@@ -301,7 +367,8 @@ def _half_series(h: Averages, signals: list[str], confidence: float) -> dict:
     return out
 
 
-def _mvw(preps, per_run, frame, halves, average, signal: str, confidence: float) -> list:
+def _mvw(preps, per_run, frame, halves, average, signal: str, confidence: float,
+         allowances: dict) -> list:
     """Metric validity window of every extremum (seed 4.5.1, "Validity Criteria"): the CI box of
     the runs' extremum times (on the half's EDZ axis) and values, with the extremum of the
     averaged simulation; None where fewer than two runs have the extremum."""
@@ -320,15 +387,43 @@ def _mvw(preps, per_run, frame, halves, average, signal: str, confidence: float)
             continue
         box = mvw(found[ok, 0], found[ok, 1], confidence)
         sim = average["simulation"][signal]
-        boxes.append({
+        doc = {
             "extremum": k,
             "t": {"mean": box.t.mean, "lower": box.t.lower, "upper": box.t.upper},
             "value": {"mean": box.value.mean, "lower": box.value.lower, "upper": box.value.upper},
             "n": int(ok.sum()),
             "simulation": {"t": _json_num(sim[f"extremum_time_{k}"]),
                            "value": _json_num(sim[f"extremum_value_{k}"])},
-        })
+        }
+        accepted = _accepted(box, allowances)
+        if accepted is not None:
+            doc["accepted"] = accepted
+        boxes.append(doc)
     return boxes
+
+
+def _accepted(box, allowances: dict) -> dict | None:
+    """The MVW widened by the average-of-metrics allowances of the extremum time and value
+    criteria ("EDZ and MVW must both be expanded to introduce a subjective accuracy criteria",
+    seed 4.3.2); None without such a criterion."""
+    if not allowances:
+        return None
+    out = {}
+    for key, metric, ci in (("t", "extremum_time", box.t), ("value", "extremum_value", box.value)):
+        lo, hi = crit.interval_allowance(allowances.get(metric), ci.mean, ci.lower, ci.upper, metric)
+        out[key] = {"lower": ci.lower - lo, "upper": ci.upper + hi}
+    return out
+
+
+def _mvw_allowances(maneuver: Maneuver, signal: str) -> dict:
+    """metric -> average-of-metrics allowance of the first extremum time / value criterion of
+    the signal (the window is widened by them in the report)."""
+    out = {}
+    for c in maneuver.criteria:
+        if c.metric in ("extremum_time", "extremum_value") and signal in c.signals \
+                and "average_of_metrics" in c.compare and c.metric not in out:
+            out[c.metric] = c.allowance.get("average_of_metrics")
+    return out
 
 
 def _check(c: Criterion, signal: str, comparison: str, part: str | None, per_run, average,
@@ -356,14 +451,19 @@ def _check(c: Criterion, signal: str, comparison: str, part: str | None, per_run
     key = lane_change_key(c.metric, part)
     values = {"runs": {src: [m[src][signal].get(key, float("nan")) for m in per_run] for src in SOURCES},
               "average": {src: average[src][signal][key] for src in SOURCES}}
-    result = crit.compare(comparison, values, allowance, c.metric, confidence)
+    result = crit.compare(comparison, values, allowance, c.metric, confidence,
+                          message_display(c.metric, signal, LANE_CHANGE_METRICS))
     return {**head, **result.as_dict()}
 
 
 def validity_range(checks: list[dict], signals: list[str]) -> dict:
-    """Conditional validity (seed 4.5.2, "Discussion of the Results"): per output, the largest
-    magnitude among the extrema whose value checks all pass is the range in which the model is
-    not invalid; the extrema that fail are listed with their magnitudes."""
+    """Conditional validity (seed 4.5.2, "Discussion of the Results"): per output, the extrema
+    whose value checks all pass; the largest magnitude the *simulation* reached at one of them
+    is the range in which the model is not invalid. The seed's figures are those of the averaged
+    simulation in tables 4.20/4.21 ("up to 0.8 g", the fourth extremum's 0.817 g; "up to
+    0.47 rad/s", the first extremum's 0.471 rad/s), so the metrics-of-average check's simulated
+    value is used where there is one, else the average of the simulated runs. The failing
+    extrema are listed with their magnitudes; an extremum with an ERROR check is in neither list."""
     out = {}
     for s in signals:
         mine = [c for c in checks if c["signal"] == s and c["metric"] == "extremum_value"]
@@ -374,14 +474,13 @@ def validity_range(checks: list[dict], signals: list[str]) -> dict:
             by_part.setdefault(c["part"], []).append(c)
         passed, failed = [], []
         for part in EXTREMA:
-            cs = by_part.get(part)
+            cs = sorted(by_part.get(part, []), key=lambda c: c["comparison"] != "metrics_of_average")
             if not cs:
                 continue
-            values = [abs(c["experiment"]["value"]) for c in cs
-                      if c.get("experiment") and c["experiment"].get("value") is not None]
-            magnitude = max(values) if values else None
             verdicts = {c["verdict"] for c in cs}
-            entry = {"extremum": part, "magnitude": magnitude}
+            entry = {"extremum": part,
+                     "magnitude": _magnitude(cs, "simulation"),
+                     "experiment": _magnitude(cs, "experiment")}
             if verdicts == {"PASS"}:
                 passed.append(entry)
             elif "ERROR" not in verdicts:
@@ -394,6 +493,15 @@ def validity_range(checks: list[dict], signals: list[str]) -> dict:
     return out
 
 
+def _magnitude(checks: list[dict], source: str) -> float | None:
+    """|value| of the first of ``checks`` (metrics of average first) that has one."""
+    for c in checks:
+        v = (c.get(source) or {}).get("value")
+        if v is not None:
+            return abs(float(v))
+    return None
+
+
 def compare_intervals(preps: list[RunPrep], dt: float) -> dict:
     """One- against two-interval alignment of the steering (seed table 4.11, figs. 4.31/4.32):
     the averaged steering of the second half aligned at the first reference point and at its
@@ -401,7 +509,7 @@ def compare_intervals(preps: list[RunPrep], dt: float) -> dict:
     rows = [{("experiment", STEERING): p.run.signals[STEERING]} for p in preps]
     out = {}
     for name, path in (("one_interval", "one-interval"), ("two_intervals", "two-intervals")):
-        _, h2 = averages(preps, rows, frames(preps, path), dt)
+        _, h2 = averages(preps, rows, frames(preps, path), dt, cut_each_run=path == "two-intervals")
         u = h2.part[("experiment", STEERING)]
         mean = np.mean(u, axis=0)
         (t3, v3), (t4, v4) = portion_extrema(h2.grid, mean)
@@ -416,11 +524,13 @@ def _check_directions(maneuver: Maneuver, preps: list[RunPrep]) -> None:
     cancel the responses."""
     signs = [float(np.sign(p.points.extrema_value[0] - p.level)) for p in preps]
     majority = 1.0 if signs.count(1.0) >= signs.count(-1.0) else -1.0
-    odd = [p.run.name for p, sign in zip(preps, signs) if sign != majority]
+    odd = [p for p, sign in zip(preps, signs) if sign != majority]
     if odd:
         turn = {1.0: "positive", -1.0: "negative"}
+        which = ", ".join(f"{p.run.name} ({p.run.path}; E1 {np.degrees(p.points.extrema_value[0]):+.1f} deg "
+                          f"at {p.points.extrema_t[0]:.2f} s)" for p in odd)
         raise AnalysisError(
-            f"maneuver {maneuver.id}: runs {', '.join(odd)} start the lane change with a "
-            f"{turn[-majority]} steering-wheel angle while the others start it {turn[majority]}; "
+            f"maneuver {maneuver.id}: run{'s' if len(odd) > 1 else ''} {which} start the lane change "
+            f"with a {turn[-majority]} steering-wheel angle while the others start it {turn[majority]}; "
             "lane changes of different directions cannot be averaged",
             hint="put left and right lane changes into two maneuvers")

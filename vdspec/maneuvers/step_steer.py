@@ -300,8 +300,18 @@ def _check(c: Criterion, signal: str, comparison: str, values, grid, rows, avera
         part, _ = crit.edz_check(grid, rows[("experiment", signal)], averages[("simulation", signal)],
                                  allowance, c.exclude, confidence)
         return {**head, **part}
-    result = crit.compare(comparison, values[(c.id, signal)], allowance, c.metric, confidence)
+    result = crit.compare(comparison, values[(c.id, signal)], allowance, c.metric, confidence,
+                          message_display(c.metric, signal))
     return {**head, **result.as_dict()}
+
+
+def message_display(metric: str, signal: str, registry=METRICS) -> tuple[float, str]:
+    """(scale, unit) of a metric's numbers in failure messages: a value of the signal in its
+    display unit (deg/s for yaw rate, as the report's tables), anything else in its unit."""
+    if metric in registry and registry[metric].unit == "output":
+        _, display, scale = display_unit(signal)
+        return scale, display
+    return 1.0, _metric_unit(metric, signal, registry)
 
 
 def _metric_unit(metric: str, signal: str, registry=METRICS) -> str:

@@ -78,6 +78,14 @@ CLASSIFICATION_KEYS = ("input", "domain", "application", "response")
 # --------------------------------------------------------------------------- small helpers
 
 
+def _widths_text(allow: Mapping, k: float = 1.0) -> str:
+    """"± w", or "−a / +b" where a percentage of an interval's bounds widens them unequally."""
+    lo, hi = allow.get("lower_width"), allow.get("upper_width")
+    if _finite(lo) and _finite(hi) and not math.isclose(lo, hi, rel_tol=1e-9, abs_tol=0.0):
+        return f"−{fmt_short(lo, k)} / +{fmt_short(hi, k)}"
+    return f"± {fmt_short(allow.get('width'), k)}"
+
+
 def _finite(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
@@ -657,8 +665,7 @@ class _View:
             "exp": fmt_num(e.get("value"), k),
             "upper": fmt_num(e.get("upper"), k),
             "lower": fmt_num(e.get("lower"), k),
-            "allowance": (Markup("{}<br>± {}").format(allow.get("text") or DASH,
-                                                     fmt_short(allow.get("width"), k))
+            "allowance": (Markup("{}<br>{}").format(allow.get("text") or DASH, _widths_text(allow, k))
                           if allow else "none"),
             "accepted": (f"{fmt_num(b.get('lower'), k)} … {fmt_num(b.get('upper'), k)}"
                          if b.get("lower") is not None or b.get("upper") is not None else DASH),
@@ -832,7 +839,8 @@ class _View:
             vr = _d(vr)
             k, unit = _sig_scale(signals, s)
             u = f" {unit}" if unit else ""
-            failed = [f"extremum {_ext_no(_d(e).get('extremum'))} (|value| {fmt_num(_d(e).get('magnitude'), k)}{u})"
+            failed = [f"extremum {_ext_no(_d(e).get('extremum'))} (simulated |value| "
+                      f"{fmt_num(_d(e).get('magnitude'), k)}{u}, measured {fmt_num(_d(e).get('experiment'), k)}{u})"
                       for e in _l(vr.get("failed"))]
             passed = [f"extremum {_ext_no(_d(e).get('extremum'))}" for e in _l(vr.get("passed"))]
             fail_txt = "; extrema failing: " + ", ".join(failed) if failed else "; no extremum fails"

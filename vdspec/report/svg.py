@@ -93,6 +93,7 @@ class Box:
     cls: str = "box"  # class of the <rect> ("box mvw" for the lane change's metric validity windows)
     text: str | None = None  # a short tag written above the box (e.g. "E3")
     text_below: bool = False  # write the tag below the box (a minimum: away from the curve)
+    dash: str | None = None  # stroke-dasharray, e.g. "5 3" (an MVW widened by the allowances)
 
 
 @dataclass
@@ -562,7 +563,8 @@ def render(plot: Plot) -> str:
         o.append(
             f'<rect class="{_e(bx.cls)}" x="{fmt_coord(X)}" y="{fmt_coord(Y)}" width="{fmt_coord(W)}" '
             f'height="{fmt_coord(H)}" fill="{bx.color}" fill-opacity="{bx.opacity:.2f}" '
-            f'stroke="{bx.color}" stroke-width="{bx.width:.1f}"/>'
+            f'stroke="{bx.color}" stroke-width="{bx.width:.1f}"'
+            + (f' stroke-dasharray="{_e(bx.dash)}"' if bx.dash else "") + '/>'
         )
         if bx.text:
             above, below = Y - 5, Y + H + 13
@@ -831,6 +833,22 @@ def edz_plot(
                 f"{fmt_tick(mt['upper'], 3)} s, value {fmt_tick(mv['lower'] * k, 3)} to "
                 f"{fmt_tick(mv['upper'] * k, 3)} {unit}."
             )
+        acc = box.get("accepted") or {}
+        at, av = acc.get("t") or {}, acc.get("value") or {}
+        avals = [at.get("lower"), at.get("upper"), av.get("lower"), av.get("upper")]
+        if all(_finite(v) for v in avals):
+            boxes.append(
+                Box(
+                    "MVW + allowances (accepted)" if not any(b.cls == "box mvw-accepted" for b in boxes) else "",
+                    float(at["lower"]), float(at["upper"]), float(av["lower"]) * k, float(av["upper"]) * k,
+                    OKABE_ITO["bluish_green"], opacity=0.0, width=1.5, cls="box mvw-accepted", dash="5 3",
+                )
+            )
+            notes.append(
+                f"With the criteria's allowances the window of extremum {box.get('extremum')} accepts "
+                f"{fmt_tick(at['lower'], 3)} to {fmt_tick(at['upper'], 3)} s, "
+                f"{fmt_tick(av['lower'] * k, 3)} to {fmt_tick(av['upper'] * k, 3)} {unit}."
+            )
         ms = box.get("simulation") or {}
         if _finite(ms.get("t")) and _finite(ms.get("value")):
             sim_t.append(float(ms["t"]))
@@ -921,6 +939,10 @@ def mvw_limits(mvw: dict | None, scale: float = 1.0) -> tuple[tuple[float, float
     vs = [mv.get("lower"), mv.get("upper")]
     if not all(_finite(v) for v in ts + vs):
         return None
+    acc = mvw.get("accepted") or {}
+    ts += [v for v in ((acc.get("t") or {}).get("lower"), (acc.get("t") or {}).get("upper")) if _finite(v)]
+    vs += [v for v in ((acc.get("value") or {}).get("lower"), (acc.get("value") or {}).get("upper"))
+           if _finite(v)]
     ts = [float(v) for v in ts]
     vs = [float(v) * scale for v in vs]
     if _finite(ms.get("t")) and _finite(ms.get("value")):

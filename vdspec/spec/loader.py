@@ -704,11 +704,12 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
             input_override = analysis["input"]
     if registry is not None:
         registry = checks.metrics_registry(mtype)  # metric names are per maneuver type
-    single_simulation = False
+    averages_only = ""  # the lane-change paths that assess only the averaged signals
     if entry is not None and entry.type == LANE_CHANGE and analysis:
         _check_lane_change_analysis(ctx, view.p("analysis"), analysis)
-        single_simulation = analysis.get("path") == "averaged-input"
-    criteria = tuple(_criterion(ctx, cv, mid, entry, registry, input_override, single_simulation)
+        if analysis.get("path") in ("one-interval", "averaged-input"):
+            averages_only = f"analysis.path: {analysis['path']}"
+    criteria = tuple(_criterion(ctx, cv, mid, entry, registry, input_override, averages_only)
                      for cv in view.items_list("criteria", MANEUVER_KEYS["criteria"]))
     if (entry is not None and entry.type == "iso7401-random-steer" and isinstance(channels, Mapping)
             and "speed" not in channels and not ctx.is_bad(view.p("channels"))
@@ -1024,7 +1025,7 @@ def _convert_like(ctx: Context, path: str, value: Any, default: Any, loc: Locati
 
 
 def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry,
-               input_override: str | None = None, single_simulation: bool = False) -> Criterion:
+               input_override: str | None = None, averages_only: str = "") -> Criterion:
     view.check_keys(CRITERION_KEYS, ("id", "metric", "signals"))
     cid = view.ident()
     verifies = view.text_list("verifies", "requirement ids", "verifies: [REQ-1]")
@@ -1069,12 +1070,13 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, registry,
                 if chosen:
                     compare = tuple(c for c in COMPARISONS if c in chosen)
     dropped: tuple[str, ...] = ()
-    if single_simulation and "average_of_metrics" in compare and metric != "edz":
-        # analysis.path averaged-input: one simulation of the averaged input, no per-run values
+    if averages_only and "average_of_metrics" in compare and metric != "edz":
+        # analysis.path one-interval / averaged-input: the seed assesses the averaged signals only
         if "compare" in view:
-            ctx.error(view.p("compare"), "average_of_metrics needs one simulation per run; with "
-                                         "analysis.path: averaged-input the model runs once, with "
-                                         "the averaged steering",
+            ctx.error(view.p("compare"), f"average_of_metrics compares per-run metrics, which only "
+                                         f"analysis.path: two-intervals has (seed fig. 4.30); with "
+                                         f"{averages_only} the averaged signals are assessed "
+                                         "(figs. 4.28/4.29)",
                       "compare: [metrics_of_average], or analysis.path: two-intervals", key=True)
         else:
             dropped = ("average_of_metrics",)
