@@ -420,7 +420,9 @@ def test_every_bad_run_is_named_at_once(tmp_path, runs):
     ("analysis: {alignment: c}\n", "analysis.alignment", "unknown alignment method 'c'"),
     ("analysis: {path: two-interval}\n", "analysis.path", "unknown simulation path 'two-interval'"),
     ("analysis: {wave_fraction: 150 %}\n", "analysis.wave_fraction", "wave_fraction is a share"),
-    ("analysis: {max_lag: 0.01 s}\n", "analysis.max_lag", "must cover at least two samples"),
+    ("analysis: {max_lag: 0.01 s}\n", "analysis.max_lag", "cover at least two samples (0.02 s), got 0.01 s"),
+    ("analysis: {max_lag: -0.5 s}\n", "analysis.max_lag", "must be positive"),
+    ("analysis: {wave_fraction: 30}\n", "analysis.wave_fraction", "got 30 (= 3000 %)"),
     ("analysis: {compare_intervals: yes please}\n", "analysis.compare_intervals", "expected true or false"),
 ])
 def test_bad_settings_name_the_key(tmp_path, runs, analysis, key, text):

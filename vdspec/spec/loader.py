@@ -890,11 +890,12 @@ def _check_lane_change_analysis(ctx: Context, path: str, a: Mapping[str, Any]) -
                   + " (seed fig. 4.27: two-intervals, one-interval, averaged-input)")
     if not 0.0 < a["wave_fraction"] < 1.0:
         ctx.error(join(path, "wave_fraction"), f"wave_fraction is a share of the largest departure "
-                  f"from the entry level in (0, 100 %), got {100 * a['wave_fraction']:g} %",
-                  "e.g. wave_fraction: 30 %")
+                  f"from the entry level in (0, 100 %), got {a['wave_fraction']:g} "
+                  f"(= {100 * a['wave_fraction']:g} %)", "e.g. wave_fraction: 30 %  (or 0.3)")
     if not a["max_lag"] >= 2 * a["sample_time"]:
-        ctx.error(join(path, "max_lag"), f"the lag search range max_lag {a['max_lag']:g} s must "
-                  f"cover at least two samples ({2 * a['sample_time']:g} s)", "e.g. max_lag: 0.5 s")
+        ctx.error(join(path, "max_lag"), f"the lag search range max_lag must be positive and cover at "
+                  f"least two samples ({2 * a['sample_time']:g} s), got {a['max_lag']:g} s",
+                  "e.g. max_lag: 0.5 s")
     _check_lowpass(ctx, path, a)
 
 
