@@ -355,6 +355,20 @@ class _View:
         return {"node": node, "href": "#" + self.a("check", node)}
 
     # -- header ---------------------------------------------------------------------------
+
+    def _edz_summaries(self, edz: list[Mapping], at) -> list[dict]:
+        """One line per EDZ check of a figure: link, verdict, samples outside, first exit."""
+        out = []
+        for c in edz:
+            e = _d(c.get("edz"))
+            out.append({
+                "link": self.check_link(_s(c.get("node"))),
+                "verdict": _verdict(c.get("verdict")),
+                "text": (f"{fmt_num(e.get('outside'))} of {fmt_num(e.get('samples'))} evaluated samples "
+                         f"outside the band ({fmt_percent(_scale_pct(e.get('fraction_outside')))}), "
+                         f"first exit {at(e.get('first_exit'))}"),
+            })
+        return out
     def header(self) -> dict:
         doc = self.doc
         project = _d(doc.get("project"))
@@ -774,16 +788,7 @@ class _View:
                 runs=len(runs) or None,
                 **axis,
             )
-            summaries = []
-            for c in edz:
-                e = _d(c.get("edz"))
-                summaries.append({
-                    "link": self.check_link(_s(c.get("node"))),
-                    "verdict": _verdict(c.get("verdict")),
-                    "text": (f"{fmt_num(e.get('outside'))} of {fmt_num(e.get('samples'))} evaluated samples "
-                             f"outside the band ({fmt_percent(_scale_pct(e.get('fraction_outside')))}), "
-                             f"first exit {at(e.get('first_exit'))}"),
-                })
+            summaries = self._edz_summaries(edz, at)
             mv = _d(mvw) if isinstance(mvw, Mapping) else {}
             detail = ""
             if mv:
@@ -984,21 +989,14 @@ class _View:
                 if boxes:
                     nos = " and ".join(str(_ext_no(b.get("extremum"))) for b in boxes)
                     parts.append(f"green boxes: the metric validity windows of extrema {nos} (confidence "
-                                 "intervals of the runs' extremum time and value), diamonds: the extrema "
-                                 "of the averaged simulation")
+                                 "intervals of the runs' extremum time and value)"
+                                 + (", dashed around them the windows widened by the extremum time and "
+                                    "value allowances" if any(b.get("accepted") for b in boxes) else "")
+                                 + "; diamonds: the extrema of the averaged simulation")
                 split = half.get("split")
                 if _finite(split):
                     parts.append(f"dash-dot line: the split between the halves at {fmt_time(split)}")
-                summaries = []
-                for c in edz:
-                    e = _d(c.get("edz"))
-                    summaries.append({
-                        "link": self.check_link(_s(c.get("node"))),
-                        "verdict": _verdict(c.get("verdict")),
-                        "text": (f"{fmt_num(e.get('outside'))} of {fmt_num(e.get('samples'))} evaluated samples "
-                                 f"outside the band ({fmt_percent(_scale_pct(e.get('fraction_outside')))}), "
-                                 f"first exit {fmt_time(e.get('first_exit'))}"),
-                    })
+                summaries = self._edz_summaries(edz, fmt_time)
                 no_verdict = None if edz else (
                     "Drawn without a verdict: no EDZ check is declared for this signal and half. As in the "
                     "seed (4.5.1), the visual comparison is then not subject to any validity criterion; it "
