@@ -239,6 +239,10 @@ def test_two_edz_plots_per_signal_and_half_with_mvw_boxes(doc, tree):
             assert "simulation mean" not in main.text()
         else:
             assert len(mvw) == 2  # the two extrema of this half
+            # and, dashed, each window widened by the criteria's allowances
+            accepted = [n for n in main.iter() if n.tag == "rect"
+                        and "mvw-accepted" in n.attrs.get("class", "").split()]
+            assert len(accepted) == 2 and all(n.attrs.get("stroke-dasharray") for n in accepted)
             tags = {n.text() for n in main.iter() if n.tag == "text"}
             first = 1 if part == "half1" else 3
             assert {f"E{first}", f"E{first + 1}"} <= tags

@@ -789,6 +789,7 @@ def edz_plot(
                 f"{fmt_tick(mt['upper'], 3)} s, value {fmt_tick(mv['lower'] * k, 3)} to "
                 f"{fmt_tick(mv['upper'] * k, 3)} {unit}."
             )
+        _accepted_box(mvw, k, unit, boxes, notes)
         ms = mvw.get("simulation") or {}
         if _finite(ms.get("t")) and _finite(ms.get("value")):
             points.append(
@@ -833,22 +834,7 @@ def edz_plot(
                 f"{fmt_tick(mt['upper'], 3)} s, value {fmt_tick(mv['lower'] * k, 3)} to "
                 f"{fmt_tick(mv['upper'] * k, 3)} {unit}."
             )
-        acc = box.get("accepted") or {}
-        at, av = acc.get("t") or {}, acc.get("value") or {}
-        avals = [at.get("lower"), at.get("upper"), av.get("lower"), av.get("upper")]
-        if all(_finite(v) for v in avals):
-            boxes.append(
-                Box(
-                    "MVW + allowances (accepted)" if not any(b.cls == "box mvw-accepted" for b in boxes) else "",
-                    float(at["lower"]), float(at["upper"]), float(av["lower"]) * k, float(av["upper"]) * k,
-                    OKABE_ITO["bluish_green"], opacity=0.0, width=1.5, cls="box mvw-accepted", dash="5 3",
-                )
-            )
-            notes.append(
-                f"With the criteria's allowances the window of extremum {box.get('extremum')} accepts "
-                f"{fmt_tick(at['lower'], 3)} to {fmt_tick(at['upper'], 3)} s, "
-                f"{fmt_tick(av['lower'] * k, 3)} to {fmt_tick(av['upper'] * k, 3)} {unit}."
-            )
+        _accepted_box(box, k, unit, boxes, notes)
         ms = box.get("simulation") or {}
         if _finite(ms.get("t")) and _finite(ms.get("value")):
             sim_t.append(float(ms["t"]))
@@ -928,6 +914,22 @@ def edz_plot(
         legend=not detail,
     )
     return render(plot)
+
+
+def _accepted_box(mvw: dict, k: float, unit: str, boxes: list[Box], notes: list[str]) -> None:
+    """The MVW widened by the criteria's allowances (``mvw["accepted"]``), dashed, if given."""
+    acc = mvw.get("accepted") or {}
+    at, av = acc.get("t") or {}, acc.get("value") or {}
+    if not all(_finite(v) for v in (at.get("lower"), at.get("upper"), av.get("lower"), av.get("upper"))):
+        return
+    first = not any(b.cls == "box mvw-accepted" for b in boxes)
+    boxes.append(Box("MVW + allowances (accepted)" if first else "", float(at["lower"]), float(at["upper"]),
+                     float(av["lower"]) * k, float(av["upper"]) * k, OKABE_ITO["bluish_green"],
+                     opacity=0.0, width=1.5, cls="box mvw-accepted", dash="5 3"))
+    which = f"extremum {mvw['extremum']}" if mvw.get("extremum") is not None else "window"
+    notes.append(f"With the criteria's allowances the {which} accepts {fmt_tick(at['lower'], 3)} to "
+                 f"{fmt_tick(at['upper'], 3)} s, {fmt_tick(av['lower'] * k, 3)} to "
+                 f"{fmt_tick(av['upper'] * k, 3)} {unit}.")
 
 
 def mvw_limits(mvw: dict | None, scale: float = 1.0) -> tuple[tuple[float, float], tuple[float, float]] | None:
