@@ -325,7 +325,13 @@ def test_entry_levels_are_taken_off(tmp_path, runs):
 # -- bad runs: one message naming the run ------------------------------------------------
 
 
-def _bad_project(tmp_path, runs, edit) -> dict:
+def _bad_project(tmp_path, runs, edit) -> tuple[list, dict]:
+    """run03 edited: `vdspec check` names it (before anything is simulated), and the pipeline
+    run on the same files (past the check) turns it into ERROR checks with the same text."""
+    import dataclasses
+
+    from vdspec.results import analyse_maneuver
+
     folder, _ = runs
     bad = tmp_path / "bad"
     bad.mkdir()
@@ -334,11 +340,16 @@ def _bad_project(tmp_path, runs, edit) -> dict:
     data = np.loadtxt(bad / "run03.csv", delimiter=",", skiprows=1)
     np.savetxt(bad / "run03.csv", edit(data), delimiter=",", header="t,swa,r,ay,vx", comments="",
                fmt="%.8g")
-    spec = slc.make_project(tmp_path / "p", runs_from=bad)
-    m = validate(load_spec(spec))["maneuvers"][0]
+    spec_path = slc.make_project(tmp_path / "p", runs_from=bad)
+    problems = [p for p in check_spec(spec_path) if p.severity == "error"]
+    assert len(problems) == 1, [str(p) for p in problems]
+    good = load_spec(slc.make_project(tmp_path / "good", runs_from=folder))
+    maneuver = dataclasses.replace(good.maneuvers[0], runs=tuple(sorted((tmp_path / "p" / "runs").glob("run*.csv"))))
+    m = analyse_maneuver(good, maneuver)
     assert {c["verdict"] for c in m["checks"]} == {"ERROR"}
     assert all(c["message"] == m["error"] for c in m["checks"])
-    return m
+    assert problems[0].message.split(": ", 1)[1] in m["error"]
+    return problems, m
 
 
 def test_run_without_entry_steady_state(tmp_path, runs):
@@ -346,8 +357,9 @@ def test_run_without_entry_steady_state(tmp_path, runs):
         d = d[d[:, 0] >= 2.75].copy()  # the record starts inside the first wave
         d[:, 0] = np.round(d[:, 0] - d[0, 0], 10)
         return d
-    m = _bad_project(tmp_path, runs, start_in_the_wave)
-    assert "run run03" in m["error"] and "no entry steady state" in m["error"]
+    (p,), m = _bad_project(tmp_path, runs, start_in_the_wave)
+    assert p.location.file.endswith("run03.csv")
+    assert "run run03" in p.message and "no entry steady state" in p.message
 
 
 def test_run_with_one_lane_change_only(tmp_path, runs):
@@ -357,15 +369,35 @@ def test_run_with_one_lane_change_only(tmp_path, runs):
         late = t > 5.0
         d[late, 1:4] = d[late, 1:4] * 0.0 + np.array([0.0, 0.0, 0.0]) + d[late, 1:4] * 0.002
         return d
-    m = _bad_project(tmp_path, runs, no_second_wave)
-    assert "run run03" in m["error"] and "fewer than four extrema" in m["error"]
+    (p,), m = _bad_project(tmp_path, runs, no_second_wave)
+    assert "run run03" in p.message and "fewer than four extrema" in p.message
 
 
 def test_run_cut_before_the_exit(tmp_path, runs):
     _, truth = runs
     e4 = truth[2]["extrema_t"][3]
-    m = _bad_project(tmp_path, runs, lambda d: d[d[:, 0] <= e4 + 0.1])
-    assert "run run03" in m["error"] and "ends before the exit" in m["error"]
+    (p,), m = _bad_project(tmp_path, runs, lambda d: d[d[:, 0] <= e4 + 0.1])
+    assert "run run03" in p.message and "ends before the exit" in p.message
+
+
+def test_vdspec_check_finds_the_bad_runs_before_any_simulation(tmp_path, runs):
+    folder, truth = runs
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    for i, p in enumerate(sorted(folder.glob("run*.csv"))):
+        d = np.loadtxt(p, delimiter=",", skiprows=1)
+        if i == 2:
+            d = d[d[:, 0] <= truth[i]["extrema_t"][3] + 0.1]  # run03 cut before the exit
+        if i == 4:
+            d[:, 1:4] *= -1.0  # run05 changes lanes the other way
+        np.savetxt(bad / p.name, d, delimiter=",", header="t,swa,r,ay,vx", comments="", fmt="%.8g")
+    spec = slc.make_project(tmp_path / "p", runs_from=bad)
+    problems = [p for p in check_spec(spec) if p.severity == "error"]
+    assert len(problems) == 2, [str(p) for p in problems]
+    cut = next(p for p in problems if "run03" in p.message)
+    assert cut.location.file.endswith("run03.csv") and "ends before the exit" in cut.message
+    flip = next(p for p in problems if "run05" in p.message)
+    assert "run run05" in flip.message and "starts the lane change with a positive" in flip.message
 
 
 def test_mirrored_run_cannot_be_averaged(tmp_path, runs):
@@ -373,8 +405,8 @@ def test_mirrored_run_cannot_be_averaged(tmp_path, runs):
         d = d.copy()
         d[:, 1:4] *= -1.0
         return d
-    m = _bad_project(tmp_path, runs, mirror)
-    assert "run03" in m["error"] and "cannot be averaged" in m["error"]
+    (p,), m = _bad_project(tmp_path, runs, mirror)
+    assert "run run03" in p.message and "cannot be averaged" in p.message
 
 
 def test_a_sign_convention_mismatch_is_an_error_not_a_fail(tmp_path, runs):
@@ -406,8 +438,17 @@ def test_every_bad_run_is_named_at_once(tmp_path, runs):
         if i in (1, 4):  # run02 and run05 stop before the second lane change ends
             d = d[d[:, 0] <= truth[i]["extrema_t"][3] + 0.1]
         np.savetxt(bad / p.name, d, delimiter=",", header="t,swa,r,ay,vx", comments="", fmt="%.8g")
-    spec = slc.make_project(tmp_path / "p", runs_from=bad)
-    m = validate(load_spec(spec))["maneuvers"][0]
+    import dataclasses
+
+    from vdspec.results import analyse_maneuver
+
+    slc.make_project(tmp_path / "p", runs_from=bad)
+    problems = [p for p in check_spec(tmp_path / "p" / "spec.yaml") if p.severity == "error"]
+    assert sorted(p.location.file.rsplit("/", 1)[1] for p in problems) == ["run02.csv", "run05.csv"]
+    # the pipeline, past the check, names both in one error
+    good = load_spec(slc.make_project(tmp_path / "good", runs_from=folder))
+    maneuver = dataclasses.replace(good.maneuvers[0], runs=tuple(sorted((tmp_path / "p" / "runs").glob("*.csv"))))
+    m = analyse_maneuver(good, maneuver)
     assert m["error"].startswith("error: maneuver DLC: 2 of 6 runs cannot be analysed:")
     assert "run run02" in m["error"] and "run run05" in m["error"]
     assert m["error"].count("ends before the exit") == 2

@@ -106,6 +106,23 @@ def _prepare_all(maneuver: Maneuver, runs: list[Run], analysis: dict) -> list[Ru
     return preps
 
 
+def run_problems(maneuver: Maneuver, runs: list[Run]) -> list[tuple[Run | None, AnalysisError]]:
+    """For `vdspec check`: every run whose points cannot be found, with its error, and (run None)
+    runs that change lanes the other way than the majority."""
+    analysis = dict(maneuver.analysis)
+    preps, problems = [], []
+    for r in runs:
+        try:
+            preps.append(prepare_run(r, analysis))
+        except AnalysisError as exc:
+            problems.append((r, exc))
+    try:
+        _check_directions(maneuver, preps)
+    except AnalysisError as exc:
+        problems.append((None, exc))
+    return problems
+
+
 def frames(preps: list[RunPrep], path: str) -> list[tuple[float, float]]:
     """Per run, the time each half is aligned at: its own reference point (two intervals) or
     the first reference point for both halves (one interval, averaged input; fig. 4.27)."""
@@ -530,7 +547,8 @@ def _check_directions(maneuver: Maneuver, preps: list[RunPrep]) -> None:
         which = ", ".join(f"{p.run.name} ({p.run.path}; E1 {np.degrees(p.points.extrema_value[0]):+.1f} deg "
                           f"at {p.points.extrema_t[0]:.2f} s)" for p in odd)
         raise AnalysisError(
-            f"maneuver {maneuver.id}: run{'s' if len(odd) > 1 else ''} {which} start the lane change "
+            f"maneuver {maneuver.id}: run{'s' if len(odd) > 1 else ''} {which} "
+            f"start{'' if len(odd) > 1 else 's'} the lane change "
             f"with a {turn[-majority]} steering-wheel angle while the others start it {turn[majority]}; "
             "lane changes of different directions cannot be averaged",
             hint="put left and right lane changes into two maneuvers")

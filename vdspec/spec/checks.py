@@ -677,7 +677,7 @@ def check_runs(ctx: Context, m, channel_names=None) -> None:
         ctx.error(runs_key, f"{m.runs_pattern!r} matched {len(m.runs)} run"
                             f"{'' if len(m.runs) == 1 else 's'}; a confidence interval needs at "
                             "least 2 repeated runs",
-                  "measure the maneuver again or widen the pattern, e.g. runs: ../data/step_70kph/run*.csv")
+                  "measure the maneuver again or widen the pattern, e.g. runs: ../data/<folder>/run*.csv")
     check_duplicate_runs(ctx, m)
     if channel_names is None:
         channel_names = _channel_names_function()
@@ -743,14 +743,29 @@ def check_run_content(ctx: Context, m, runs: Sequence[Path]) -> None:
         from vdspec.data.runs import load_run
     except ImportError:
         return
+    loaded = []
     for run in runs:
         try:
-            load_run(run, m.channels, sample_time)
+            loaded.append(load_run(run, m.channels, sample_time))
         except DataError as exc:
             ctx.error(runs_key, f"{_shown(ctx, run)}: {exc.message}", exc.hint,
                       loc=exc.location or Location(str(run)))
         except (OSError, ValueError) as exc:
             ctx.error(runs_key, f"cannot read run {_shown(ctx, run)}: {exc}", loc=Location(str(run)))
+    if m.type == "iso3888-1-double-lane-change" and len(loaded) == len(runs) \
+            and "steering_wheel_angle" in m.channels and not ctx.is_bad(join(mpath, "analysis")):
+        check_lane_change_runs(ctx, m, loaded)
+
+
+def check_lane_change_runs(ctx: Context, m, loaded) -> None:
+    """The double lane change's points in every run (entry steady state, four wave extrema, the
+    exit, the reference points) and one direction for all: what the analysis needs, found
+    before anything is simulated (seed 4.5.1)."""
+    from vdspec.maneuvers.lane_change import run_problems
+
+    runs_key = join(ctx.path_of(m), "runs")
+    for run, exc in run_problems(m, loaded):
+        ctx.error(runs_key, exc.message, exc.hint, loc=Location(str(run.path)) if run is not None else None)
 
 
 def check_duplicate_runs(ctx: Context, m) -> None:
