@@ -26,22 +26,8 @@ from vdspec.report import render_html, validate_results  # noqa: E402
 from vdspec.results import validate  # noqa: E402
 from vdspec.spec import load_spec  # noqa: E402
 
-CRITERIA = """\
-  - id: C-LAG
-    verifies: [REQ-1]
-    metric: half_lag
-    signals: [yaw_rate, lateral_acceleration]
-    allowance: 0.05 s
-  - id: C-TIME
-    verifies: [REQ-1]
-    metric: extremum_time
-    signals: [yaw_rate]
-    allowance: {average_of_metrics: 0.05 s, metrics_of_average: 0.1 s}
-  - id: C-VALUE
-    verifies: [REQ-2]
-    metric: extremum_value
-    signals: [yaw_rate, lateral_acceleration]
-    allowance: 5 %
+# the pipeline tests' criteria plus an EDZ check, the overall lag and a peak ratio
+CRITERIA = synthetic_lane_change.CRITERIA + """\
   - id: C-EDZ
     verifies: [REQ-2]
     metric: edz

@@ -78,6 +78,16 @@ CLASSIFICATION_KEYS = ("input", "domain", "application", "response")
 # --------------------------------------------------------------------------- small helpers
 
 
+def _unique_verifies(cols: list[dict]) -> list[dict]:
+    """The requirement links of a table's columns, each once, in order."""
+    out: list[dict] = []
+    for col in cols:
+        for v in col["verifies"]:
+            if v not in out:
+                out.append(v)
+    return out
+
+
 def _widths_text(allow: Mapping, k: float = 1.0) -> str:
     """"± w", or "−a / +b" where a percentage of an interval's bounds widens them unequally."""
     lo, hi = allow.get("lower_width"), allow.get("upper_width")
@@ -705,11 +715,7 @@ class _View:
         for (crit, comp), cs in groups.items():
             cs = sorted(cs, key=lambda c: order.get(_s(c.get("signal")), 0))
             cols = [self._metric_col(c, signals) for c in cs]
-            verifies: list[dict] = []
-            for col in cols:
-                for v in col["verifies"]:
-                    if v not in verifies:
-                        verifies.append(v)
+            verifies = _unique_verifies(cols)
             self.table_no += 1
             first = cs[0]
             rows = _metric_rows(comp, conf_txt)
@@ -898,11 +904,7 @@ class _View:
                 col = self._metric_col(c, signals)
                 col["part"] = PART_TITLES.get(c.get("part"), _s(c.get("part")))
                 cols.append(col)
-            verifies: list[dict] = []
-            for col in cols:
-                for v in col["verifies"]:
-                    if v not in verifies:
-                        verifies.append(v)
+            verifies = _unique_verifies(cols)
             self.table_no += 1
             first = cs[0]
             tables.append({
