@@ -88,27 +88,16 @@ def prepare_run(run: Run, analysis: dict) -> RunPrep:
     return RunPrep(run, points, (float(refs[0]), float(refs[1])))
 
 
-def _prepare_all(maneuver: Maneuver, runs: list[Run], analysis: dict) -> list[RunPrep]:
-    """`prepare_run` of every run; the problems of all runs in one error (each names its run)."""
-    preps, problems = [], []
-    for r in runs:
-        try:
-            preps.append(prepare_run(r, analysis))
-        except AnalysisError as exc:
-            problems.append(exc)
-    if len(problems) == 1:
-        raise problems[0]
-    if problems:
-        hints = list(dict.fromkeys(p.hint for p in problems if p.hint))
-        raise AnalysisError(f"maneuver {maneuver.id}: {len(problems)} of {len(runs)} runs cannot be "
-                            "analysed:\n" + "\n".join(f"  {p.message}" for p in problems),
-                            hint="; ".join(hints) or None)
-    return preps
-
-
 def run_problems(maneuver: Maneuver, runs: list[Run]) -> list[tuple[Run | None, AnalysisError]]:
     """For `vdspec check`: every run whose points cannot be found, with its error, and (run None)
     runs that change lanes the other way than the majority."""
+    return _prepared(maneuver, runs)[1]
+
+
+def _prepared(maneuver: Maneuver,
+              runs: list[Run]) -> tuple[list[RunPrep], list[tuple[Run | None, AnalysisError]]]:
+    """`prepare_run` of every run and the direction check: the runs that could be prepared and
+    the problems of all the others."""
     analysis = dict(maneuver.analysis)
     preps, problems = [], []
     for r in runs:
@@ -120,7 +109,21 @@ def run_problems(maneuver: Maneuver, runs: list[Run]) -> list[tuple[Run | None, 
         _check_directions(maneuver, preps)
     except AnalysisError as exc:
         problems.append((None, exc))
-    return problems
+    return preps, problems
+
+
+def _prepare_all(maneuver: Maneuver, runs: list[Run]) -> list[RunPrep]:
+    """`_prepared`, raising one error that names every bad run."""
+    preps, problems = _prepared(maneuver, runs)
+    if len(problems) == 1:
+        raise problems[0][1]
+    if problems:
+        errors = [exc for _, exc in problems]
+        hints = list(dict.fromkeys(e.hint for e in errors if e.hint))
+        raise AnalysisError(f"maneuver {maneuver.id}: {len(errors)} of {len(runs)} runs cannot be "
+                            "analysed:\n" + "\n".join(f"  {e.message}" for e in errors),
+                            hint="; ".join(hints) or None)
+    return preps
 
 
 def frames(preps: list[RunPrep], path: str) -> list[tuple[float, float]]:
@@ -249,8 +252,7 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
     path = analysis["path"]
     signals = sorted({s for c in maneuver.criteria for s in c.signals})
     runs = load_analysed_runs(maneuver, dt, [STEERING, *signals])
-    preps = _prepare_all(maneuver, runs, analysis)
-    _check_directions(maneuver, preps)
+    preps = _prepare_all(maneuver, runs)
     frame = frames(preps, path)
     lowpass = analysis.get("lowpass")
     outputs = [_filtered(p.run.signals, signals, dt, lowpass) for p in preps]
