@@ -78,6 +78,22 @@ CLASSIFICATION_KEYS = ("input", "domain", "application", "response")
 # --------------------------------------------------------------------------- small helpers
 
 
+def _edz_plot_args(signal: str, unit: str, k: float, t: list, ser: Mapping, ec: Mapping, conf: Any,
+                   runs: list) -> dict:
+    """The keyword arguments every EDZ plot of one signal shares (main plot and MVW zooms)."""
+    return dict(
+        quantity=signal_title(signal), display_unit=unit, display_scale=k, t=t,
+        mean=_l(ser.get("experiment_mean")),
+        lower=_l(ser.get("experiment_lower")) or None,
+        upper=_l(ser.get("experiment_upper")) or None,
+        simulation=_l(ser.get("simulation_mean")) or None,
+        exclude=_l(ec.get("exclude")) or None,
+        allowance_width=ec.get("allowance_width"),
+        confidence=conf if _finite(conf) else None,
+        runs=len(runs) or None,
+    )
+
+
 def _unique_verifies(cols: list[dict]) -> list[dict]:
     """The requirement links of a table's columns, each once, in order."""
     out: list[dict] = []
@@ -776,24 +792,9 @@ class _View:
                 "experimental data zone vs. averaged simulation" if has_sim else "experimental data zone"
             )
             pid = self.a("plot", f"{m.get('id')}-{s}")
-            svg_text = svg.edz_plot(
-                id=pid,
-                title=title,
-                quantity=signal_title(s),
-                display_unit=unit,
-                display_scale=k,
-                t=t,
-                mean=_l(ser.get("experiment_mean")),
-                lower=_l(ser.get("experiment_lower")) or None,
-                upper=_l(ser.get("experiment_upper")) or None,
-                simulation=_l(ser.get("simulation_mean")) or None,
-                exclude=_l(ec.get("exclude")) or None,
-                allowance_width=ec.get("allowance_width"),
-                mvw=mvw if isinstance(mvw, Mapping) else None,
-                confidence=conf if _finite(conf) else None,
-                runs=len(runs) or None,
-                **axis,
-            )
+            common = _edz_plot_args(s, unit, k, t, ser, ec, conf, runs)
+            svg_text = svg.edz_plot(id=pid, title=title, mvw=mvw if isinstance(mvw, Mapping) else None,
+                                    **axis, **common)
             summaries = self._edz_summaries(edz, at)
             mv = _d(mvw) if isinstance(mvw, Mapping) else {}
             detail = ""
@@ -801,23 +802,7 @@ class _View:
                 detail = svg.edz_plot(
                     id=pid + "-detail",
                     title=f"{signal_title(s)}: {mv.get('metric') or 'extremum'} detail (MVW)",
-                    quantity=signal_title(s),
-                    display_unit=unit,
-                    display_scale=k,
-                    t=t,
-                    mean=_l(ser.get("experiment_mean")),
-                    lower=_l(ser.get("experiment_lower")) or None,
-                    upper=_l(ser.get("experiment_upper")) or None,
-                    simulation=_l(ser.get("simulation_mean")) or None,
-                    exclude=_l(ec.get("exclude")) or None,
-                    allowance_width=ec.get("allowance_width"),
-                    mvw=mv,
-                    confidence=conf if _finite(conf) else None,
-                    runs=len(runs) or None,
-                    detail=True,
-                    width=460,
-                    height=380,
-                )
+                    mvw=mv, detail=True, width=460, height=380, **common)
             figs.append({
                 "no": self.figure_no,
                 "anchor": pid + "-fig",
@@ -953,17 +938,7 @@ class _View:
                 title = (f"{m.get('id')} · {signal_title(s)}, {which} half: "
                          + ("EDZ vs. averaged simulation" if has_sim else "experimental data zone"))
                 pid = self.a("plot", f"{m.get('id')}-{s}-{part}")
-                common = dict(
-                    quantity=signal_title(s), display_unit=unit, display_scale=k, t=t,
-                    mean=_l(ser.get("experiment_mean")),
-                    lower=_l(ser.get("experiment_lower")) or None,
-                    upper=_l(ser.get("experiment_upper")) or None,
-                    simulation=_l(ser.get("simulation_mean")) or None,
-                    exclude=_l(ec.get("exclude")) or None,
-                    allowance_width=ec.get("allowance_width"),
-                    confidence=conf if _finite(conf) else None,
-                    runs=len(runs) or None,
-                )
+                common = _edz_plot_args(s, unit, k, t, ser, ec, conf, runs)
                 svg_text = svg.edz_plot(
                     id=pid, title=title, mvws=boxes, split=half.get("split"),
                     x_label=f"time from the reference point of the {which} half in s",

@@ -770,25 +770,11 @@ def edz_plot(
         lines.append(Line("simulation mean", _scaled(simulation, k), OKABE_ITO["vermillion"], 2.0))
 
     if mvw and isinstance(mvw, dict):
-        mt, mv = mvw.get("t") or {}, mvw.get("value") or {}
         metric = str(mvw.get("metric") or "extremum")
-        vals = [mt.get("lower"), mt.get("upper"), mv.get("lower"), mv.get("upper")]
-        if all(_finite(v) for v in vals):
-            boxes.append(
-                Box(
-                    f"MVW {metric}",
-                    float(mt["lower"]),
-                    float(mt["upper"]),
-                    float(mv["lower"]) * k,
-                    float(mv["upper"]) * k,
-                    OKABE_ITO["bluish_green"],
-                )
-            )
-            notes.append(
-                f"Metric validity window of the {metric}: time {fmt_tick(mt['lower'], 3)} to "
-                f"{fmt_tick(mt['upper'], 3)} s, value {fmt_tick(mv['lower'] * k, 3)} to "
-                f"{fmt_tick(mv['upper'] * k, 3)} {unit}."
-            )
+        rect = _window(mvw, k)
+        if rect:
+            boxes.append(Box(f"MVW {metric}", *rect, OKABE_ITO["bluish_green"]))
+            notes.append(f"Metric validity window of the {metric}: {_window_text(rect, unit)}.")
         _accepted_box(mvw, k, unit, boxes, notes)
         ms = mvw.get("simulation") or {}
         if _finite(ms.get("t")) and _finite(ms.get("value")):
@@ -811,17 +797,14 @@ def edz_plot(
     for box in mvws or []:
         if not isinstance(box, dict):
             continue
-        mt, mv = box.get("t") or {}, box.get("value") or {}
+        mv = box.get("value") or {}
         tag = f"E{box.get('extremum')}" if box.get("extremum") is not None else "MVW"
-        vals = [mt.get("lower"), mt.get("upper"), mv.get("lower"), mv.get("upper")]
-        if all(_finite(v) for v in vals):
+        rect = _window(box, k)
+        if rect:
             boxes.append(
                 Box(
                     "MVW (extremum time × value CI)" if not any(b.cls == "box mvw" for b in boxes) else "",
-                    float(mt["lower"]),
-                    float(mt["upper"]),
-                    float(mv["lower"]) * k,
-                    float(mv["upper"]) * k,
+                    *rect,
                     OKABE_ITO["bluish_green"],
                     opacity=0.25,
                     cls="box mvw",
@@ -829,11 +812,7 @@ def edz_plot(
                     text_below=_finite(mv.get("mean")) and float(mv["mean"]) < 0,
                 )
             )
-            notes.append(
-                f"Metric validity window of extremum {box.get('extremum')}: time {fmt_tick(mt['lower'], 3)} to "
-                f"{fmt_tick(mt['upper'], 3)} s, value {fmt_tick(mv['lower'] * k, 3)} to "
-                f"{fmt_tick(mv['upper'] * k, 3)} {unit}."
-            )
+            notes.append(f"Metric validity window of extremum {box.get('extremum')}: {_window_text(rect, unit)}.")
         _accepted_box(box, k, unit, boxes, notes)
         ms = box.get("simulation") or {}
         if _finite(ms.get("t")) and _finite(ms.get("value")):
@@ -916,20 +895,33 @@ def edz_plot(
     return render(plot)
 
 
+def _window(d: dict, k: float) -> tuple[float, float, float, float] | None:
+    """(t lower, t upper, value lower, value upper) of an MVW-like ``{t: {lower, upper}, value:
+    {lower, upper}}``, values times the display scale ``k``; None unless all four are finite."""
+    mt, mv = d.get("t") or {}, d.get("value") or {}
+    vals = (mt.get("lower"), mt.get("upper"), mv.get("lower"), mv.get("upper"))
+    if not all(_finite(v) for v in vals):
+        return None
+    return float(vals[0]), float(vals[1]), float(vals[2]) * k, float(vals[3]) * k
+
+
+def _window_text(rect: tuple[float, float, float, float], unit: str) -> str:
+    t0, t1, v0, v1 = rect
+    return f"time {fmt_tick(t0, 3)} to {fmt_tick(t1, 3)} s, value {fmt_tick(v0, 3)} to {fmt_tick(v1, 3)} {unit}"
+
+
 def _accepted_box(mvw: dict, k: float, unit: str, boxes: list[Box], notes: list[str]) -> None:
     """The MVW widened by the criteria's allowances (``mvw["accepted"]``), dashed, if given."""
-    acc = mvw.get("accepted") or {}
-    at, av = acc.get("t") or {}, acc.get("value") or {}
-    if not all(_finite(v) for v in (at.get("lower"), at.get("upper"), av.get("lower"), av.get("upper"))):
+    rect = _window(mvw.get("accepted") or {}, k)
+    if rect is None:
         return
     first = not any(b.cls == "box mvw-accepted" for b in boxes)
-    boxes.append(Box("MVW + allowances (accepted)" if first else "", float(at["lower"]), float(at["upper"]),
-                     float(av["lower"]) * k, float(av["upper"]) * k, OKABE_ITO["bluish_green"],
+    boxes.append(Box("MVW + allowances (accepted)" if first else "", *rect, OKABE_ITO["bluish_green"],
                      opacity=0.0, width=1.5, cls="box mvw-accepted", dash="5 3"))
     which = f"extremum {mvw['extremum']}" if mvw.get("extremum") is not None else "window"
-    notes.append(f"With the criteria's allowances the {which} accepts {fmt_tick(at['lower'], 3)} to "
-                 f"{fmt_tick(at['upper'], 3)} s, {fmt_tick(av['lower'] * k, 3)} to "
-                 f"{fmt_tick(av['upper'] * k, 3)} {unit}.")
+    t0, t1, v0, v1 = rect
+    notes.append(f"With the criteria's allowances the {which} accepts {fmt_tick(t0, 3)} to "
+                 f"{fmt_tick(t1, 3)} s, {fmt_tick(v0, 3)} to {fmt_tick(v1, 3)} {unit}.")
 
 
 def mvw_limits(mvw: dict | None, scale: float = 1.0) -> tuple[tuple[float, float], tuple[float, float]] | None:
