@@ -2,8 +2,10 @@
 
     vdspec check SPEC [SPEC ...]            every problem as file:line:col, exit 2 on errors
     vdspec run SPEC [--json P] [--html P]   validate; exit 0 all not invalid, 1 any invalid,
+        [--executor serial|processes|dask[=ADDRESS]] [--workers N] [--no-cache] [--cache-dir D]
                                             2 input errors, checks that could not be evaluated
-                                            or requirements no criterion verifies
+                                            or requirements no criterion verifies; 130 / 143
+                                            on Ctrl-C / SIGTERM (nothing written)
     vdspec build-fmu SOURCE_DIR OUT.fmu     build a C-source FMU with the system C compiler
 """
 
@@ -11,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -37,13 +40,17 @@ def _check(args) -> int:
 
 
 def _run(args) -> int:
+    from vdspec.execution import ExecutionSettings
+    from vdspec.execution.progress import progress_for
     from vdspec.report import write_html
     from vdspec.results import validate, write_json
     from vdspec.spec import load_spec
 
     start = time.perf_counter()
     spec = load_spec(Path(args.spec))
-    doc = validate(spec)
+    settings = ExecutionSettings.resolve(spec, executor=args.executor, workers=args.workers,
+                                         cache=False if args.no_cache else None, cache_dir=args.cache_dir)
+    doc = validate(spec, settings, progress_for(sys.stderr))
     stem = Path(args.spec).stem
     json_path = Path(args.json) if args.json else Path("reports") / f"{stem}.json"
     html_path = Path(args.html) if args.html else Path("reports") / f"{stem}.html"
@@ -86,6 +93,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("spec")
     p.add_argument("--json", help="results JSON path (default reports/<spec>.json)")
     p.add_argument("--html", help="HTML report path (default reports/<spec>.html)")
+    p.add_argument("--executor", metavar="NAME", default=None,
+                   help="where simulations run: serial, processes (default) or dask[=ADDRESS]")
+    p.add_argument("--workers", metavar="N", type=int, default=None,
+                   help="worker processes (default: one per core)")
+    p.add_argument("--no-cache", action="store_true", help="neither read nor write the simulation cache")
+    p.add_argument("--cache-dir", metavar="DIR", default=None,
+                   help="simulation cache folder (default: .vdspec-cache beside the spec)")
     p.set_defaults(func=_run)
     p = sub.add_parser("build-fmu", help="build a C-source FMU (FMI 2.0) with the system C compiler")
     p.add_argument("source")
@@ -93,16 +107,42 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--force", action="store_true")
     p.set_defaults(func=_build_fmu)
     args = parser.parse_args(argv)
+    previous = signal.signal(signal.SIGTERM, _terminate) if _main_thread() else None
     try:
         return args.func(args)
     except VdspecError as exc:
         print(exc, file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("vdspec: interrupted; the workers were stopped and no result was written",
+              file=sys.stderr)
+        return 130
+    except Terminated:
+        print("vdspec: terminated (SIGTERM); the workers were stopped and no result was written",
+              file=sys.stderr)
+        return 143
     except BrokenPipeError:
         # the reader went away (`vdspec run ... | head`); the files are written, nothing to say
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 1
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that the executors stop their workers on the way out."""
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated()
+
+
+def _main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
 
 
 if __name__ == "__main__":

@@ -1,8 +1,10 @@
 """The one library call behind pytest, the CLI and the report: spec -> results document.
 
-`validate(spec)` runs every maneuver once (the model is opened once per maneuver) and returns
-the results document described in docs/results-schema.md. `results_json(doc)` serialises it
-byte-identically for identical inputs (sorted keys, no timestamps, NaN as null).
+`validate(spec, settings)` runs every maneuver once, its simulations on the executor the
+settings name (``vdspec.execution``: the model loaded once per worker, outputs cached by
+content), and returns the results document described in docs/results-schema.md.
+`results_json(doc)` serialises it byte-identically for identical inputs (sorted keys, no
+timestamps, NaN as null), whatever the executor, the number of workers or the cache.
 """
 
 from __future__ import annotations
@@ -23,7 +25,6 @@ from vdspec.errors import VdspecError
 from vdspec.files import write_atomic
 from vdspec.maneuvers import pipeline_for
 from vdspec.metrics import registry_for
-from vdspec.models import open_model
 from vdspec.spec.model import Maneuver, Spec, node_id
 
 SCHEMA = "vdspec-results/1"
@@ -69,8 +70,14 @@ def _error_checks(maneuver: Maneuver, message: str) -> list[dict]:
     return checks
 
 
-def analyse_maneuver(spec: Spec, maneuver: Maneuver) -> dict:
-    """Results-document part of one maneuver; a user error becomes ERROR checks with its text."""
+def analyse_maneuver(spec: Spec, maneuver: Maneuver, simulator=None) -> dict:
+    """Results-document part of one maneuver; a user error (a model fault included) becomes
+    ERROR checks with its text. Without a ``simulator`` one with the default settings is used."""
+    if simulator is None:
+        from vdspec.execution import Simulator
+
+        with Simulator(spec) as own:
+            return analyse_maneuver(spec, maneuver, own)
     entry = catalog_entry(maneuver.type)
     head = {
         "id": maneuver.id, "type": maneuver.type, "title": maneuver.title,
@@ -79,8 +86,8 @@ def analyse_maneuver(spec: Spec, maneuver: Maneuver) -> dict:
         "analysis": _plain(dict(maneuver.analysis)), "error": None,
     }
     try:
-        with open_model(spec.model) as model:
-            part = pipeline_for(maneuver.type)(spec, maneuver, model)
+        with simulator.batch(maneuver.id):
+            part = pipeline_for(maneuver.type)(spec, maneuver, simulator)
     except VdspecError as exc:
         text = str(exc)
         extra = {"curves": {}} if maneuver.type in FREQUENCY else {}
@@ -91,9 +98,16 @@ def analyse_maneuver(spec: Spec, maneuver: Maneuver) -> dict:
     return {**head, **part}
 
 
-def validate(spec: Spec) -> dict:
-    """Analyse every maneuver of the spec and assemble the results document."""
-    maneuvers = [analyse_maneuver(spec, m) for m in spec.maneuvers]
+def validate(spec: Spec, settings=None, progress=None) -> dict:
+    """Analyse every maneuver of the spec and assemble the results document.
+
+    ``settings``: a ``vdspec.execution.ExecutionSettings`` (default: resolved from the spec's
+    ``execution:``); ``progress``: a ``vdspec.execution.progress.Progress`` (default: none shown).
+    """
+    from vdspec.execution import Simulator
+
+    with Simulator(spec, settings, progress) as simulator:
+        maneuvers = [analyse_maneuver(spec, m, simulator) for m in spec.maneuvers]
     checks = [c for m in maneuvers for c in m["checks"]]
     requirements = trace.requirement_status(spec, checks)
     real_events = trace.real_event_status(spec, requirements)

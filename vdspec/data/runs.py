@@ -12,7 +12,7 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -227,9 +227,11 @@ def _check_time(path: Path, column: str, traw: np.ndarray, scale: float, offset:
     return t
 
 
-def load_runs(maneuver: Maneuver, sample_time: float, max_workers: int = 1) -> list[Run]:
+def load_runs(maneuver: Maneuver, sample_time: float, max_workers: int = 1,
+              on_run: Callable[[Run], object] | None = None) -> list[Run]:
     """`load_run` for every file of ``maneuver.runs``, in order, named by `run_names` (unique
-    within the maneuver).
+    within the maneuver). ``on_run(run)`` is called for each run as soon as it is read (the
+    pipelines start its simulation there, so the workers simulate while the rest is read).
 
     `max_workers` > 1 reads files in a thread pool. The default is sequential: measured with
     benchmarks/bench_readers.py, threads gain at most ~1.3x for many large CSV files on an
@@ -247,16 +249,21 @@ def load_runs(maneuver: Maneuver, sample_time: float, max_workers: int = 1) -> l
         )
     workers = min(max(1, int(max_workers)), len(paths))
     names = run_names(paths)
+
+    def named(run: Run, name: str) -> Run:
+        run = run if run.name == name else replace(run, name=name)
+        if on_run is not None:
+            on_run(run)
+        return run
+
     if workers == 1:
-        runs = [load_run(p, maneuver.channels, sample_time) for p in paths]
-    else:
-        pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="vdspec-load")
-        try:
-            futures = [pool.submit(load_run, p, maneuver.channels, sample_time) for p in paths]
-            runs = [f.result() for f in futures]
-        finally:
-            pool.shutdown(wait=True, cancel_futures=True)
-    return [r if r.name == n else replace(r, name=n) for r, n in zip(runs, names)]
+        return [named(load_run(p, maneuver.channels, sample_time), n) for p, n in zip(paths, names)]
+    pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="vdspec-load")
+    try:
+        futures = [pool.submit(load_run, p, maneuver.channels, sample_time) for p in paths]
+        return [named(f.result(), n) for f, n in zip(futures, names)]
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def run_names(paths: Sequence[Path]) -> list[str]:

@@ -23,14 +23,15 @@ For every run (fig. 4.26):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from vdspec import criteria as crit
 from vdspec.data import Run
-from vdspec.errors import AnalysisError, VdspecError
+from vdspec.errors import AnalysisError
 from vdspec.maneuvers import load_analysed_runs
-from vdspec.maneuvers.sine_sweep import _fail, _simulate
+from vdspec.maneuvers.sine_sweep import _fail
 from vdspec.maneuvers.step_steer import (
     _filtered,
     _json_num,
@@ -47,11 +48,13 @@ from vdspec.metrics.lane_change import (
     portion_extrema,
     ratio,
 )
-from vdspec.models import ModelRunner
 from vdspec.signals.align import align, common_grid
 from vdspec.signals.lane_change import LaneChangePoints, align_two_intervals, lane_change_points, reference_points
 from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
 from vdspec.stats import edz, mvw
+
+if TYPE_CHECKING:  # pragma: no cover
+    from vdspec.execution import Simulator
 
 STEERING = "steering_wheel_angle"
 SOURCES = ("experiment", "simulation")
@@ -221,7 +224,7 @@ def average_metrics(h1: Averages, h2: Averages, u_key, y_key, u0: float, y0: flo
     return out
 
 
-def _simulate_average(model: ModelRunner, spec: Spec, maneuver: Maneuver, preps: list[RunPrep],
+def _simulate_average(simulator: Simulator, spec: Spec, maneuver: Maneuver, preps: list[RunPrep],
                       frame: list[tuple[float, float]], dt: float) -> tuple[np.ndarray, dict]:
     """Averaged-input path (fig. 4.28): the model inputs of every run aligned at the first
     reference point and averaged; one simulation on that grid. Returns (grid, outputs)."""
@@ -236,14 +239,10 @@ def _simulate_average(model: ModelRunner, spec: Spec, maneuver: Maneuver, preps:
                                 hint=f"map a column to {var.signal} under the maneuver's channels:")
         inputs[var.signal] = np.mean(
             _aligned([(p.run.t, {"x": p.run.signals[var.signal]}) for p in preps], refs, grid)["x"], axis=0)
-    try:
-        sim = model.simulate(grid - grid[0], inputs)
-    except VdspecError as exc:
-        raise type(exc)(f"maneuver {maneuver.id}, averaged input: {exc.message}", hint=exc.hint) from None
-    return grid, sim
+    return grid, simulator.simulate(f"maneuver {maneuver.id}, averaged input", grid - grid[0], inputs)
 
 
-def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
+def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     """Run the whole double-lane-change analysis of one maneuver; its results-document part."""
     analysis = dict(maneuver.analysis)
     confidence = spec.project.confidence
@@ -251,18 +250,20 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
     max_lag = float(analysis["max_lag"])
     path = analysis["path"]
     signals = sorted({s for c in maneuver.criteria for s in c.signals})
-    runs = load_analysed_runs(maneuver, dt, [STEERING, *signals])
+    # on the averaged-input path the runs are not simulated one by one
+    runs = load_analysed_runs(maneuver, dt, [STEERING, *signals],
+                              prefetch=simulator.submit_run if path != "averaged-input" else None)
     preps = _prepare_all(maneuver, runs)
     frame = frames(preps, path)
     lowpass = analysis.get("lowpass")
     outputs = [_filtered(p.run.signals, signals, dt, lowpass) for p in preps]
 
     if path == "averaged-input":
-        sim_grid, sim_single = _simulate_average(model, spec, maneuver, preps, frame, dt)
+        sim_grid, sim_single = _simulate_average(simulator, spec, maneuver, preps, frame, dt)
         sim_single = _filtered(sim_single, signals, dt, lowpass)
         sims = [None] * len(preps)
     else:
-        sims = [_filtered(_simulate(model, spec, p.run), signals, dt, lowpass) for p in preps]
+        sims = [_filtered(sim, signals, dt, lowpass) for sim in simulator.simulate_runs([p.run for p in preps])]
 
     # per-run metrics, measurement and simulation alike
     per_run = []

@@ -29,24 +29,27 @@ are interpolated onto it (np.interp) and judged by the step's EDZ check
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from vdspec import criteria as crit
 from vdspec.maneuvers import load_analysed_runs
 from vdspec.errors import AnalysisError
-from vdspec.maneuvers.sine_sweep import Cut, _fail, _simulate, frequency_results, spectra
+from vdspec.maneuvers.sine_sweep import Cut, _fail, frequency_results, spectra
 from vdspec.maneuvers.step_steer import _metric_unit, _signal_doc
 from vdspec.metrics import registry_for
-from vdspec.models import ModelRunner
 from vdspec.signals.spectral import h1_estimate
 from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
+
+if TYPE_CHECKING:  # pragma: no cover
+    from vdspec.execution import Simulator
 
 TYPE = "iso7401-random-steer"
 SPEED = "speed"
 
 
-def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
+def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     """Run the whole random-steer analysis of one maneuver; returns its results-document part."""
     analysis = dict(maneuver.analysis)
     registry = registry_for(TYPE)
@@ -57,10 +60,9 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
     signals = sorted({s for c in maneuver.criteria for s in c.signals})
     edz_criteria = [c for c in maneuver.criteria if c.metric == "edz"]
     needed = [source, *signals] + ([SPEED] if edz_criteria and SPEED not in signals else [])
-    runs = load_analysed_runs(maneuver, dt, needed)
+    runs = load_analysed_runs(maneuver, dt, needed, prefetch=simulator.submit_run)
     cuts = []
-    for r in runs:
-        sim = _simulate(model, spec, r)
+    for r, sim in zip(runs, simulator.simulate_runs(runs)):
         cuts.append(Cut(r, (float(r.t[0]), float(r.t[-1])), r.t, r.signals[source],
                         {s: r.signals[s] for s in signals},
                         {s: np.asarray(sim[s], float) for s in signals}))

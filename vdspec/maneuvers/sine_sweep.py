@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -38,7 +39,6 @@ from vdspec.errors import AnalysisError, VdspecError
 from vdspec.maneuvers.step_steer import _json_num, _metric_key, _signal_doc
 from vdspec.metrics import registry_for
 from vdspec.metrics.frequency import validity_limit
-from vdspec.models import ModelRunner
 from vdspec.signals.spectral import (
     average_transfer,
     coherence,
@@ -52,6 +52,9 @@ from vdspec.signals.spectral import (
     unwrapped_phase,
 )
 from vdspec.spec.model import Allowance, Criterion, Maneuver, Spec, node_id
+
+if TYPE_CHECKING:  # pragma: no cover
+    from vdspec.execution import Simulator
 
 TYPE = "iso7401-sine-sweep"
 STEERING = "steering_wheel_angle"
@@ -73,21 +76,6 @@ class Cut:
 
 def _fail(run: Run, exc: VdspecError, what: str = "") -> AnalysisError:
     return AnalysisError(f"run {run.name} ({run.path}): {what}{exc.message}", hint=exc.hint)
-
-
-def _simulate(model: ModelRunner, spec: Spec, run: Run) -> dict[str, np.ndarray]:
-    inputs = {}
-    for var in spec.model.inputs:
-        if var.signal not in run.signals:
-            raise AnalysisError(
-                f"run {run.name}: the model input {var.signal} is not among the measured channels "
-                f"({', '.join(sorted(run.signals))})",
-                hint=f"map a column to {var.signal} under the maneuver's channels:")
-        inputs[var.signal] = run.signals[var.signal]
-    try:
-        return model.simulate(run.t, inputs)
-    except VdspecError as exc:
-        raise type(exc)(f"run {run.name}: {exc.message}", hint=exc.hint) from None
 
 
 def cut(run: Run, sim: dict, signals: list[str], analysis: dict) -> Cut:
@@ -151,7 +139,7 @@ def _deg(allowance: Allowance | None) -> Allowance | None:
     return replace(allowance, value=math.degrees(allowance.value))
 
 
-def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
+def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     """Run the whole sine-sweep analysis of one maneuver; returns its results-document part."""
     analysis = dict(maneuver.analysis)
     registry = registry_for(TYPE)
@@ -159,8 +147,8 @@ def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
     f_range = tuple(float(v) for v in analysis["f_range"])
     threshold = float(analysis["coherence_threshold"])
     signals = sorted({s for c in maneuver.criteria for s in c.signals})
-    runs = load_analysed_runs(maneuver, dt, signals)
-    cuts = [cut(r, _simulate(model, spec, r), signals, analysis) for r in runs]
+    runs = load_analysed_runs(maneuver, dt, signals, prefetch=simulator.submit_run)
+    cuts = [cut(r, sim, signals, analysis) for r, sim in zip(runs, simulator.simulate_runs(runs))]
     try:
         n_fft, _ = common_length([c.t for c in cuts])
     except AnalysisError as exc:

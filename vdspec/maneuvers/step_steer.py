@@ -18,6 +18,7 @@ For every run:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,14 +26,16 @@ from vdspec import criteria as crit
 from vdspec.data import Run
 from vdspec.maneuvers import load_analysed_runs
 from vdspec.display import display_unit
-from vdspec.errors import AnalysisError, VdspecError
+from vdspec.errors import AnalysisError
 from vdspec.metrics import METRICS
-from vdspec.models import ModelRunner
 from vdspec.signals.align import align, common_grid
 from vdspec.signals.filters import lowpass
 from vdspec.signals.step import reference_time, step_levels
 from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
 from vdspec.stats import edz, mvw
+
+if TYPE_CHECKING:  # pragma: no cover
+    from vdspec.execution import Simulator
 
 STEERING = "steering_wheel_angle"
 
@@ -108,30 +111,15 @@ def _signal_doc(signal: str) -> dict:
     return {"unit": unit, "display_unit": display, "display_scale": scale}
 
 
-def _simulate(model: ModelRunner, spec: Spec, prep: RunPrep) -> dict[str, np.ndarray]:
-    inputs = {}
-    for var in spec.model.inputs:
-        if var.signal not in prep.run.signals:
-            raise AnalysisError(
-                f"run {prep.run.name}: the model input {var.signal} is not among the measured channels "
-                f"({', '.join(sorted(prep.run.signals))})",
-                hint=f"map a column to {var.signal} under the maneuver's channels:")
-        inputs[var.signal] = prep.run.signals[var.signal]
-    try:
-        return model.simulate(prep.run.t, inputs)
-    except VdspecError as exc:
-        raise type(exc)(f"run {prep.run.name}: {exc.message}", hint=exc.hint) from None
-
-
-def analyse(spec: Spec, maneuver: Maneuver, model: ModelRunner) -> dict:
+def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     """Run the whole step-steer analysis of one maneuver; returns its results-document part."""
     analysis = dict(maneuver.analysis)
     confidence = spec.project.confidence
     dt = float(analysis["sample_time"])
-    runs = load_analysed_runs(maneuver, dt)
+    runs = load_analysed_runs(maneuver, dt, prefetch=simulator.submit_run)
     preps = [prepare_run(r, analysis) for r in runs]
     _check_directions(maneuver, preps)
-    sims = [_simulate(model, spec, p) for p in preps]
+    sims = simulator.simulate_runs(runs)
     signals = sorted({s for c in maneuver.criteria for s in c.signals})
     outputs = [_filtered(p.run.signals, signals, dt, analysis.get("lowpass")) for p in preps]
     sims = [_filtered(sim, signals, dt, analysis.get("lowpass")) for sim in sims]

@@ -24,7 +24,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from vdspec.models.python_model import PythonModel
     from vdspec.spec.model import ModelSpec
 
-__all__ = ["ModelRunner", "open_model", "FmuModel", "PythonModel", "build_fmu"]
+__all__ = ["ModelRunner", "open_model", "prepare_model", "load_model", "describe", "FmuModel", "PythonModel", "build_fmu"]
 
 
 @runtime_checkable
@@ -50,14 +50,21 @@ class ModelRunner(Protocol):
 
 
 def open_model(spec: "ModelSpec") -> ModelRunner:
-    """Open the model under test described by ``spec`` (the ``model:`` block of the spec).
+    """Open the model under test described by ``spec`` (the ``model:`` block of the spec):
+    ``prepare_model`` then ``load_model``.
 
     kind "fmu": when ``spec.fmu_source`` is set the FMU is (re)built from those C sources first
     if it is missing or older than them; the FMU is extracted and instantiated once.
     kind "python": the file is imported once and ``spec.function`` looked up.
     """
+    prepare_model(spec)
+    return load_model(spec)
+
+
+def prepare_model(spec: "ModelSpec") -> None:
+    """Make the model file ready to load, in the process that owns the run (never in a worker):
+    an FMU with ``fmu_source`` is built when missing or stale; a missing FMU is a ModelError."""
     if spec.kind == "fmu":
-        from vdspec.models.fmu import FmuModel
         from vdspec.models.fmu_build import build_fmu
 
         if spec.fmu_source is not None:
@@ -78,12 +85,34 @@ def open_model(spec: "ModelSpec") -> ModelRunner:
                 "'python -m vdspec.models.fmu_build <source_dir> <fmu>' (or give the source folder "
                 "in the spec so vdspec builds it when missing or stale)",
             )
-        return FmuModel(spec)
+    elif spec.kind != "python":
+        raise _unknown_kind(spec)
+
+
+def load_model(spec: "ModelSpec", name: str | None = None) -> ModelRunner:
+    """Load a prepared model: ``FmuModel`` or ``PythonModel``; ``name`` is how messages show the
+    model file (default: its path relative to the working directory)."""
+    if spec.kind == "fmu":
+        from vdspec.models.fmu import FmuModel
+
+        return FmuModel(spec, name=name)
     if spec.kind == "python":
         from vdspec.models.python_model import PythonModel
 
-        return PythonModel(spec)
-    raise ModelError(
+        return PythonModel(spec, name=name)
+    raise _unknown_kind(spec)
+
+
+def describe(spec: "ModelSpec", name: str | None = None) -> str:
+    """The model as messages name it: "the FMU build/x.fmu", "the model function f in m.py"."""
+    name = name or display_path(spec.path)
+    if spec.kind == "python":
+        return f"the model function {spec.function or 'simulate'} in {name}"
+    return f"the FMU {name}"
+
+
+def _unknown_kind(spec: "ModelSpec") -> ModelError:
+    return ModelError(
         f"model: unknown model kind {spec.kind!r}",
         location=spec.loc,
         hint="use 'fmu: path/to/model.fmu' or 'python: path/to/model.py:function'",

@@ -339,6 +339,8 @@ class FmuModel(ModelRunner):
         allow_unconnected_inputs
                    by default every input of the FMU must be driven by a spec input; with True
                    undriven inputs keep their start values (listed in ``unconnected_inputs``)
+        name       the FMU as messages show it (default: its path relative to the working
+                   directory; a worker that got the FMU as a copy shows the original's)
     """
 
     def __init__(
@@ -349,10 +351,11 @@ class FmuModel(ModelRunner):
         max_step: float = 1e-3,
         rtol: float = 1e-8,
         allow_unconnected_inputs: bool = False,
+        name: str | None = None,
     ):
         self.spec = spec
         self.path = Path(spec.path)
-        self.name = display_path(self.path)
+        self.name = name or display_path(self.path)  # as shown in messages
         if solver not in ("cvode", "rk4"):
             raise ModelError(f"unknown model-exchange solver {solver!r}", hint="use 'cvode' or 'rk4'")
         self.solver = solver

@@ -86,10 +86,10 @@ def check_signature(path: Path, function: str, tree: ast.Module | None = None) -
 class PythonModel(ModelRunner):
     """The model under test as ``function(t, inputs, parameters) -> {variable: array}``."""
 
-    def __init__(self, spec: ModelSpec):
+    def __init__(self, spec: ModelSpec, name: str | None = None):
         self.spec = spec
         self.path = Path(spec.path).resolve()
-        self.name = display_path(spec.path)
+        self.name = name or display_path(spec.path)  # as shown in messages
         self.function_name = spec.function or "simulate"
         self._module = None
         self.function = self._load()
@@ -111,6 +111,9 @@ class PythonModel(ModelRunner):
             if mod_spec is None or mod_spec.loader is None:
                 raise ImportError(f"not a Python source file: {self.path}")
             module = importlib.util.module_from_spec(mod_spec)
+            folder = str(self.path.parent)
+            if folder not in sys.path:  # modules beside the model file import as from a script
+                sys.path.append(folder)
             sys.modules[module_name] = module  # dataclasses, pickling and relative lookups need it
             mod_spec.loader.exec_module(module)
         except SyntaxError as exc:
@@ -190,6 +193,20 @@ class PythonModel(ModelRunner):
         u = model_inputs(spec, t, inputs, who)
         try:
             returned = self.function(t.copy(), u, dict(spec.parameters))
+        except SystemExit as exc:
+            line, where = self._raising_line(exc)
+            raise ModelError(
+                f"{who} called sys.exit({exc.code!r}){where}",
+                location=Location(name, line) if line else spec.loc,
+                hint="a model function returns its outputs; it must not end the process",
+            ) from None
+        except MemoryError:
+            raise ModelError(
+                f"{who} ran out of memory",
+                location=spec.loc,
+                hint="model.memory_limit bounds each worker process (docs/execution.md); "
+                     "raise it, or make the model need less memory",
+            ) from None
         except Exception as exc:
             line, where = self._raising_line(exc)
             raise ModelError(

@@ -28,6 +28,7 @@ from vdspec.spec.model import (
     Allowance,
     ChannelMap,
     Criterion,
+    ExecutionSpec,
     Maneuver,
     ModelSpec,
     ModelVariable,
@@ -76,6 +77,7 @@ TOP_KEYS = {
     "model": "model: {fmu: ../build/model.fmu, inputs: {steering_wheel_angle: swa}, "
              "outputs: {yaw_rate: r}}",
     "maneuvers": "maneuvers: [{id: STEP-70, type: iso7401-step, runs: ../data/run*.csv, ...}]",
+    "execution": "execution: {executor: processes, workers: 4}",
 }
 TOP_REQUIRED = ("vdspec", "project", "requirements", "model", "maneuvers")
 PROJECT_KEYS = {"name": "name: Compact car, lateral dynamics",
@@ -94,7 +96,17 @@ MODEL_KEYS = {"fmu": "fmu: ../build/single_track.fmu",
               "step_size": "step_size: 1 ms",
               "inputs": "inputs: {steering_wheel_angle: swa, speed: {variable: vx, unit: m/s}}",
               "outputs": "outputs: {yaw_rate: r, lateral_acceleration: ay}",
-              "parameters": "parameters: ../models/single_track_parameters.yaml"}
+              "parameters": "parameters: ../models/single_track_parameters.yaml",
+              "timeout": "timeout: 2 min",
+              "memory_limit": "memory_limit: 4 GiB"}
+EXECUTION_KEYS = {"executor": "executor: processes",
+                  "scheduler": "scheduler: tcp://scheduler.example:8786",
+                  "workers": "workers: 4",
+                  "cache": "cache: false",
+                  "cache_dir": "cache_dir: ../.vdspec-cache"}
+_SIZE = re.compile(r"^\s*([0-9]+(?:\.[0-9]*)?|\.[0-9]+)\s*([kKMGT]i?B|B)\s*$")
+_SIZE_UNITS = {"B": 1, "kB": 10**3, "KB": 10**3, "MB": 10**6, "GB": 10**9, "TB": 10**12,
+               "KiB": 2**10, "kiB": 2**10, "MiB": 2**20, "GiB": 2**30, "TiB": 2**40}
 VARIABLE_KEYS = {"variable": "variable: vx", "unit": "unit: m/s"}
 MANEUVER_KEYS = {"id": "id: STEP-70", "type": "type: iso7401-step",
                  "title": "title: Step steer 40 deg at 70 km/h",
@@ -342,6 +354,7 @@ def _load(path: str | os.PathLike) -> tuple[Spec | None, Context]:
     requirements = tuple(_requirement(ctx, v) for v in
                          top.items_list("requirements", TOP_KEYS["requirements"]))
     model = _model(ctx, top)
+    execution = _execution(ctx, top)
     registry = checks.metrics_registry()
     maneuver_views = top.items_list("maneuvers", TOP_KEYS["maneuvers"])
     if "maneuvers" in top and not maneuver_views and not ctx.is_bad("maneuvers"):
@@ -370,6 +383,7 @@ def _load(path: str | os.PathLike) -> tuple[Spec | None, Context]:
         model=model,
         maneuvers=maneuvers,
         options=options,
+        execution=execution,
         warnings=tuple(p for p in ctx.sorted_problems() if not checks.blocking(p)),
     )
     return spec, ctx
@@ -538,14 +552,84 @@ def _model(ctx: Context, top: _View) -> ModelSpec:
         else:
             interface = text
     step = view.quantity("step_size", TIME, positive=True)
+    timeout = view.quantity("timeout", TIME, positive=True)
+    if timeout is not None and not math.isfinite(timeout):
+        ctx.error(view.p("timeout"), "expected a finite time", f"e.g. {MODEL_KEYS['timeout']}")
+        timeout = None
+    memory_limit = _size(ctx, view, "memory_limit")
     inputs = _variables(ctx, view, "inputs")
     outputs = _variables(ctx, view, "outputs")
     parameters = _parameters(ctx, view)
     return ctx.register(ModelSpec(
         kind=kind, path=path, function=function, fmu_source=fmu_source, inputs=inputs,
         outputs=outputs, parameters=parameters, step_size=step, loc=view.data.loc,
-        interface=interface,
+        interface=interface, timeout=timeout, memory_limit=memory_limit,
     ), "model")
+
+
+def _size(ctx: Context, view: _View, key: str) -> int | None:
+    """A memory size with its unit ("4 GiB", "512 MB") in bytes."""
+    if key not in view:
+        return None
+    text = view.text(key)
+    m = _SIZE.match(text)
+    if m is None or m.group(2) not in _SIZE_UNITS:
+        ctx.error(view.p(key), f"expected a memory size with its unit, got {text!r}",
+                  f"e.g. {MODEL_KEYS[key]} (units: B, kB, MB, GB, KiB, MiB, GiB)")
+        return None
+    value = int(float(m.group(1)) * _SIZE_UNITS[m.group(2)])
+    if value < 2**26:
+        ctx.error(view.p(key), f"{text} is too little for a worker process (at least 64 MiB)",
+                  f"e.g. {MODEL_KEYS[key]}")
+        return None
+    return value
+
+
+def _execution(ctx: Context, top: _View) -> ExecutionSpec:
+    """The optional ``execution:`` block (docs/execution.md); the command line wins."""
+    view = top.mapping("execution", TOP_KEYS["execution"])
+    if view is None:
+        return ExecutionSpec()
+    view.check_keys(EXECUTION_KEYS)
+    executor = address = cache_dir = None
+    workers, cache = None, None
+    if "executor" in view:
+        from vdspec.execution.executors import EXECUTORS
+
+        text = view.text("executor")
+        name, _, rest = text.partition("=")
+        if name not in EXECUTORS or (rest and name != "dask"):
+            ctx.error(view.p("executor"), f"expected one of {', '.join(EXECUTORS)}, got {text!r}",
+                      did_you_mean(name, EXECUTORS, "executors"))
+        else:
+            executor, address = name, rest.strip() or None
+    if "scheduler" in view:
+        text = view.text("scheduler", example="tcp://scheduler.example:8786")
+        if executor not in (None, "dask"):
+            ctx.error(view.p("scheduler"), f"scheduler applies to the dask executor, not {executor}",
+                      key=True)
+        elif text:
+            executor, address = "dask", text
+    if "workers" in view:
+        value = view.get("workers")
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            ctx.error(view.p("workers"), f"expected a whole number of worker processes >= 1, got "
+                      f"{_what(value)}", f"e.g. {EXECUTION_KEYS['workers']}")
+        else:
+            workers = value
+    if "cache" in view:
+        value = view.get("cache")
+        if not isinstance(value, bool):
+            ctx.error(view.p("cache"), f"expected true or false, got {_what(value)}",
+                      f"e.g. {EXECUTION_KEYS['cache']}")
+        else:
+            cache = value
+    if "cache_dir" in view:
+        text = view.text("cache_dir", example="../.vdspec-cache")
+        if text:
+            cache_dir = checks.resolve(ctx, text)
+    return ctx.register(ExecutionSpec(executor, address, workers, cache, cache_dir, view.data.loc),
+                        "execution")
 
 
 def _variables(ctx: Context, model: _View, key: str) -> tuple[ModelVariable, ...]:

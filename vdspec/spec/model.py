@@ -104,6 +104,20 @@ class ModelSpec:
     step_size: float | None                # communication step for co-simulation (None = data dt)
     loc: Location
     interface: str | None = None           # "co-simulation" | "model-exchange" | None = FMU's choice
+    timeout: float | None = None           # s per run (None: the default of vdspec.execution)
+    memory_limit: int | None = None        # bytes per worker process (None: the default)
+
+
+@dataclass(frozen=True)
+class ExecutionSpec:
+    """The spec's optional ``execution:`` block; the command line overrides each key."""
+
+    executor: str | None = None            # "serial" | "processes" | "dask"
+    address: str | None = None             # dask scheduler address (None: a local cluster)
+    workers: int | None = None             # worker processes (None: one per core)
+    cache: bool | None = None              # False: never read or write the simulation cache
+    cache_dir: Path | None = None          # absolute (None: .vdspec-cache beside the spec)
+    loc: Location | None = None
 
 
 @dataclass(frozen=True)
@@ -151,6 +165,7 @@ class Spec:
     model: ModelSpec
     maneuvers: tuple[Maneuver, ...]
     options: Mapping[str, Any] = field(default_factory=dict)   # e.g. {"sample_time": 0.01}
+    execution: ExecutionSpec = field(default_factory=ExecutionSpec)
     # warnings of the loader/checks, and the errors that do not block a run (Problem.code
     # "not-covered", severity "error"); every other error raises SpecError
     warnings: tuple[Problem, ...] = ()

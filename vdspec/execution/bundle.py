@@ -1,0 +1,116 @@
+"""The files that make up the model under test: what the cache key hashes and what travels to
+Dask workers on other machines.
+
+An FMU is one file. A Python model is its file plus the modules it imports from its own folder
+(``import helpers``, ``from vehicle.tyres import pacejka``: ``helpers.py``, ``vehicle/__init__.py``,
+``vehicle/tyres.py`` beside the model file), found by reading the import statements, recursively;
+installed packages are not part of it. Data files a Python model opens at run time are not found
+this way (docs/execution.md).
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from vdspec.spec.model import ModelSpec
+
+__all__ = ["model_files", "files_digest", "ModelBundle", "bundle", "materialize"]
+
+
+def _imported(tree: ast.AST) -> set[str]:
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+            names.add(node.module)
+            names.update(f"{node.module}.{a.name}" for a in node.names)
+    return names
+
+
+def _module_files(root: Path, module: str) -> list[Path]:
+    """The files under ``root`` that importing ``module`` runs (packages and the module)."""
+    parts = module.split(".")
+    found = []
+    for i in range(1, len(parts) + 1):
+        base = root.joinpath(*parts[:i])
+        if (base / "__init__.py").is_file():
+            found.append(base / "__init__.py")
+        elif base.with_suffix(".py").is_file():
+            found.append(base.with_suffix(".py"))
+            break
+        else:
+            break
+    return found
+
+
+def model_files(spec: ModelSpec) -> dict[str, Path]:
+    """Relative name -> file of the model: the FMU, or the Python file and its local imports."""
+    main = Path(spec.path).resolve()
+    if spec.kind != "python":
+        return {main.name: main}
+    root = main.parent
+    files: dict[str, Path] = {}
+    todo = [main]
+    while todo:
+        path = todo.pop()
+        rel = path.relative_to(root).as_posix()
+        if rel in files:
+            continue
+        files[rel] = path
+        try:
+            tree = ast.parse(path.read_bytes(), filename=str(path))
+        except (OSError, SyntaxError, ValueError):
+            continue  # the worker reports an unreadable model file when it loads it
+        for module in sorted(_imported(tree)):
+            todo.extend(_module_files(root, module))
+    return dict(sorted(files.items()))
+
+
+def files_digest(files: dict[str, Path]) -> str:
+    """sha256 over the names and bytes of the files."""
+    h = hashlib.sha256()
+    for rel, path in files.items():
+        h.update(rel.encode() + b"\0")
+        try:
+            h.update(hashlib.sha256(path.read_bytes()).digest())
+        except OSError:
+            h.update(b"<missing>")
+    return h.hexdigest()
+
+
+@dataclass(frozen=True)
+class ModelBundle:
+    """The model's files as bytes, for a worker that cannot see the controller's folders."""
+
+    digest: str
+    main: str                       # relative name of the FMU or the Python model file
+    files: dict[str, bytes]
+
+
+def bundle(spec: ModelSpec, digest: str) -> ModelBundle:
+    files = model_files(spec)
+    main = Path(spec.path).resolve()
+    return ModelBundle(digest, main.relative_to(main.parent).as_posix(),
+                       {rel: path.read_bytes() for rel, path in files.items()})
+
+
+_MATERIALIZED: dict[str, Path] = {}
+
+
+def materialize(b: ModelBundle) -> Path:
+    """Write the bundle's files once per process into a private folder; the main file's path."""
+    if b.digest not in _MATERIALIZED:
+        root = Path(tempfile.mkdtemp(prefix=f"vdspec-model-{b.digest[:12]}-"))
+        for rel, data in b.files.items():
+            target = root / rel
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(data)
+            os.chmod(target, 0o644)
+        _MATERIALIZED[b.digest] = root
+    return _MATERIALIZED[b.digest] / b.main

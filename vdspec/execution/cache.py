@@ -1,0 +1,145 @@
+"""The content-addressed simulation cache.
+
+The key of a simulation is the sha256 of everything its outputs depend on: the vdspec version,
+the model's files (``bundle.model_files``: the FMU, or the Python file and its local imports),
+the model settings (kind, function, interface, step size, the FMU solver's settings, the
+variable mapping with its units, the parameters), the time grid and the input arrays. An entry
+is one file ``<folder>/<key[:2]>/<key>.sim``: a header line with the signal names, the sample
+count and the sha256 of the payload, then the float64 output arrays. An entry whose checksum or
+size does not match (a crash while writing, a disk error, an edit) is ignored and rewritten.
+Faults are never cached.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+import vdspec
+from vdspec.spec.model import ModelSpec
+
+__all__ = ["SimulationCache", "model_key", "task_key", "DEFAULT_FOLDER"]
+
+DEFAULT_FOLDER = ".vdspec-cache"
+_MAGIC = b"vdspec-simulation 1\n"
+
+# the FMU runner's solver settings (FmuModel defaults): part of every key
+_SOLVER = {"solver": "cvode", "max_step": 1e-3, "rtol": 1e-8}
+
+
+def model_key(spec: ModelSpec, files_digest: str) -> str:
+    """The part of every key that the model contributes."""
+    settings = {
+        "vdspec": vdspec.__version__, "kind": spec.kind, "files": files_digest,
+        "function": spec.function, "interface": spec.interface, "step_size": spec.step_size,
+        "solver": _SOLVER if spec.kind == "fmu" else None,
+        "inputs": [[v.signal, v.variable, v.scale] for v in spec.inputs],
+        "outputs": [[v.signal, v.variable, v.scale] for v in spec.outputs],
+        "parameters": sorted((k, float(v)) for k, v in spec.parameters.items()),
+    }
+    return hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()
+
+
+def task_key(model: str, t: np.ndarray, inputs: Mapping[str, np.ndarray]) -> str:
+    """The key of one simulation: the model's key, the time grid and every input array."""
+    h = hashlib.sha256(model.encode())
+    for name, values in [("t", t), *sorted(inputs.items())]:
+        a = np.ascontiguousarray(values, dtype=np.float64)
+        h.update(f"\0{name}:{a.shape}\0".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+class SimulationCache:
+    """Outputs of earlier simulations under ``folder``, by key."""
+
+    def __init__(self, folder: Path):
+        self.folder = Path(folder)
+        self.hits = 0
+        self.misses = 0
+        self.rewritten = 0
+
+    def _path(self, key: str) -> Path:
+        return self.folder / key[:2] / f"{key}.sim"
+
+    def get(self, key: str) -> dict[str, np.ndarray] | None:
+        """The cached outputs, or None (no entry, or a damaged one)."""
+        path = self._path(key)
+        try:
+            data = path.read_bytes()
+        except OSError:
+            self.misses += 1
+            return None
+        outputs = _decode(data)
+        if outputs is None:
+            self.rewritten += 1
+            self.misses += 1
+            return None
+        self.hits += 1
+        return outputs
+
+    def put(self, key: str, outputs: Mapping[str, np.ndarray]) -> None:
+        """Store outputs (atomically; a cache that cannot be written is skipped silently: it is
+        an optimisation, never a reason for a run to fail)."""
+        path = self._path(key)
+        try:
+            self._prepare()
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".", suffix=".tmp")
+            try:
+                with os.fdopen(fd, "wb") as f:
+                    f.write(_encode(outputs))
+                os.replace(tmp, path)
+            except BaseException:
+                try:
+                    os.unlink(tmp)
+                except OSError:
+                    pass
+                raise
+        except OSError:
+            pass
+
+    def _prepare(self) -> None:
+        marker = self.folder / ".gitignore"
+        if not marker.exists():
+            self.folder.mkdir(parents=True, exist_ok=True)
+            marker.write_text("# vdspec's simulation cache (docs/execution.md); safe to delete\n*\n")
+            (self.folder / "CACHEDIR.TAG").write_text(
+                "Signature: 8a477f597d28d172789f06886806bc55\n"
+                "# the simulation cache of vdspec (docs/execution.md)\n")
+
+
+def _encode(outputs: Mapping[str, np.ndarray]) -> bytes:
+    names = sorted(outputs)
+    arrays = [np.ascontiguousarray(outputs[n], dtype="<f8") for n in names]
+    payload = b"".join(a.tobytes() for a in arrays)
+    header = {"signals": names, "samples": [int(a.size) for a in arrays],
+              "sha256": hashlib.sha256(payload).hexdigest()}
+    return _MAGIC + json.dumps(header, sort_keys=True).encode() + b"\n" + payload
+
+
+def _decode(data: bytes) -> dict[str, np.ndarray] | None:
+    if not data.startswith(_MAGIC):
+        return None
+    end = data.find(b"\n", len(_MAGIC))
+    if end < 0:
+        return None
+    try:
+        header = json.loads(data[len(_MAGIC):end])
+        names, samples, digest = header["signals"], header["samples"], header["sha256"]
+    except (ValueError, KeyError, TypeError):
+        return None
+    payload = data[end + 1:]
+    if len(payload) != 8 * sum(samples) or hashlib.sha256(payload).hexdigest() != digest:
+        return None
+    out, offset = {}, 0
+    for name, n in zip(names, samples):
+        out[name] = np.frombuffer(payload, dtype="<f8", count=n, offset=offset).astype(np.float64)
+        offset += 8 * n
+    return out

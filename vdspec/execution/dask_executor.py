@@ -1,0 +1,115 @@
+"""The ``dask`` executor: simulation tasks on a ``dask.distributed`` cluster.
+
+``--executor dask`` starts a ``LocalCluster`` (one single-threaded worker process per
+``--workers``); ``--executor dask=tcp://host:8786`` joins a running scheduler. The model's files
+(``bundle.ModelBundle``: the FMU, or the Python file and its local imports) are scattered to the
+workers once per run of vdspec, and every task runs there in a ``Sandbox`` of the Dask worker's
+thread, exactly as with the processes executor: a model that hangs or crashes ends that
+sandbox, never the Dask worker. The workers need vdspec (the same version) and its dependencies
+installed (docs/execution.md).
+"""
+
+from __future__ import annotations
+
+import atexit
+import logging
+import threading
+from concurrent.futures import Future
+from dataclasses import replace
+
+from vdspec.execution.tasks import Fault, SimTask
+
+__all__ = ["DaskExecutor", "run_on_worker"]
+
+_LOCAL = threading.local()
+
+
+def run_on_worker(model_bundle, task: SimTask):
+    """Runs on a Dask worker: ``task`` in this worker thread's sandbox, the model read from the
+    bundle's copy (messages still name the controller's file)."""
+    from vdspec.execution.bundle import materialize
+    from vdspec.execution.sandbox import Sandbox
+
+    path = materialize(model_bundle)
+    spec = replace(task.model.spec, path=path, fmu_source=None)
+    task = replace(task, model=replace(task.model, spec=spec))
+    sandbox = getattr(_LOCAL, "sandbox", None)
+    if sandbox is None:
+        sandbox = _LOCAL.sandbox = Sandbox()
+        atexit.register(sandbox.close)
+    return sandbox.run(task)
+
+
+class DaskExecutor:
+    """Tasks as Dask futures; see the module docstring."""
+
+    name = "dask"
+
+    def __init__(self, address: str | None, workers: int):
+        from vdspec.execution.simulator import UsageError
+
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise UsageError("the dask executor needs the packages dask and distributed",
+                             hint="pip install 'vdspec[dask]'") from None
+        self.cluster = None
+        if address:
+            try:
+                self.client = Client(address, timeout="20s")
+            except (OSError, TimeoutError) as exc:
+                raise UsageError(f"cannot reach the Dask scheduler at {address}: {exc}",
+                                 hint="start one with 'dask scheduler' and workers with "
+                                      "'dask worker ADDRESS --nthreads 1', or use --executor dask "
+                                      "for a local cluster") from None
+            self.workers = max(1, sum(self.client.nthreads().values()))
+        else:
+            self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                        dashboard_address=None, silence_logs=logging.ERROR)
+            self.client = Client(self.cluster)
+            self.workers = workers
+        self._bundles: dict[str, object] = {}
+        self._futures: set = set()  # a Dask future must be referenced until it is done
+        self._lock = threading.Lock()
+
+    def _bundle(self, task: SimTask):
+        digest = task.model.digest
+        if digest not in self._bundles:
+            from vdspec.execution.bundle import bundle
+
+            self._bundles[digest] = self.client.scatter(bundle(task.model.spec, digest), broadcast=True,
+                                                        hash=False)
+        return self._bundles[digest]
+
+    def submit(self, task: SimTask) -> Future:
+        future: Future = Future()
+        dask_future = self.client.submit(run_on_worker, self._bundle(task), task, pure=False)
+        with self._lock:
+            self._futures.add(dask_future)
+
+        def done(f) -> None:
+            with self._lock:
+                self._futures.discard(f)
+            if future.done():
+                return
+            try:
+                future.set_result(f.result())
+            except BaseException as exc:  # the Dask worker itself failed (lost, killed)
+                future.set_result(Fault(f"{task.model.who}: the Dask worker running the simulation "
+                                        f"failed: {type(exc).__name__}: {exc}", kind="lost",
+                                        location=task.model.spec.loc))
+
+        dask_future.add_done_callback(done)
+        return future
+
+    def close(self, cancel: bool = False) -> None:
+        try:
+            if cancel:
+                with self._lock:
+                    pending = list(self._futures)
+                if pending:
+                    self.client.cancel(pending)
+            self.client.close()
+        finally:
+            if self.cluster is not None:
+                self.cluster.close()

@@ -1,0 +1,165 @@
+"""The executors: where simulation tasks run. One interface, three implementations.
+
+    executor.submit(task) -> concurrent.futures.Future   # result: output arrays or a Fault
+    executor.close(cancel=False)
+
+- ``serial``: in this process, one task after another (for debugging; a model that crashes the
+  process takes vdspec with it, and only Python code is bounded by the timeout);
+- ``processes`` (default): a pool of worker processes (``Sandbox``), one task at a time each,
+  as many as cores; a worker that dies or overruns is replaced;
+- ``dask``: a ``dask.distributed`` client, on a local cluster or an existing scheduler
+  (``vdspec.execution.dask_executor``).
+
+A task's outcome never depends on the executor: every one runs ``tasks.simulate_task``.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import threading
+import time
+from collections import deque
+from concurrent.futures import Future
+from multiprocessing.connection import wait
+
+from vdspec.execution.sandbox import Sandbox
+from vdspec.execution.tasks import Models, SimTask, run_in_process
+
+__all__ = ["SerialExecutor", "ProcessExecutor", "EXECUTORS", "cpu_count"]
+
+EXECUTORS = ("serial", "processes", "dask")
+
+
+def cpu_count() -> int:
+    """The cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+class SerialExecutor:
+    """Every task in this process, when it is submitted."""
+
+    name = "serial"
+    workers = 1
+
+    def __init__(self):
+        self._models = Models()
+
+    def submit(self, task: SimTask) -> Future:
+        future: Future = Future()
+        future.set_result(run_in_process(task, self._models))
+        return future
+
+    def close(self, cancel: bool = False) -> None:
+        self._models.close()
+
+
+class ProcessExecutor:
+    """A pool of ``workers`` sandboxed worker processes fed by one dispatcher thread."""
+
+    name = "processes"
+
+    def __init__(self, workers: int):
+        self.workers = max(1, int(workers))
+        self._queue: deque[tuple[SimTask, Future]] = deque()
+        self._lock = threading.Lock()
+        self._closing = False
+        self._wake_r, self._wake_w = socket.socketpair()
+        self._wake_r.setblocking(False)
+        self._sandboxes = [Sandbox() for _ in range(self.workers)]
+        self._running: dict[Sandbox, Future] = {}
+        self._thread = threading.Thread(target=self._loop, name="vdspec-dispatch", daemon=True)
+        self._thread.start()
+
+    def submit(self, task: SimTask) -> Future:
+        future: Future = Future()
+        with self._lock:
+            if self._closing:
+                raise RuntimeError("the executor is closed")
+            self._queue.append((task, future))
+        self._wake()
+        return future
+
+    def pids(self) -> list[int]:
+        """Process ids of the workers alive now (for tests and diagnostics)."""
+        return [s.pid for s in self._sandboxes if s.pid is not None]
+
+    def close(self, cancel: bool = False) -> None:
+        """Stop the pool: ``cancel`` kills busy workers at once (Ctrl-C); otherwise the tasks
+        still queued are cancelled and idle workers are asked to end."""
+        with self._lock:
+            self._closing = True
+            queued, self._queue = list(self._queue), deque()
+        for _, future in queued:
+            future.cancel()
+        self._wake()
+        self._thread.join()
+        for sandbox in self._sandboxes:
+            if cancel or sandbox.busy:
+                sandbox.kill()
+            sandbox.close()
+        for future in self._running.values():
+            future.cancel()
+        self._running.clear()
+        self._wake_r.close()
+        self._wake_w.close()
+
+    # -- the dispatcher thread ---------------------------------------------------------------------
+
+    def _wake(self) -> None:
+        try:
+            self._wake_w.send(b"x")
+        except OSError:
+            pass
+
+    def _loop(self) -> None:
+        try:
+            while True:
+                with self._lock:
+                    if self._closing:
+                        return
+                    self._assign()
+                busy = [s for s in self._sandboxes if s.busy]
+                timeout = None
+                if busy:
+                    timeout = max(0.0, min(s.deadline for s in busy) - time.monotonic())
+                ready = wait([self._wake_r, *(s.conn for s in busy)], timeout)
+                if self._wake_r in ready:
+                    try:
+                        while self._wake_r.recv(4096):
+                            pass
+                    except (BlockingIOError, OSError):
+                        pass
+                now = time.monotonic()
+                for s in busy:
+                    if s.conn in ready:
+                        done, outcome = s.receive()
+                        if done:
+                            self._running.pop(s).set_result(outcome)
+                    elif now >= s.deadline:
+                        self._running.pop(s).set_result(s.expire())
+        except BaseException as exc:  # a bug here must not leave callers waiting forever
+            for future in [*self._running.values(), *(f for _, f in self._queue)]:
+                if not future.done():
+                    future.set_exception(exc)
+            self._running.clear()
+            raise
+
+    def _assign(self) -> None:
+        for sandbox in self._sandboxes:
+            if not self._queue:
+                return
+            if sandbox.busy:
+                continue
+            task, future = self._queue.popleft()
+            if not future.set_running_or_notify_cancel():
+                continue
+            fault = sandbox.start(task)
+            if fault is not None:
+                future.set_result(fault)
+            else:
+                self._running[sandbox] = future
+

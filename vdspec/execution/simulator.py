@@ -1,0 +1,279 @@
+"""The one way the maneuver pipelines simulate: submit runs, gather their outputs.
+
+    with Simulator(spec, ExecutionSettings.resolve(spec)) as simulator:
+        runs = load_analysed_runs(maneuver, dt, signals, prefetch=simulator.submit_run)
+        ...                                       # analyse the measurements meanwhile
+        outputs = simulator.simulate_runs(runs)   # [{"yaw_rate": array, ...}, ...] on run.t, SI
+
+``submit`` returns at once: the simulation runs on the executor (or comes from the cache) while
+the controller reads the next file or analyses the measurements. ``gather`` waits, stores new
+outputs in the cache, and raises one ``ModelError`` naming every run whose simulation faulted
+(a maneuver's checks need every run, so one fault makes the maneuver's checks ERROR; the other
+runs are still simulated, and later maneuvers go on).
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from vdspec.errors import AnalysisError, ModelError, VdspecError
+from vdspec.execution.cache import DEFAULT_FOLDER, SimulationCache, model_key, task_key
+from vdspec.execution.progress import Progress
+from vdspec.execution.tasks import Fault, ModelRef, SimTask, default_timeout
+from vdspec.spec.model import Spec
+
+__all__ = ["ExecutionSettings", "Simulator", "UsageError", "default_memory_limit"]
+
+_MAX_LISTED = 6  # runs named in front of one fault shared by many
+
+
+class UsageError(VdspecError):
+    """A command-line or ``execution:`` setting that cannot be used."""
+
+
+def parse_executor(text: str) -> tuple[str, str | None]:
+    """"serial" | "processes" | "dask" | "dask=ADDRESS" -> (name, address)."""
+    from vdspec.execution.executors import EXECUTORS
+
+    name, sep, address = str(text).strip().partition("=")
+    name = name.strip().lower()
+    if name not in EXECUTORS or (sep and name != "dask") or (sep and not address.strip()):
+        raise UsageError(f"unknown executor {text!r}",
+                         hint="use serial, processes or dask (a local cluster), or "
+                              "dask=tcp://HOST:8786 for a running scheduler")
+    return name, address.strip() or None
+
+
+@dataclass(frozen=True)
+class ExecutionSettings:
+    """Where and how simulations run (docs/execution.md)."""
+
+    executor: str = "processes"
+    address: str | None = None         # dask scheduler; None: a LocalCluster
+    workers: int | None = None         # None: one per core
+    cache: bool = True
+    cache_dir: Path | None = None      # None: .vdspec-cache beside the spec
+
+    @classmethod
+    def resolve(cls, spec: Spec | None = None, *, executor: str | None = None,
+                workers: int | None = None, cache: bool | None = None,
+                cache_dir: Path | str | None = None) -> "ExecutionSettings":
+        """The command line (keyword arguments) wins over the spec's ``execution:``, which wins
+        over the defaults."""
+        ex = spec.execution if spec is not None else None
+        name, address = "processes", None
+        if executor is not None:
+            name, address = parse_executor(executor)
+        elif ex is not None and ex.executor is not None:
+            name, address = ex.executor, ex.address
+        if workers is None and ex is not None:
+            workers = ex.workers
+        if workers is not None and int(workers) < 1:
+            raise UsageError(f"--workers must be at least 1, got {workers}")
+        if cache is None:
+            cache = ex.cache if ex is not None and ex.cache is not None else True
+        if cache_dir is None and ex is not None:
+            cache_dir = ex.cache_dir
+        if cache_dir is None and spec is not None:
+            cache_dir = spec.path.parent / DEFAULT_FOLDER
+        return cls(name, address, int(workers) if workers is not None else None, bool(cache),
+                   Path(cache_dir) if cache_dir is not None else None)
+
+    def worker_count(self) -> int:
+        from vdspec.execution.executors import cpu_count
+
+        if self.executor == "serial":
+            return 1
+        return self.workers or cpu_count()
+
+
+def default_memory_limit(workers: int) -> int | None:
+    """Default bound of one worker's memory: the machine's memory shared by the workers (at
+    least 1 GiB); None where the size is unknown."""
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (AttributeError, ValueError, OSError):
+        return None
+    return max(total // max(workers, 1), 1 << 30)
+
+
+class Pending:
+    """One submitted simulation: its label, cache key, and outputs or the executor's future."""
+
+    __slots__ = ("label", "key", "outputs", "future")
+
+    def __init__(self, label: str, key: str | None, outputs=None, future=None):
+        self.label, self.key, self.outputs, self.future = label, key, outputs, future
+
+
+class Simulator:
+    """Simulations of one spec's model on one executor, with the cache; see the module doc."""
+
+    def __init__(self, spec: Spec, settings: ExecutionSettings | None = None,
+                 progress: Progress | None = None):
+        self.spec = spec
+        self.settings = settings or ExecutionSettings.resolve(spec)
+        self.progress = progress or Progress()
+        self.workers = self.settings.worker_count()
+        self.cache = (SimulationCache(self.settings.cache_dir)
+                      if self.settings.cache and self.settings.cache_dir is not None else None)
+        self._executor = None
+        self._ref: ModelRef | None = None
+        self._model_key = ""
+        self._error: ModelError | None = None
+        self._runs: dict[int, tuple[object, Pending]] = {}
+        self._ids = itertools.count()
+        self.simulated = 0   # tasks sent to the executor (not from the cache)
+
+    # -- model and executor -------------------------------------------------------------------------
+
+    def model(self) -> ModelRef:
+        """The model, prepared once (an FMU is built here, in the controller, when stale)."""
+        if self._error is not None:
+            raise self._error
+        if self._ref is None:
+            from vdspec.execution.bundle import files_digest, model_files
+            from vdspec.models import display_path, prepare_model
+
+            spec = self.spec.model
+            try:
+                prepare_model(spec)
+            except ModelError as exc:
+                self._error = exc
+                raise
+            self._model_key = model_key(spec, files_digest(model_files(spec)))
+            limit = spec.memory_limit
+            if limit is None and self.settings.executor != "serial":
+                limit = default_memory_limit(self.workers)
+            self._ref = ModelRef(spec, self._model_key, display_path(spec.path), limit)
+        return self._ref
+
+    @property
+    def executor(self):
+        if self._executor is None:
+            self._executor = make_executor(self.settings, self.workers)
+        return self._executor
+
+    def close(self, cancel: bool = False) -> None:
+        executor, self._executor = self._executor, None
+        if executor is not None:
+            executor.close(cancel=cancel)
+
+    def __enter__(self) -> "Simulator":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        self.close(cancel=exc_type is not None)
+
+    # -- batches (progress) ----------------------------------------------------------------------
+
+    def batch(self, name: str):
+        simulator = self
+
+        class _Batch:
+            def __enter__(self):
+                simulator.progress.begin(name, simulator.settings.executor, simulator.workers)
+
+            def __exit__(self, *exc):
+                simulator.progress.end()
+
+        return _Batch()
+
+    # -- simulations -----------------------------------------------------------------------------
+
+    def submit(self, label: str, t: np.ndarray, inputs: Mapping[str, np.ndarray]) -> Pending:
+        """Start one simulation (returns at once)."""
+        ref = self.model()
+        t = np.ascontiguousarray(t, dtype=float)
+        inputs = {k: np.ascontiguousarray(v, dtype=float) for k, v in inputs.items()}
+        key = task_key(self._model_key, t, inputs) if self.cache is not None else None
+        if key is not None:
+            outputs = self.cache.get(key)
+            if outputs is not None:
+                self.progress.submitted(cached=True)
+                return Pending(label, None, outputs)
+        duration = float(t[-1] - t[0]) if t.size else 0.0
+        timeout = ref.spec.timeout if ref.spec.timeout is not None else default_timeout(duration)
+        task = SimTask(next(self._ids), label, ref, t, inputs, float(timeout))
+        future = self.executor.submit(task)
+        self.simulated += 1
+        self.progress.submitted(cached=False)
+        future.add_done_callback(lambda f: self.progress.finished())
+        return Pending(label, key, None, future)
+
+    def submit_run(self, run) -> Pending:
+        """Start the simulation of a measured run (its model inputs on its grid), once per run."""
+        known = self._runs.get(id(run))
+        if known is not None and known[0] is run:
+            return known[1]
+        inputs = {}
+        for var in self.spec.model.inputs:
+            if var.signal not in run.signals:
+                raise AnalysisError(
+                    f"run {run.name}: the model input {var.signal} is not among the measured channels "
+                    f"({', '.join(sorted(run.signals))})",
+                    hint=f"map a column to {var.signal} under the maneuver's channels:")
+            inputs[var.signal] = run.signals[var.signal]
+        from vdspec.models import display_path
+
+        pending = self.submit(f"run {run.name} ({display_path(run.path)})", run.t, inputs)
+        self._runs[id(run)] = (run, pending)
+        return pending
+
+    def simulate_runs(self, runs: Sequence) -> list[dict[str, np.ndarray]]:
+        """The outputs of every run (submitted now unless already), in order."""
+        return self.gather([self.submit_run(r) for r in runs])
+
+    def simulate(self, label: str, t: np.ndarray, inputs: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """One simulation, waited for."""
+        return self.gather([self.submit(label, t, inputs)])[0]
+
+    def gather(self, pending: Sequence[Pending]) -> list[dict[str, np.ndarray]]:
+        """Wait for the simulations; one ModelError naming every faulted run."""
+        results: list = []
+        faults: dict[str, tuple[list[str], Fault]] = {}
+        for p in pending:
+            if p.outputs is None:
+                outcome = p.future.result()
+                if isinstance(outcome, Fault):
+                    faults.setdefault(outcome.text(), ([], outcome))[0].append(p.label)
+                    results.append(None)
+                    continue
+                p.outputs, p.future = outcome, None
+                if p.key is not None:
+                    self.cache.put(p.key, outcome)
+            results.append(p.outputs)
+        if faults:
+            raise _fault_error(list(faults.values()))
+        return results
+
+
+def _fault_error(groups: list[tuple[list[str], Fault]]) -> ModelError:
+    lines = []
+    for labels, fault in groups:
+        named = ", ".join(labels[:_MAX_LISTED])
+        if len(labels) > _MAX_LISTED:
+            named += f" and {len(labels) - _MAX_LISTED} more runs"
+        lines.append(f"{named}: {fault.text()}")
+    first = groups[0][1]
+    return ModelError("\n".join(lines), location=first.location, hint=first.hint)
+
+
+def make_executor(settings: ExecutionSettings, workers: int):
+    """The executor the settings name."""
+    from vdspec.execution.executors import ProcessExecutor, SerialExecutor
+
+    if settings.executor == "serial":
+        return SerialExecutor()
+    if settings.executor == "processes":
+        return ProcessExecutor(workers)
+    from vdspec.execution.dask_executor import DaskExecutor
+
+    return DaskExecutor(settings.address, workers)
+

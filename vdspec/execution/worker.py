@@ -1,0 +1,90 @@
+"""The worker process of the isolating executors: ``python -m vdspec.execution.worker FD PPID LIMIT``.
+
+Started by ``vdspec.execution.sandbox.Sandbox``. It talks to its controller over the socket FD
+(pickled messages), keeps every model it loads for the next task (the FMU extracted and
+instantiated once, reset between runs), and writes nothing of its own: the model's stdout and
+stderr go to the sandbox's output file, truncated at the start of each task, so that the
+controller can quote the last lines when the model crashes. Messages:
+
+    controller -> worker   SimTask, or None to stop
+    worker -> controller   ("running", id) when the model is loaded, then ("done", id, outcome)
+
+It ignores SIGINT (the controller decides when to stop it), limits its own memory to LIMIT bytes
+(RLIMIT_DATA; 0: no limit) and exits when the controller process is gone.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+import time
+
+
+def _limit_memory(limit: int) -> None:
+    if limit <= 0:
+        return
+    try:
+        import resource
+
+        which = getattr(resource, "RLIMIT_DATA", None) or resource.RLIMIT_AS
+        resource.setrlimit(which, (limit, limit))
+    except (ImportError, ValueError, OSError):
+        pass
+
+
+def _watch_parent(ppid: int) -> None:
+    """End this process when the controller is gone, even while a model hangs (Python loops
+    give the GIL away every few ms, and ctypes calls into an FMU release it)."""
+    def watch():
+        while True:
+            time.sleep(0.5)
+            if os.getppid() != ppid:
+                os._exit(70)
+
+    threading.Thread(target=watch, name="vdspec-watch-parent", daemon=True).start()
+
+
+def main(argv: list[str]) -> int:
+    fd, ppid, limit = int(argv[0]), int(argv[1]), int(argv[2])
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _watch_parent(ppid)
+    _limit_memory(limit)
+    try:
+        sys.stdout.reconfigure(line_buffering=True)
+    except (AttributeError, ValueError):
+        pass
+
+    from multiprocessing.connection import Connection
+
+    from vdspec.execution.tasks import Fault, Models, simulate_task
+
+    conn = Connection(fd)
+    models = Models()
+    try:
+        while True:
+            try:
+                task = conn.recv()
+            except (EOFError, OSError):
+                break
+            if task is None:
+                break
+            for stream in (sys.stdout, sys.stderr):
+                stream.flush()
+            try:  # this task's output only: fds 1 and 2 share the output file's offset
+                os.ftruncate(1, 0)
+                os.lseek(1, 0, os.SEEK_SET)
+            except OSError:
+                pass
+            runner = models.get(task.model)
+            conn.send(("running", task.id))
+            outcome = runner if isinstance(runner, Fault) else simulate_task(task, runner)
+            conn.send(("done", task.id, outcome))
+    finally:
+        models.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
