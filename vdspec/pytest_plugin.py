@@ -31,6 +31,26 @@ def pytest_addoption(parser):
                     help="write the results JSON here (one spec), or into this folder (several)")
     group.addoption("--vd-report", metavar="PATH", default=None,
                     help="write the HTML traceability report here (one spec), or into this folder")
+    group.addoption("--vd-executor", metavar="NAME", default=None,
+                    help="where simulations run: serial, processes (default) or dask[=ADDRESS]")
+    group.addoption("--vd-workers", metavar="N", type=int, default=None,
+                    help="worker processes for the simulations (default: one per core)")
+    group.addoption("--vd-no-cache", action="store_true", default=False,
+                    help="neither read nor write the simulation cache")
+    group.addoption("--vd-cache-dir", metavar="DIR", default=None,
+                    help="simulation cache folder (default: .vdspec-cache beside each spec)")
+
+
+def _validate(config, spec) -> dict:
+    """The results document of a spec with the session's execution options (docs/execution.md)."""
+    from vdspec.execution import ExecutionSettings
+    from vdspec.results import validate
+
+    settings = ExecutionSettings.resolve(
+        spec, executor=config.getoption("vd_executor"), workers=config.getoption("vd_workers"),
+        cache=False if config.getoption("vd_no_cache") else None,
+        cache_dir=config.getoption("vd_cache_dir"))
+    return validate(spec, settings)
 
 
 def pytest_configure(config):
@@ -99,12 +119,10 @@ class SpecFile(pytest.File):
 
     def results(self) -> dict:
         if self._doc is None:
-            from vdspec.results import validate
-
             if self._error is not None:  # a bug already reported by the first item: not again
                 raise self._error
             try:
-                self._doc = validate(self.spec)
+                self._doc = _controller_results(self.config, self.path) or _validate(self.config, self.spec)
             except Exception as exc:
                 self._error = exc
                 raise
@@ -356,19 +374,81 @@ def _targets(option: str | None, files: list[SpecFile], suffix: str) -> list[tup
 class _Detached:
     """A spec validated outside collection: on an xdist controller, which collects nothing."""
 
-    def __init__(self, path: Path):
+    def __init__(self, config, path: Path):
         from vdspec.spec import load_spec
 
+        self.config = config
         self.path = path
         self.spec = load_spec(path)
         self._doc = None
 
     def results(self) -> dict:
         if self._doc is None:
-            from vdspec.results import validate
-
-            self._doc = validate(self.spec)
+            self._doc = _validate(self.config, self.spec)
         return self._doc
+
+
+# -- pytest-xdist: the controller simulates, the workers read its results -------------------------
+#
+# Under ``-n N`` the controller validates every document once, before the workers start, and
+# hands each worker the path of a JSON file with the results documents; the workers collect the
+# items as usual but never simulate. The controller prints the summary and writes --vd-json and
+# --vd-report. A document that does not load is left to the workers, which report it as a
+# collection error as without xdist.
+
+
+def _is_controller(config) -> bool:
+    return config.pluginmanager.hasplugin("dsession") and not hasattr(config, "workerinput")
+
+
+def _controller_results(config, path: Path) -> dict | None:
+    """On an xdist worker: the controller's results document of ``path`` (None elsewhere)."""
+    shared = getattr(config, "workerinput", {}).get("vdspec_results")
+    if not shared:
+        return None
+    cache = getattr(config, "_vdspec_shared", None)
+    if cache is None:
+        import json
+
+        with open(shared, encoding="utf-8") as f:
+            cache = config._vdspec_shared = json.load(f)
+    return cache.get(str(Path(path).resolve()))
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_sessionstart(session):
+    config = session.config
+    if not _is_controller(config) or not getattr(config, "_vdspec_specs", None):
+        return
+    import json
+    import tempfile
+
+    files, docs = [], {}
+    for resolved, given in config._vdspec_specs.items():
+        try:
+            detached = _Detached(config, given)
+            docs[str(resolved)] = detached.results()
+        except VdspecError:
+            continue  # the workers report it at collection
+        files.append(detached)
+    config._vdspec_files = files
+    fd, name = tempfile.mkstemp(prefix="vdspec-results-", suffix=".json")
+    with open(fd, "w", encoding="utf-8") as f:
+        json.dump(docs, f)
+    config._vdspec_shared_path = name
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_configure_node(node):
+    path = getattr(node.config, "_vdspec_shared_path", None)
+    if path:
+        node.workerinput["vdspec_results"] = path
+
+
+def pytest_unconfigure(config):
+    path = getattr(config, "_vdspec_shared_path", None)
+    if path:
+        Path(path).unlink(missing_ok=True)
 
 
 def pytest_sessionfinish(session, exitstatus):
@@ -379,7 +459,7 @@ def pytest_sessionfinish(session, exitstatus):
     wanted = config.getoption("vd_json") or config.getoption("vd_report")
     try:
         if wanted and not files and config.pluginmanager.hasplugin("dsession"):
-            files = config._vdspec_files = [_Detached(p) for p in config._vdspec_specs.values()]
+            files = config._vdspec_files = [_Detached(config, p) for p in config._vdspec_specs.values()]
         for f, path in _targets(config.getoption("vd_json"), files, ".json"):
             from vdspec.results import write_json
 

@@ -26,6 +26,9 @@ def where(executor: str, workers: int) -> str:
 class Progress:
     """No progress shown; the base of the others (every method may be called from any thread)."""
 
+    def __init__(self):
+        self.begin("", "processes", 1)
+
     def begin(self, name: str, executor: str, workers: int) -> None:
         self.name, self.executor, self.workers = name, executor, workers
         self.total = self.done = self.cached = 0
@@ -45,7 +48,7 @@ class Progress:
             self.done += 1
             self._show()
 
-    def end(self) -> None:
+    def end(self, interrupted: bool = False) -> None:
         pass
 
     def _show(self) -> None:
@@ -62,10 +65,11 @@ class LineProgress(Progress):
     """One line per batch, when it ends."""
 
     def __init__(self, stream=None):
+        super().__init__()
         self.stream = stream or sys.stderr
 
-    def end(self) -> None:
-        if self.total:
+    def end(self, interrupted: bool = False) -> None:
+        if self.total and not interrupted:
             print(self.summary(), file=self.stream, flush=True)
 
 
@@ -73,8 +77,9 @@ class BarProgress(Progress):
     """A tqdm bar per batch."""
 
     def __init__(self, stream=None):
-        self.stream = stream or sys.stderr
         self._bar = None
+        super().__init__()
+        self.stream = stream or sys.stderr
 
     def begin(self, name: str, executor: str, workers: int) -> None:
         super().begin(name, executor, workers)
@@ -91,11 +96,11 @@ class BarProgress(Progress):
         self._bar.n = self.done
         self._bar.refresh()
 
-    def end(self) -> None:
+    def end(self, interrupted: bool = False) -> None:
         if self._bar is not None:
             self._bar.close()
             self._bar = None
-        if self.total:
+        if self.total and not interrupted:
             print(self.summary(), file=self.stream, flush=True)
 
 

@@ -180,8 +180,9 @@ class Simulator:
             def __enter__(self):
                 simulator.progress.begin(name, simulator.settings.executor, simulator.workers)
 
-            def __exit__(self, *exc):
-                simulator.progress.end()
+            def __exit__(self, exc_type, exc, tb):
+                # Ctrl-C, SIGTERM: no summary line (the caller says what happened)
+                simulator.progress.end(interrupted=exc_type is not None and not issubclass(exc_type, Exception))
 
         return _Batch()
 
