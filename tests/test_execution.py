@@ -1,0 +1,275 @@
+"""Executors, cache and pytest-xdist (docs/execution.md): the results do not depend on where the
+simulations ran, a re-run reads them from the cache, and any change to a key part re-simulates
+exactly the runs it touches."""
+
+from __future__ import annotations
+
+import re
+import shutil
+from pathlib import Path
+
+import pytest
+
+import vdspec
+from execution_helpers import ROOT, children, faulty_fmu, fmu_project, python_project
+from vdspec.execution import ExecutionSettings, UsageError
+from vdspec.execution.progress import Progress
+from vdspec.report import write_html
+from vdspec.results import results_json, validate
+from vdspec.spec import load_spec
+
+EXAMPLE = ROOT / "requirements" / "compact_car.yaml"
+
+
+class Counting(Progress):
+    """Counts what the simulator did: simulations sent to the executor and cache hits."""
+
+    def __init__(self):
+        super().__init__()
+        self.simulated = self.from_cache = 0
+
+    def submitted(self, cached: bool) -> None:
+        super().submitted(cached)
+        if cached:
+            self.from_cache += 1
+        else:
+            self.simulated += 1
+
+
+def _run(spec_path: Path, progress: Progress | None = None, **settings) -> dict:
+    spec = load_spec(spec_path)
+    return validate(spec, ExecutionSettings.resolve(spec, **settings), progress)
+
+
+@pytest.fixture(scope="module")
+def example_outputs(tmp_path_factory):
+    """The example's results JSON and HTML with every executor (and the cache, cold and warm)."""
+    folder = tmp_path_factory.mktemp("parity")
+    cache = folder / "cache"
+    runs = {
+        "serial": dict(executor="serial", cache=False),
+        "processes-1": dict(executor="processes", workers=1, cache=False),
+        "processes-2": dict(executor="processes", workers=2, cache=False),
+        "dask-2": dict(executor="dask", workers=2, cache=False),
+        "cache-cold": dict(cache_dir=cache),
+        "cache-warm": dict(cache_dir=cache),
+    }
+    out = {}
+    for name, settings in runs.items():
+        progress = Counting()
+        doc = _run(EXAMPLE, progress, **settings)
+        html = folder / f"{name}.html"
+        write_html(doc, html)
+        out[name] = (results_json(doc), html.read_bytes(), progress)
+    return out
+
+
+def test_results_are_byte_identical_across_executors_workers_and_cache(example_outputs):
+    reference_json, reference_html, _ = example_outputs["serial"]
+    assert '"errors": 0' in reference_json
+    for name, (text, html, _) in example_outputs.items():
+        assert text == reference_json, name
+        assert html == reference_html, name
+
+
+def test_an_unchanged_rerun_reads_every_simulation_from_the_cache(example_outputs):
+    cold, warm = example_outputs["cache-cold"][2], example_outputs["cache-warm"][2]
+    assert cold.simulated == 12 + 24 + 8 and cold.from_cache == 0
+    assert warm.simulated == 0 and warm.from_cache == 44
+
+
+def test_a_fully_cached_run_starts_no_worker(tmp_path):
+    spec = python_project(tmp_path / "p", n_runs=3)
+    _run(spec, cache_dir=tmp_path / "c")
+    before = children()
+    progress = Counting()
+    spec_obj = load_spec(spec)
+    from vdspec.execution import Simulator
+
+    with Simulator(spec_obj, ExecutionSettings.resolve(spec_obj, cache_dir=tmp_path / "c"), progress) as sim:
+        from vdspec.results import analyse_maneuver
+
+        analyse_maneuver(spec_obj, spec_obj.maneuvers[0], sim)
+        assert sim._executor is None and children() == before
+    assert progress.from_cache == 3
+
+
+def _counts(spec: Path, cache: Path) -> tuple[int, int]:
+    progress = Counting()
+    _run(spec, progress, cache_dir=cache)
+    return progress.simulated, progress.from_cache
+
+
+def test_cache_misses_on_each_part_of_the_key(tmp_path, monkeypatch):
+    folder = tmp_path / "p"
+    spec = python_project(folder, n_runs=3)
+    model = folder / "model.py"
+    (folder / "tyres.py").write_text("GRIP = 1.0\n")
+    model.write_text("import tyres\n" + model.read_text().replace(
+        'return {"r": r,', 'r = r * tyres.GRIP\n    return {"r": r,'))
+    cache = tmp_path / "cache"
+    assert _counts(spec, cache) == (3, 0)
+    assert _counts(spec, cache) == (0, 3)
+    # the model file
+    model.write_text(model.read_text() + "\n# a comment changes the bytes\n")
+    assert _counts(spec, cache) == (3, 0)
+    # a module the model imports from its folder
+    (folder / "tyres.py").write_text("GRIP = 1.0  # same value, other bytes\n")
+    assert _counts(spec, cache) == (3, 0)
+    # a parameter
+    spec.write_text(spec.read_text().replace("zeta: 0.55", "zeta: 0.56"))
+    assert _counts(spec, cache) == (3, 0)
+    # the inputs of one run: exactly that run
+    run = folder / "runs" / "run02.csv"
+    lines = run.read_text().splitlines()
+    fields = lines[5].split(",")
+    fields[1] = f"{float(fields[1]) + 0.5:.5f}"  # the steering angle of one sample
+    lines[5] = ",".join(fields)
+    run.write_text("\n".join(lines) + "\n")
+    assert _counts(spec, cache) == (1, 2)
+    # the vdspec version
+    monkeypatch.setattr(vdspec, "__version__", vdspec.__version__ + ".post1")
+    assert _counts(spec, cache) == (3, 0)
+
+
+def test_cache_misses_on_the_fmu_and_its_solver_settings(tmp_path):
+    fmu = faulty_fmu(tmp_path / "fmu", None)
+    spec = fmu_project(tmp_path / "p", fmu, runs="run0[1-2].csv", timeout=None)
+    cache = tmp_path / "cache"
+    assert _counts(spec, cache) == (2, 0)
+    assert _counts(spec, cache) == (0, 2)
+    spec.write_text(spec.read_text().replace("  inputs:", "  step_size: 1 ms\n  inputs:"))
+    assert _counts(spec, cache) == (2, 0)
+    fmu.write_bytes(fmu.read_bytes() + b"\0")  # other bytes (zip readers ignore a trailing byte)
+    assert _counts(spec, cache) == (2, 0)
+
+
+def test_a_damaged_cache_entry_is_ignored_and_rewritten(tmp_path):
+    spec = python_project(tmp_path / "p", n_runs=3)
+    cache = tmp_path / "cache"
+    first = results_json(_run(spec, cache_dir=cache))
+    entries = sorted(cache.rglob("*.sim"))
+    assert len(entries) == 3
+    assert (cache / ".gitignore").read_text().strip().endswith("*")
+    entries[0].write_bytes(entries[0].read_bytes()[:-100])         # truncated
+    data = bytearray(entries[1].read_bytes())
+    data[-1] ^= 0xFF                                              # one byte flipped
+    entries[1].write_bytes(bytes(data))
+    progress = Counting()
+    again = results_json(_run(spec, progress, cache_dir=cache))
+    assert (progress.simulated, progress.from_cache) == (2, 1)
+    assert again == first
+    assert _counts(spec, cache) == (0, 3)  # rewritten
+
+
+def test_results_are_identical_with_and_without_the_cache(tmp_path):
+    spec = python_project(tmp_path / "p", n_runs=3)
+    plain = results_json(_run(spec, cache=False))
+    assert results_json(_run(spec, cache_dir=tmp_path / "c")) == plain
+    assert results_json(_run(spec, cache_dir=tmp_path / "c")) == plain
+    assert not (tmp_path / "p" / ".vdspec-cache").exists()
+
+
+def test_default_cache_folder_is_beside_the_spec_and_git_ignored(tmp_path):
+    spec = python_project(tmp_path / "p", n_runs=2)
+    _run(spec)
+    folder = tmp_path / "p" / ".vdspec-cache"
+    assert len(list(folder.rglob("*.sim"))) == 2
+    assert (folder / ".gitignore").is_file() and (folder / "CACHEDIR.TAG").is_file()
+
+
+def test_execution_block_of_the_spec_and_the_command_line_wins(tmp_path):
+    spec = python_project(tmp_path / "p", n_runs=2)
+    spec.write_text(spec.read_text().replace(
+        "maneuvers:", f"execution: {{executor: serial, workers: 3, cache_dir: {tmp_path / 'c'}}}\nmaneuvers:", 1))
+    loaded = load_spec(spec)
+    s = ExecutionSettings.resolve(loaded)
+    assert (s.executor, s.workers, s.cache, s.cache_dir) == ("serial", 3, True, tmp_path / "c")
+    s = ExecutionSettings.resolve(loaded, executor="dask=tcp://127.0.0.1:8786", workers=2, cache=False)
+    assert (s.executor, s.address, s.workers, s.cache) == ("dask", "tcp://127.0.0.1:8786", 2, False)
+    with pytest.raises(UsageError, match="unknown executor 'threads'"):
+        ExecutionSettings.resolve(loaded, executor="threads")
+
+
+def test_cli_rejects_an_unknown_executor_with_a_hint(tmp_path, capsys):
+    from vdspec.cli import main
+
+    spec = python_project(tmp_path / "p", n_runs=2)
+    assert main(["run", str(spec), "--executor", "threads", "--json", str(tmp_path / "r.json")]) == 2
+    err = capsys.readouterr().err
+    assert "unknown executor 'threads'" in err and "hint: use serial, processes or dask" in err
+    assert not (tmp_path / "r.json").exists()
+
+
+def test_dask_executor_isolates_a_hanging_model_like_the_processes_executor(tmp_path):
+    spec = python_project(tmp_path / "p", "hang", n_runs=2, timeout="1 s")
+    dask = _run(spec, executor="dask", workers=2, cache=False)
+    processes = _run(spec, executor="processes", workers=2, cache=False)
+    assert "did not finish the run within 1 s" in dask["maneuvers"][0]["error"]
+    assert results_json(dask) == results_json(processes)
+
+
+# -- pytest-xdist ---------------------------------------------------------------------------------
+
+COUNTING_MODEL = '''
+from pathlib import Path
+
+import numpy as np
+from scipy import signal
+
+with open(Path(__file__).with_name("calls.log"), "a") as log:
+    log.write("import\\n")
+
+
+def simulate(t, inputs, parameters):
+    with open(Path(__file__).with_name("calls.log"), "a") as log:
+        log.write("simulate\\n")
+'''
+
+
+def _outcomes(result) -> tuple[dict, set]:
+    counts = result.parseoutcomes()
+    failed = set(re.findall(r"^(?:FAILED|ERROR) (\S+)", result.stdout.str(), re.M))
+    return {k: counts.get(k, 0) for k in ("passed", "failed", "errors")}, failed
+
+
+def test_xdist_simulates_once_and_gives_the_serial_outcomes(pytester, tmp_path):
+    folder = tmp_path / "p"
+    spec = python_project(folder, n_runs=4, timeout=None, memory_limit=None)
+    model = folder / "model.py"
+    text = model.read_text()
+    model.write_text(COUNTING_MODEL + text[text.index('    """Second-order'):])
+    spec.write_text(spec.read_text().replace("K: 0.3,", "K: 0.36,"))  # some checks fail
+    log = folder / "calls.log"
+    serial = pytester.runpytest_subprocess("--vd-spec", str(spec), "--vd-no-cache", "-p", "no:cacheprovider", "-rfE")
+    serial_calls = log.read_text().count("simulate")
+    log.unlink()
+    parallel = pytester.runpytest_subprocess("--vd-spec", str(spec), "--vd-no-cache", "-p", "no:cacheprovider",
+                                             "-n", "2", "-rfE", "--vd-json", str(tmp_path / "x.json"))
+    assert log.read_text().count("simulate") == serial_calls == 4
+    assert _outcomes(parallel) == _outcomes(serial)
+    assert _outcomes(serial)[0]["failed"] > 0
+    out = parallel.stdout.str()
+    assert out.count("vdspec: Synthetic car") == 1  # the requirement summary, once
+    assert (tmp_path / "x.json").is_file()
+
+
+def test_xdist_reports_a_broken_spec_as_a_collection_error(pytester, tmp_path):
+    spec = python_project(tmp_path / "p", n_runs=2)
+    spec.write_text(spec.read_text().replace("allowance: 5 %", "allowance: 5 parsecs", 1))
+    result = pytester.runpytest_subprocess("--vd-spec", str(spec), "-n", "2", "-p", "no:cacheprovider")
+    assert "parsecs" in result.stdout.str()
+    assert result.ret != 0
+
+
+def test_no_stray_files_or_processes_after_a_run(tmp_path):
+    import tempfile
+
+    spec = python_project(tmp_path / "p", n_runs=2)
+    temp = Path(tempfile.gettempdir())
+    before_dirs = {p.name for p in temp.glob("vdspec-worker-*")}
+    before = children()
+    _run(spec, cache=False)
+    assert children() == before
+    assert {p.name for p in temp.glob("vdspec-worker-*")} == before_dirs
+    shutil.rmtree(tmp_path / "p")
