@@ -5,8 +5,11 @@
 (``bundle.ModelBundle``: the FMU, or the Python file and its local imports) are scattered to the
 workers once per run of vdspec, and every task runs there in a ``Sandbox`` of the Dask worker's
 thread, exactly as with the processes executor: a model that hangs or crashes ends that
-sandbox, never the Dask worker. The workers need vdspec (the same version) and its dependencies
-installed (docs/execution.md).
+sandbox, never the Dask worker. Runs travel in batches: while fewer than two Dask tasks per
+worker are in flight a run is sent at once; otherwise runs wait, up to ``CHUNK`` of them, until a
+Dask task ends (a Dask task costs ~10 ms of scheduling and transfer, a run of the bundled FMU
+~20 ms). The workers need vdspec (the same version) and its
+dependencies installed (docs/execution.md).
 """
 
 from __future__ import annotations
@@ -22,22 +25,25 @@ from vdspec.execution.tasks import Fault, SimTask
 __all__ = ["DaskExecutor", "run_on_worker"]
 
 _LOCAL = threading.local()
+CHUNK = 25       # most runs per Dask task
 
 
-def run_on_worker(model_bundle, task: SimTask):
-    """Runs on a Dask worker: ``task`` in this worker thread's sandbox, the model read from the
-    bundle's copy (messages still name the controller's file)."""
+def run_on_worker(model_bundle, tasks: list[SimTask]) -> list:
+    """Runs on a Dask worker: the tasks one after another in this worker thread's sandbox, the
+    model read from the bundle's copy (messages still name the controller's file)."""
     from vdspec.execution.bundle import materialize
     from vdspec.execution.sandbox import Sandbox
 
     path = materialize(model_bundle)
-    spec = replace(task.model.spec, path=path, fmu_source=None)
-    task = replace(task, model=replace(task.model, spec=spec))
     sandbox = getattr(_LOCAL, "sandbox", None)
     if sandbox is None:
         sandbox = _LOCAL.sandbox = Sandbox()
         atexit.register(sandbox.close)
-    return sandbox.run(task)
+    outcomes = []
+    for task in tasks:
+        spec = replace(task.model.spec, path=path, fmu_source=None)
+        outcomes.append(sandbox.run(replace(task, model=replace(task.model, spec=spec))))
+    return outcomes
 
 
 class DaskExecutor:
@@ -71,6 +77,7 @@ class DaskExecutor:
         self._bundles: dict[str, object] = {}
         self._futures: set = set()  # a Dask future must be referenced until it is done
         self._lock = threading.Lock()
+        self._batch: list[tuple[SimTask, Future]] = []
 
     def _bundle(self, task: SimTask):
         digest = task.model.digest
@@ -83,26 +90,44 @@ class DaskExecutor:
 
     def submit(self, task: SimTask) -> Future:
         future: Future = Future()
-        dask_future = self.client.submit(run_on_worker, self._bundle(task), task, pure=False)
+        with self._lock:
+            self._batch.append((task, future))
+            send = len(self._futures) < 2 * self.workers or len(self._batch) >= CHUNK
+        if send:
+            self._flush()
+        return future
+
+    def _flush(self) -> None:
+        with self._lock:
+            batch, self._batch = self._batch, []
+        if not batch:
+            return
+        tasks = [t for t, _ in batch]
+        dask_future = self.client.submit(run_on_worker, self._bundle(tasks[0]), tasks, pure=False)
         with self._lock:
             self._futures.add(dask_future)
 
         def done(f) -> None:
             with self._lock:
                 self._futures.discard(f)
-            if future.done():
-                return
             try:
-                future.set_result(f.result())
+                outcomes = f.result()
             except BaseException as exc:  # the Dask worker itself failed (lost, killed)
-                future.set_result(Fault(f"{task.model.who}: the Dask worker running the simulation "
-                                        f"failed: {type(exc).__name__}: {exc}", kind="lost",
-                                        location=task.model.spec.loc))
+                outcomes = [Fault(f"{t.model.who}: the Dask worker running the simulation failed: "
+                                  f"{type(exc).__name__}: {exc}", kind="lost", location=t.model.spec.loc)
+                            for t in tasks]
+            for (_, future), outcome in zip(batch, outcomes):
+                if not future.done():
+                    future.set_result(outcome)
+            self._flush()  # a worker is free: the runs that waited go now
 
         dask_future.add_done_callback(done)
-        return future
 
     def close(self, cancel: bool = False) -> None:
+        with self._lock:
+            for _, future in self._batch:
+                future.cancel()
+            self._batch = []
         try:
             if cancel:
                 with self._lock:
