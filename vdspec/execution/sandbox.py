@@ -72,9 +72,12 @@ def exit_fault(task: SimTask, returncode: int | None, output: str, loading: bool
 def _worker_env(tmp: str) -> dict[str, str]:
     env = dict(os.environ, TMPDIR=tmp, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
                MKL_NUM_THREADS="1")
-    # the worker imports the very vdspec the controller runs (installed or from a source tree)
-    root = str(Path(__file__).resolve().parents[2])
-    env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [env.get("PYTHONPATH")])])
+    # the worker imports the very vdspec the controller runs: one from a source tree is put on
+    # its path (an installed one is found there anyway)
+    root = Path(__file__).resolve().parents[2]
+    prefixes = {Path(sys.prefix).resolve(), Path(sys.base_prefix).resolve()}
+    if not any(root.is_relative_to(p) for p in prefixes):
+        env["PYTHONPATH"] = os.pathsep.join([str(root), *filter(None, [env.get("PYTHONPATH")])])
     return env
 
 

@@ -127,7 +127,8 @@ class Simulator:
         self._ref: ModelRef | None = None
         self._model_key = ""
         self._error: ModelError | None = None
-        self._runs: dict[int, tuple[object, Pending]] = {}
+        self._runs: dict[int, tuple[object, Pending]] = {}   # id(run) -> (run, its simulation)
+        self._batch: list[Pending] | None = None
         self._ids = itertools.count()
         self.simulated = 0   # tasks sent to the executor (not from the cache)
 
@@ -178,9 +179,16 @@ class Simulator:
 
         class _Batch:
             def __enter__(self):
+                simulator._batch = []
                 simulator.progress.begin(name, simulator.settings.executor, simulator.workers)
 
             def __exit__(self, exc_type, exc, tb):
+                batch, simulator._batch = simulator._batch, None
+                if exc_type is not None:  # the maneuver stopped: its runs still queued are not needed
+                    for p in batch:
+                        if p.future is not None:
+                            p.future.cancel()
+                simulator._runs.clear()
                 # Ctrl-C, SIGTERM: no summary line (the caller says what happened)
                 simulator.progress.end(interrupted=exc_type is not None and not issubclass(exc_type, Exception))
 
@@ -206,7 +214,10 @@ class Simulator:
         self.simulated += 1
         self.progress.submitted(cached=False)
         future.add_done_callback(lambda f: self.progress.finished())
-        return Pending(label, key, None, future)
+        pending = Pending(label, key, None, future)
+        if self._batch is not None:
+            self._batch.append(pending)
+        return pending
 
     def submit_run(self, run) -> Pending:
         """Start the simulation of a measured run (its model inputs on its grid), once per run."""
@@ -241,6 +252,8 @@ class Simulator:
         faults: dict[str, tuple[list[str], Fault]] = {}
         for p in pending:
             if p.outputs is None:
+                if p.future.cancelled():
+                    raise ModelError(f"{p.label}: the simulation was cancelled")
                 outcome = p.future.result()
                 if isinstance(outcome, Fault):
                     faults.setdefault(outcome.text(), ([], outcome))[0].append(p.label)
