@@ -273,3 +273,48 @@ def test_no_stray_files_or_processes_after_a_run(tmp_path):
     assert children() == before
     assert {p.name for p in temp.glob("vdspec-worker-*")} == before_dirs
     shutil.rmtree(tmp_path / "p")
+
+
+# -- progress ---------------------------------------------------------------------------------------
+
+
+class _Terminal:
+    """A stream that says it is a terminal (tqdm writes its bar into it)."""
+
+    def __init__(self):
+        import io
+
+        self.buffer = io.StringIO()
+
+    def isatty(self) -> bool:
+        return True
+
+    def write(self, text: str) -> int:
+        return self.buffer.write(text)
+
+    def flush(self) -> None:
+        pass
+
+
+def test_progress_is_a_bar_on_a_terminal_and_one_line_per_maneuver_elsewhere(tmp_path, capsys):
+    import io
+
+    from vdspec.execution.progress import BarProgress, LineProgress, progress_for
+
+    spec = python_project(tmp_path / "p", n_runs=3)
+    log = io.StringIO()
+    assert isinstance(progress_for(log), LineProgress)
+    _run(spec, progress_for(log), cache_dir=tmp_path / "c", workers=2)
+    lines = log.getvalue().splitlines()
+    assert len(lines) == 1 and re.fullmatch(r"vdspec: STEP: 3 simulations on 2 worker processes in \d+\.\d s",
+                                            lines[0]), lines
+    log = io.StringIO()
+    _run(spec, progress_for(log), cache_dir=tmp_path / "c", workers=2)
+    assert "3 simulations, 3 from the cache" in log.getvalue()
+    terminal = _Terminal()
+    assert isinstance(progress_for(terminal), BarProgress)
+    _run(spec, progress_for(terminal), cache=False, executor="serial")
+    text = terminal.buffer.getvalue()
+    assert "STEP: simulating" in text and "3/3" in text and "this process" in text
+    assert text.rstrip().splitlines()[-1].startswith("vdspec: STEP: 3 simulations on this process")
+    assert capsys.readouterr().out == ""  # nothing on stdout
