@@ -62,7 +62,7 @@ class DaskExecutor:
         self.cluster = None
         if address:
             try:
-                self.client = Client(address, timeout="20s")
+                self.client = Client(address, timeout="10s")
             except (OSError, TimeoutError) as exc:
                 raise UsageError(f"cannot reach the Dask scheduler at {address}: {exc}",
                                  hint="start one with 'dask scheduler' and workers with "

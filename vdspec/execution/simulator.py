@@ -150,7 +150,11 @@ class Simulator:
                 raise
             self._model_key = model_key(spec, files_digest(model_files(spec)))
             limit = spec.memory_limit
-            if limit is None and self.settings.executor != "serial":
+            # the default shares this machine's memory: not for serial (the controller itself)
+            # nor for a remote Dask cluster (its own machines, its own memory management)
+            local = self.settings.executor == "processes" or (self.settings.executor == "dask"
+                                                               and self.settings.address is None)
+            if limit is None and local:
                 limit = default_memory_limit(self.workers)
             self._ref = ModelRef(spec, self._model_key, display_path(spec.path), limit)
         return self._ref
