@@ -310,7 +310,7 @@ def test_progress_is_a_bar_on_a_terminal_and_one_line_per_maneuver_elsewhere(tmp
                                             lines[0]), lines
     log = io.StringIO()
     _run(spec, progress_for(log), cache_dir=tmp_path / "c", workers=2)
-    assert "3 simulations, 3 from the cache" in log.getvalue()
+    assert "3 simulations, all from the cache, in" in log.getvalue()
     terminal = _Terminal()
     assert isinstance(progress_for(terminal), BarProgress)
     _run(spec, progress_for(terminal), cache=False, executor="serial")
@@ -318,3 +318,138 @@ def test_progress_is_a_bar_on_a_terminal_and_one_line_per_maneuver_elsewhere(tmp
     assert "STEP: simulating" in text and "3/3" in text and "this process" in text
     assert text.rstrip().splitlines()[-1].startswith("vdspec: STEP: 3 simulations on this process")
     assert capsys.readouterr().out == ""  # nothing on stdout
+
+
+# -- found by trying it as a new user ---------------------------------------------------------------
+
+
+def test_a_huge_timeout_means_no_practical_limit(tmp_path):
+    spec = python_project(tmp_path / "p", n_runs=2, timeout="1e9 s")
+    for executor in ("processes", "serial"):
+        doc = _run(spec, executor=executor, cache=False)
+        assert doc["maneuvers"][0]["error"] is None
+
+
+@pytest.mark.parametrize("address", ["foo", "http://127.0.0.1:1", "tcp://127.0.0.1"])
+def test_a_malformed_scheduler_address_is_one_usage_error(tmp_path, capsys, address):
+    from vdspec.cli import main
+
+    spec = python_project(tmp_path / "p", n_runs=2)
+    status = main(["run", str(spec), "--executor", f"dask={address}", "--no-cache",
+                   "--json", str(tmp_path / "r.json")])
+    err = capsys.readouterr().err
+    assert status == 2 and "Traceback" not in err
+    assert "not of the form tcp://HOST:PORT" in err or "cannot reach the Dask scheduler" in err
+
+
+def test_a_port_that_is_no_dask_scheduler_is_an_error_not_a_hang(tmp_path, capsys):
+    """A web server where the scheduler should be (the dashboard's port 8787 for 8786)."""
+    import socket
+    import threading
+    import time
+
+    from vdspec.cli import main
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen()
+    port = server.getsockname()[1]
+    stop = threading.Event()
+
+    def serve():
+        server.settimeout(0.2)
+        conns = []
+        while not stop.is_set():
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                continue
+            conn.sendall(b"HTTP/1.0 200 OK\r\nContent-Type: text/html\r\n\r\n<html></html>")
+            conns.append(conn)
+        for conn in conns:
+            conn.close()
+
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    spec = python_project(tmp_path / "p", n_runs=2)
+    start = time.monotonic()
+    try:
+        status = main(["run", str(spec), "--executor", f"dask=tcp://127.0.0.1:{port}", "--no-cache",
+                       "--json", str(tmp_path / "r.json")])
+    finally:
+        stop.set()
+        thread.join()
+        server.close()
+    err = capsys.readouterr().err
+    assert status == 2 and "cannot reach the Dask scheduler" in err and "Traceback" not in err
+    assert time.monotonic() - start < 40
+
+
+def test_dask_leaves_no_folders_behind(tmp_path, monkeypatch):
+    import tempfile
+
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    monkeypatch.setenv("TMPDIR", str(temp))
+    monkeypatch.setattr(tempfile, "tempdir", None)
+    spec = python_project(tmp_path / "p", n_runs=2)
+    _run(spec, executor="dask", workers=1, cache=False)
+    left = [p.name for p in temp.iterdir() if p.name.startswith("vdspec-")]
+    assert not left
+
+
+def test_modules_in_a_folder_without_init_are_part_of_the_model(tmp_path):
+    from vdspec.execution.bundle import model_files
+
+    folder = tmp_path / "p"
+    spec = python_project(folder, n_runs=2)
+    (folder / "vehicle").mkdir()
+    (folder / "vehicle" / "tyres.py").write_text("GRIP = 1.0\n")
+    model = folder / "model.py"
+    model.write_text("from vehicle.tyres import GRIP\n" + model.read_text())
+    assert "vehicle/tyres.py" in model_files(load_spec(spec).model)
+    cache = tmp_path / "cache"
+    assert _counts(spec, cache) == (2, 0)
+    (folder / "vehicle" / "tyres.py").write_text("GRIP = 1.0  # edited\n")
+    assert _counts(spec, cache) == (2, 0)
+    doc = _run(spec, executor="dask", workers=1, cache=False)  # the bundle carries it
+    assert doc["maneuvers"][0]["error"] is None
+
+
+def test_a_syntax_error_in_an_imported_module_names_that_module(tmp_path):
+    folder = tmp_path / "p"
+    spec = python_project(folder, n_runs=2)
+    (folder / "helper.py").write_text("x = 1\ndef broken(:\n    pass\n")
+    model = folder / "model.py"
+    model.write_text("import helper\n" + model.read_text())
+    message = _run(spec, cache=False)["maneuvers"][0]["error"]
+    assert "helper.py:2" in message and "helper.py, which it imports, has a syntax error at line 2" in message
+
+
+def test_a_damaged_cache_header_is_a_miss(tmp_path):
+    spec = python_project(tmp_path / "p", n_runs=2)
+    cache = tmp_path / "cache"
+    first = results_json(_run(spec, cache_dir=cache))
+    for entry in cache.rglob("*.sim"):
+        entry.write_bytes(entry.read_bytes().replace(b"yaw_rate", b"yaw_ratd", 1))
+    progress = Counting()
+    assert results_json(_run(spec, progress, cache_dir=cache)) == first
+    assert (progress.simulated, progress.from_cache) == (2, 0)
+
+
+def test_what_a_model_printed_before_it_raised_is_quoted(tmp_path):
+    folder = tmp_path / "p"
+    spec = python_project(folder, "raise", n_runs=2)
+    model = folder / "model.py"
+    model.write_text(model.read_text().replace(
+        "    raise ValueError", "    print('solver: step size too small at t = 1.2 s')\n    raise ValueError", 1))
+    message = _run(spec, cache=False)["maneuvers"][0]["error"]
+    assert "its last output:\n    solver: step size too small at t = 1.2 s" in message
+    assert message.count("run run0") == 2 and message.count("raised ValueError") == 1
+
+
+def test_bad_pytest_execution_options_are_one_usage_error(pytester, tmp_path):
+    spec = python_project(tmp_path / "p", n_runs=2)
+    result = pytester.runpytest_subprocess("--vd-spec", str(spec), "--vd-workers", "0")
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert "the number of workers must be at least 1" in result.stderr.str()

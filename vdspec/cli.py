@@ -2,7 +2,7 @@
 
     vdspec check SPEC [SPEC ...]            every problem as file:line:col, exit 2 on errors
     vdspec run SPEC [--json P] [--html P]   validate; exit 0 all not invalid, 1 any invalid,
-        [--executor serial|processes|dask[=ADDRESS]] [--workers N] [--no-cache] [--cache-dir D]
+        [--executor serial|processes|dask[=ADDRESS]] [--workers N] [--[no-]cache] [--cache-dir D]
                                             2 input errors, checks that could not be evaluated
                                             or requirements no criterion verifies; 130 / 143
                                             on Ctrl-C / SIGTERM (nothing written)
@@ -49,7 +49,7 @@ def _run(args) -> int:
     start = time.perf_counter()
     spec = load_spec(Path(args.spec))
     settings = ExecutionSettings.resolve(spec, executor=args.executor, workers=args.workers,
-                                         cache=False if args.no_cache else None, cache_dir=args.cache_dir)
+                                         cache=args.cache, cache_dir=args.cache_dir)
     doc = validate(spec, settings, progress_for(sys.stderr))
     stem = Path(args.spec).stem
     json_path = Path(args.json) if args.json else Path("reports") / f"{stem}.json"
@@ -97,7 +97,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="where simulations run: serial, processes (default) or dask[=ADDRESS]")
     p.add_argument("--workers", metavar="N", type=int, default=None,
                    help="worker processes (default: one per core)")
-    p.add_argument("--no-cache", action="store_true", help="neither read nor write the simulation cache")
+    p.add_argument("--cache", action=argparse.BooleanOptionalAction, default=None,
+                   help="read and write the simulation cache (default: yes, unless the spec's "
+                        "execution: says cache: false)")
     p.add_argument("--cache-dir", metavar="DIR", default=None,
                    help="simulation cache folder (default: .vdspec-cache beside the spec)")
     p.set_defaults(func=_run)

@@ -41,6 +41,17 @@ def pytest_addoption(parser):
                     help="simulation cache folder (default: .vdspec-cache beside each spec)")
 
 
+def _check_execution_options(config) -> None:
+    """A bad --vd-executor / --vd-workers is one usage error, not an error of every item."""
+    from vdspec.execution import ExecutionSettings, UsageError
+
+    try:
+        ExecutionSettings.resolve(None, executor=config.getoption("vd_executor"),
+                                  workers=config.getoption("vd_workers"))
+    except UsageError as exc:
+        raise pytest.UsageError(f"vdspec: {exc.message}" + (f" ({exc.hint})" if exc.hint else "")) from None
+
+
 def _validate(config, spec) -> dict:
     """The results document of a spec with the session's execution options (docs/execution.md)."""
     from vdspec.execution import ExecutionSettings
@@ -54,6 +65,7 @@ def _validate(config, spec) -> dict:
 
 
 def pytest_configure(config):
+    _check_execution_options(config)
     config.addinivalue_line("markers", "requirement(id): the requirement an item verifies")
     config.addinivalue_line("markers", "maneuver(id): the maneuver an item belongs to")
     specs = [Path(p) for p in config.getoption("vd_spec")]

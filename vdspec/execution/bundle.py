@@ -13,7 +13,6 @@ from __future__ import annotations
 import ast
 import hashlib
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -44,7 +43,7 @@ def _module_files(root: Path, module: str) -> list[Path]:
         elif base.with_suffix(".py").is_file():
             found.append(base.with_suffix(".py"))
             break
-        else:
+        elif not base.is_dir():  # a folder without __init__.py is a namespace package
             break
     return found
 
@@ -100,17 +99,14 @@ def bundle(spec: ModelSpec, digest: str) -> ModelBundle:
                        {rel: path.read_bytes() for rel, path in files.items()})
 
 
-_MATERIALIZED: dict[str, Path] = {}
-
-
-def materialize(b: ModelBundle) -> Path:
-    """Write the bundle's files once per process into a private folder; the main file's path."""
-    if b.digest not in _MATERIALIZED:
-        root = Path(tempfile.mkdtemp(prefix=f"vdspec-model-{b.digest[:12]}-"))
+def materialize(b: ModelBundle, folder: Path) -> Path:
+    """Write the bundle's files into ``folder / digest`` once; the main file's path there."""
+    root = Path(folder) / b.digest[:16]
+    main = root / b.main
+    if not main.is_file():
         for rel, data in b.files.items():
             target = root / rel
             target.parent.mkdir(parents=True, exist_ok=True)
             target.write_bytes(data)
             os.chmod(target, 0o644)
-        _MATERIALIZED[b.digest] = root
-    return _MATERIALIZED[b.digest] / b.main
+    return main

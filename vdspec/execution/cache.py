@@ -5,7 +5,7 @@ the model's files (``bundle.model_files``: the FMU, or the Python file and its l
 the model settings (kind, function, interface, step size, the FMU solver's settings, the
 variable mapping with its units, the parameters), the time grid and the input arrays. An entry
 is one file ``<folder>/<key[:2]>/<key>.sim``: a header line with the signal names, the sample
-count and the sha256 of the payload, then the float64 output arrays. An entry whose checksum or
+counts and a sha256 of both and of the payload, then the float64 output arrays. An entry whose checksum or
 size does not match (a crash while writing, a disk error, an edit) is ignored and rewritten.
 Faults are never cached.
 """
@@ -68,8 +68,9 @@ class SimulationCache:
     def _path(self, key: str) -> Path:
         return self.folder / key[:2] / f"{key}.sim"
 
-    def get(self, key: str) -> dict[str, np.ndarray] | None:
-        """The cached outputs, or None (no entry, or a damaged one)."""
+    def get(self, key: str, signals: list[str] | None = None) -> dict[str, np.ndarray] | None:
+        """The cached outputs, or None (no entry, a damaged one, or one without exactly
+        ``signals`` of the expected length ``samples``)."""
         path = self._path(key)
         try:
             data = path.read_bytes()
@@ -77,6 +78,8 @@ class SimulationCache:
             self.misses += 1
             return None
         outputs = _decode(data)
+        if outputs is not None and signals is not None and sorted(outputs) != sorted(signals):
+            outputs = None
         if outputs is None:
             self.rewritten += 1
             self.misses += 1
@@ -119,9 +122,16 @@ def _encode(outputs: Mapping[str, np.ndarray]) -> bytes:
     names = sorted(outputs)
     arrays = [np.ascontiguousarray(outputs[n], dtype="<f8") for n in names]
     payload = b"".join(a.tobytes() for a in arrays)
-    header = {"signals": names, "samples": [int(a.size) for a in arrays],
-              "sha256": hashlib.sha256(payload).hexdigest()}
+    samples = [int(a.size) for a in arrays]
+    header = {"signals": names, "samples": samples, "sha256": _digest(names, samples, payload)}
     return _MAGIC + json.dumps(header, sort_keys=True).encode() + b"\n" + payload
+
+
+def _digest(names: list, samples: list, payload: bytes) -> str:
+    """sha256 of the header's names and counts and of the payload: damage to either is seen."""
+    h = hashlib.sha256(json.dumps([names, samples]).encode())
+    h.update(payload)
+    return h.hexdigest()
 
 
 def _decode(data: bytes) -> dict[str, np.ndarray] | None:
@@ -136,7 +146,10 @@ def _decode(data: bytes) -> dict[str, np.ndarray] | None:
     except (ValueError, KeyError, TypeError):
         return None
     payload = data[end + 1:]
-    if len(payload) != 8 * sum(samples) or hashlib.sha256(payload).hexdigest() != digest:
+    try:
+        if len(payload) != 8 * sum(samples) or _digest(names, samples, payload) != digest:
+            return None
+    except TypeError:
         return None
     out, offset = {}, 0
     for name, n in zip(names, samples):

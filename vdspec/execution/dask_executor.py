@@ -14,11 +14,12 @@ dependencies installed (docs/execution.md).
 
 from __future__ import annotations
 
-import atexit
 import logging
+import re
 import threading
 from concurrent.futures import Future
 from dataclasses import replace
+from pathlib import Path
 
 from vdspec.execution.tasks import Fault, SimTask
 
@@ -30,20 +31,65 @@ CHUNK = 25       # most runs per Dask task
 
 def run_on_worker(model_bundle, tasks: list[SimTask]) -> list:
     """Runs on a Dask worker: the tasks one after another in this worker thread's sandbox, the
-    model read from the bundle's copy (messages still name the controller's file)."""
+    model read from the bundle's copy in the sandbox folder (messages still name the
+    controller's file)."""
     from vdspec.execution.bundle import materialize
     from vdspec.execution.sandbox import Sandbox
 
-    path = materialize(model_bundle)
     sandbox = getattr(_LOCAL, "sandbox", None)
     if sandbox is None:
         sandbox = _LOCAL.sandbox = Sandbox()
-        atexit.register(sandbox.close)
+        _SANDBOXES.append(sandbox)
+    path = materialize(model_bundle, Path(sandbox.dir) / "model")
     outcomes = []
     for task in tasks:
         spec = replace(task.model.spec, path=path, fmu_source=None)
         outcomes.append(sandbox.run(replace(task, model=replace(task.model, spec=spec))))
     return outcomes
+
+
+_SANDBOXES: list = []  # every sandbox of this Dask worker process
+
+
+def close_sandboxes() -> int:
+    """Runs on every Dask worker when vdspec is done with the cluster: stop the sandboxes and
+    remove their folders (the model copies with them). Returns how many were closed."""
+    closed = 0
+    while _SANDBOXES:
+        _SANDBOXES.pop().close()
+        closed += 1
+    _LOCAL.__dict__.clear()
+    return closed
+
+
+def _connect(address: str, timeout: float):
+    """A Client of the scheduler at ``address``, or UsageError: within ``timeout`` seconds,
+    whatever answers there (a web server on that port, a firewall that drops packets)."""
+    from distributed import Client
+
+    from vdspec.execution.simulator import UsageError
+
+    hint = ("start one with 'dask scheduler' and workers with 'dask worker tcp://HOST:8786 --nthreads 1', "
+            "or use --executor dask for a local cluster")
+    if not re.fullmatch(r"(tcp|tls|ucx|inproc)://[^\s/:]+(:\d+)?", address):
+        raise UsageError(f"the Dask scheduler address {address!r} is not of the form tcp://HOST:PORT",
+                         hint="e.g. --executor dask=tcp://head:8786 (8786 is the scheduler's default port)")
+    result: dict = {}
+
+    def connect() -> None:
+        try:
+            result["client"] = Client(address, timeout=f"{timeout:g}s")
+        except BaseException as exc:  # noqa: BLE001 - every failure is the user's address
+            result["error"] = exc
+
+    thread = threading.Thread(target=connect, name="vdspec-dask-connect", daemon=True)
+    thread.start()
+    thread.join(timeout + 5)
+    if "client" in result:
+        return result["client"]
+    what = result.get("error")
+    reason = f"{type(what).__name__}: {what}" if what is not None else f"no answer within {timeout:g} s"
+    raise UsageError(f"cannot reach the Dask scheduler at {address}: {reason}", hint=hint)
 
 
 class DaskExecutor:
@@ -61,13 +107,7 @@ class DaskExecutor:
                              hint="pip install 'vdspec[dask]'") from None
         self.cluster = None
         if address:
-            try:
-                self.client = Client(address, timeout="10s")
-            except (OSError, TimeoutError) as exc:
-                raise UsageError(f"cannot reach the Dask scheduler at {address}: {exc}",
-                                 hint="start one with 'dask scheduler' and workers with "
-                                      "'dask worker ADDRESS --nthreads 1', or use --executor dask "
-                                      "for a local cluster") from None
+            self.client = _connect(address, timeout=10.0)
             self.workers = max(1, sum(self.client.nthreads().values()))
         else:
             self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
@@ -134,6 +174,11 @@ class DaskExecutor:
                     pending = list(self._futures)
                 if pending:
                     self.client.cancel(pending)
+            if self.cluster is None or not cancel:  # a local cluster's workers end with it
+                try:
+                    self.client.run(close_sandboxes, wait=not cancel)
+                except Exception:  # a worker that is gone has nothing left to close
+                    pass
             self.client.close()
         finally:
             if self.cluster is not None:

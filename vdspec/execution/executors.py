@@ -124,8 +124,8 @@ class ProcessExecutor:
                     self._assign()
                 busy = [s for s in self._sandboxes if s.busy]
                 timeout = None
-                if busy:
-                    timeout = max(0.0, min(s.deadline for s in busy) - time.monotonic())
+                if busy:  # woken at the nearest deadline, and at least once a minute
+                    timeout = min(60.0, max(0.0, min(s.deadline for s in busy) - time.monotonic()))
                 ready = wait([self._wake_r, *(s.conn for s in busy)], timeout)
                 if self._wake_r in ready:
                     try:

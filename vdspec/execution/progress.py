@@ -55,6 +55,9 @@ class Progress:
         pass
 
     def summary(self) -> str:
+        if self.total and self.cached == self.total:
+            return (f"vdspec: {self.name}: {self.total} simulation{'s' if self.total != 1 else ''}, "
+                    f"all from the cache, in {time.perf_counter() - self.start:.1f} s")
         workers = where(self.executor, self.workers)
         cached = f", {self.cached} from the cache" if self.cached else ""
         return (f"vdspec: {self.name}: {self.total} simulation{'s' if self.total != 1 else ''}"

@@ -26,12 +26,9 @@ import time
 from multiprocessing.connection import Connection
 from pathlib import Path
 
-from vdspec.execution.tasks import Fault, SimTask, timeout_fault
+from vdspec.execution.tasks import Fault, SimTask, output_tail, timeout_fault
 
 __all__ = ["Sandbox", "exit_fault"]
-
-_OUTPUT_LINES = 12
-_OUTPUT_CHARS = 2000
 
 _SIGNALS = {
     "SIGSEGV": "a segmentation fault (an invalid memory access)",
@@ -104,7 +101,7 @@ class Sandbox:
             with open(self._output, "wb") as out:
                 self.proc = subprocess.Popen(
                     [sys.executable, "-P", "-m", "vdspec.execution.worker", str(child.fileno()),
-                     str(os.getpid()), str(memory_limit or 0)],
+                     str(os.getpid()), str(memory_limit or 0), self.dir],
                     stdin=subprocess.DEVNULL, stdout=out, stderr=out, pass_fds=(child.fileno(),),
                     start_new_session=True, env=_worker_env(tmp))
         finally:
@@ -192,7 +189,7 @@ class Sandbox:
             remaining = self.deadline - time.monotonic()
             if remaining <= 0:
                 return self.expire()
-            if self.conn.poll(remaining):
+            if self.conn.poll(min(remaining, 60.0)):
                 done, outcome = self.receive()
                 if done:
                     return outcome
@@ -210,14 +207,4 @@ class Sandbox:
         return exit_fault(task, returncode, self._tail(), loading)
 
     def _tail(self) -> str:
-        try:
-            with open(self._output, "rb") as f:
-                f.seek(0, os.SEEK_END)
-                size = f.tell()
-                f.seek(max(0, size - 8 * _OUTPUT_CHARS))
-                text = f.read().decode("utf-8", "replace")
-        except OSError:
-            return ""
-        lines = [line.rstrip() for line in text.splitlines() if line.strip()][-_OUTPUT_LINES:]
-        tail = "\n".join(lines)
-        return tail[-_OUTPUT_CHARS:]
+        return output_tail(self._output)

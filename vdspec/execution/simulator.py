@@ -75,7 +75,9 @@ class ExecutionSettings:
         if workers is None and ex is not None:
             workers = ex.workers
         if workers is not None and int(workers) < 1:
-            raise UsageError(f"--workers must be at least 1, got {workers}")
+            raise UsageError(f"the number of workers must be at least 1, got {workers}",
+                             hint="give --workers N (pytest: --vd-workers N) with N >= 1, or leave it "
+                                  "out for one worker per core")
         if cache is None:
             cache = ex.cache if ex is not None and ex.cache is not None else True
         if cache_dir is None and ex is not None:
@@ -207,7 +209,9 @@ class Simulator:
         inputs = {k: np.ascontiguousarray(v, dtype=float) for k, v in inputs.items()}
         key = task_key(self._model_key, t, inputs) if self.cache is not None else None
         if key is not None:
-            outputs = self.cache.get(key)
+            outputs = self.cache.get(key, [v.signal for v in ref.spec.outputs])
+            if outputs is not None and any(o.shape != t.shape for o in outputs.values()):
+                outputs = None
             if outputs is not None:
                 self.progress.submitted(cached=True)
                 return Pending(label, None, outputs)

@@ -19,9 +19,27 @@ from vdspec.errors import Location, ModelError
 from vdspec.spec.model import ModelSpec
 
 __all__ = ["ModelRef", "SimTask", "Fault", "simulate_task", "load_fault", "timeout_fault",
-           "default_timeout", "LOAD_TIMEOUT"]
+           "default_timeout", "output_tail", "LOAD_TIMEOUT"]
 
 LOAD_TIMEOUT = 60.0  # s: the least time a worker gets to load the model (import, extract, instantiate)
+OUTPUT_LINES = 12    # lines of the model's output quoted in a fault
+OUTPUT_CHARS = 2000
+
+
+def output_tail(path: str) -> str:
+    """The last non-empty lines of a worker's output file (what the model printed)."""
+    import os
+
+    try:
+        with open(path, "rb") as f:
+            f.seek(0, os.SEEK_END)
+            size = f.tell()
+            f.seek(max(0, size - 8 * OUTPUT_CHARS))
+            text = f.read().decode("utf-8", "replace")
+    except OSError:
+        return ""
+    lines = [line.rstrip() for line in text.splitlines() if line.strip()][-OUTPUT_LINES:]
+    return "\n".join(lines)[-OUTPUT_CHARS:]
 
 
 def default_timeout(duration: float) -> float:
@@ -139,6 +157,10 @@ class Models:
             except (Exception, SystemExit) as exc:
                 self._loaded[ref.digest] = load_fault(ref, exc)
         return self._loaded[ref.digest]
+
+    def keep(self, ref: ModelRef, fault: "Fault") -> None:
+        """Replace the kept load failure of ``ref`` (with the output it printed)."""
+        self._loaded[ref.digest] = fault
 
     def close(self) -> None:
         for runner in self._loaded.values():

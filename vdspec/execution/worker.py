@@ -1,4 +1,5 @@
-"""The worker process of the isolating executors: ``python -m vdspec.execution.worker FD PPID LIMIT``.
+"""The worker process of the isolating executors:
+``python -m vdspec.execution.worker FD PPID LIMIT DIR``.
 
 Started by ``vdspec.execution.sandbox.Sandbox``. It talks to its controller over the socket FD
 (pickled messages), keeps every model it loads for the next task (the FMU extracted and
@@ -10,7 +11,8 @@ controller can quote the last lines when the model crashes. Messages:
     worker -> controller   ("running", id) when the model is loaded, then ("done", id, outcome)
 
 It ignores SIGINT (the controller decides when to stop it), limits its own memory to LIMIT bytes
-(RLIMIT_DATA; 0: no limit) and exits when the controller process is gone.
+(RLIMIT_DATA; 0: no limit), and when the controller process is gone it removes the sandbox
+folder DIR and exits.
 """
 
 from __future__ import annotations
@@ -34,22 +36,27 @@ def _limit_memory(limit: int) -> None:
         pass
 
 
-def _watch_parent(ppid: int) -> None:
+def _watch_parent(ppid: int, folder: str) -> None:
     """End this process when the controller is gone, even while a model hangs (Python loops
-    give the GIL away every few ms, and ctypes calls into an FMU release it)."""
+    give the GIL away every few ms, and ctypes calls into an FMU release it); nobody else is
+    left to remove the sandbox folder then."""
     def watch():
         while True:
             time.sleep(0.5)
             if os.getppid() != ppid:
+                import shutil
+
+                shutil.rmtree(folder, ignore_errors=True)
                 os._exit(70)
 
     threading.Thread(target=watch, name="vdspec-watch-parent", daemon=True).start()
 
 
 def main(argv: list[str]) -> int:
-    fd, ppid, limit = int(argv[0]), int(argv[1]), int(argv[2])
+    fd, ppid, limit, folder = int(argv[0]), int(argv[1]), int(argv[2]), argv[3]
+    output = os.path.join(folder, "output")
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _watch_parent(ppid)
+    _watch_parent(ppid, folder)
     _limit_memory(limit)
     try:
         sys.stdout.reconfigure(line_buffering=True)
@@ -58,7 +65,9 @@ def main(argv: list[str]) -> int:
 
     from multiprocessing.connection import Connection
 
-    from vdspec.execution.tasks import Fault, Models, simulate_task
+    from dataclasses import replace
+
+    from vdspec.execution.tasks import Fault, Models, output_tail, simulate_task
 
     conn = Connection(fd)
     models = Models()
@@ -79,7 +88,19 @@ def main(argv: list[str]) -> int:
                 pass
             runner = models.get(task.model)
             conn.send(("running", task.id))
-            outcome = runner if isinstance(runner, Fault) else simulate_task(task, runner)
+            try:
+                outcome = runner if isinstance(runner, Fault) else simulate_task(task, runner)
+            except BaseException as exc:  # KeyboardInterrupt, GeneratorExit raised by a model
+                outcome = Fault(f"{task.model.who} raised {type(exc).__name__}: {exc}",
+                                location=task.model.spec.loc)
+            if isinstance(outcome, Fault) and not outcome.extra.get("quoted"):
+                # what the model printed before it failed; a load failure keeps the output of
+                # its one import for every later run
+                for stream in (sys.stdout, sys.stderr):
+                    stream.flush()
+                outcome = replace(outcome, output=output_tail(output), extra={"quoted": True})
+                if outcome.message == getattr(runner, "message", None):
+                    models.keep(task.model, outcome)
             conn.send(("done", task.id, outcome))
     finally:
         models.close()

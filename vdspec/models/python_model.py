@@ -118,10 +118,26 @@ class PythonModel(ModelRunner):
             mod_spec.loader.exec_module(module)
         except SyntaxError as exc:
             sys.modules.pop(module_name, None)
+            if exc.filename and not _same_file(exc.filename, self.path):  # in a module it imports
+                other = display_path(exc.filename)
+                raise ModelError(
+                    f"model.python: importing the model file {name} failed: {other}, which it "
+                    f"imports, has a syntax error at line {exc.lineno}: {exc.msg}",
+                    location=Location(other, exc.lineno or 0, exc.offset or 0),
+                    hint=f"fix the Python syntax of {other}",
+                ) from None
             raise ModelError(
                 f"model.python: the model file {name} has a syntax error at line {exc.lineno}: {exc.msg}",
                 location=Location(name, exc.lineno or 0, exc.offset or 0),
                 hint="fix the Python syntax of the model file",
+            ) from None
+        except MemoryError:
+            sys.modules.pop(module_name, None)
+            raise ModelError(
+                f"model.python: importing the model file {name} ran out of memory",
+                location=spec.loc,
+                hint="model.memory_limit bounds each worker process (docs/execution.md); "
+                     "importing numpy and scipy alone takes a few hundred MB",
             ) from None
         except Exception as exc:
             sys.modules.pop(module_name, None)

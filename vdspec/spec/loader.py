@@ -575,11 +575,12 @@ def _size(ctx: Context, view: _View, key: str) -> int | None:
     m = _SIZE.match(text)
     if m is None or m.group(2) not in _SIZE_UNITS:
         ctx.error(view.p(key), f"expected a memory size with its unit, got {text!r}",
-                  f"e.g. {MODEL_KEYS[key]} (units: B, kB, MB, GB, KiB, MiB, GiB)")
+                  f"e.g. {MODEL_KEYS[key]} (units: B, kB, MB, GB, TB, KiB, MiB, GiB, TiB)")
         return None
     value = int(float(m.group(1)) * _SIZE_UNITS[m.group(2)])
-    if value < 2**26:
-        ctx.error(view.p(key), f"{text} is too little for a worker process (at least 64 MiB)",
+    if value < 2**28:
+        ctx.error(view.p(key), f"{text} is too little for a worker process (at least 256 MiB: "
+                  "Python with numpy and FMPy needs about that before the model loads)",
                   f"e.g. {MODEL_KEYS[key]}")
         return None
     return value
@@ -599,8 +600,10 @@ def _execution(ctx: Context, top: _View) -> ExecutionSpec:
         text = view.text("executor")
         name, _, rest = text.partition("=")
         if name not in EXECUTORS or (rest and name != "dask"):
-            ctx.error(view.p("executor"), f"expected one of {', '.join(EXECUTORS)}, got {text!r}",
-                      did_you_mean(name, EXECUTORS, "executors"))
+            close = did_you_mean(name, EXECUTORS, "executors")
+            ctx.error(view.p("executor"), f"expected serial, processes, dask or dask=ADDRESS, got {text!r}",
+                      close if close and "did you mean" in close else
+                      "e.g. executor: processes (docs/execution.md)")
         else:
             executor, address = name, rest.strip() or None
     if "scheduler" in view:
