@@ -43,6 +43,8 @@ def pytest_addoption(parser):
 
 def _check_execution_options(config) -> None:
     """A bad --vd-executor / --vd-workers is one usage error, not an error of every item."""
+    if config.getoption("vd_executor") is None and config.getoption("vd_workers") is None:
+        return  # nothing to check: keep a plain pytest session free of vdspec's imports
     from vdspec.execution import ExecutionSettings, UsageError
 
     try:
