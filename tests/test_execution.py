@@ -453,3 +453,95 @@ def test_bad_pytest_execution_options_are_one_usage_error(pytester, tmp_path):
     result = pytester.runpytest_subprocess("--vd-spec", str(spec), "--vd-workers", "0")
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     assert "the number of workers must be at least 1" in result.stderr.str()
+
+
+# -- found in review ----------------------------------------------------------------------------------
+
+
+def test_a_maneuver_that_fails_with_runs_queued_does_not_stall_the_next(tmp_path):
+    """STEP fails its analysis (one run has no step) after every run was submitted; its queued
+    runs are cancelled, and STEP-B's runs must still be simulated."""
+    import numpy as np
+
+    spec = python_project(tmp_path / "p", n_runs=6)
+    run = tmp_path / "p" / "runs" / "run06.csv"
+    rows = np.loadtxt(run, delimiter=",", skiprows=1)
+    rows[:, 1] = 0.0  # no steering step
+    np.savetxt(run, rows, delimiter=",", header="t,SWA,YawRate,Ay,vx", comments="", fmt="%.5f")
+    import synthetic
+
+    synthetic.write_runs(tmp_path / "p" / "runs_b", n_runs=3)
+    text = spec.read_text()
+    block = text[text.index("  - id: STEP"):]
+    spec.write_text(text + block.replace("id: STEP", "id: STEP-B", 1).replace("runs/run*", "runs_b/run*")
+                    .replace("id: C-", "id: B-"))
+    doc = _run(spec, cache=False, workers=1)
+    first, second = doc["maneuvers"]
+    assert first["error"] and "run06" in first["error"]
+    assert second["error"] is None
+
+
+def test_a_model_whose_import_hangs_is_not_loaded_again_for_every_run(tmp_path, monkeypatch):
+    from vdspec.execution import tasks
+
+    monkeypatch.setattr(tasks, "LOAD_TIMEOUT", 1.0)
+    spec = python_project(tmp_path / "p", n_runs=4, timeout="1 s")
+    model = tmp_path / "p" / "model.py"
+    model.write_text("while True:\n    pass\n" + model.read_text())
+    import time
+
+    start = time.monotonic()
+    doc = _run(spec, cache=False, workers=1)
+    assert time.monotonic() - start < 15
+    message = doc["maneuvers"][0]["error"]
+    assert "did not load within 1 s" in message and message.count("did not load") == 1
+
+
+def test_a_worker_that_died_while_idle_is_replaced_without_a_fault(tmp_path):
+    import os
+    import signal as signals
+
+    from vdspec.data import load_runs
+    from vdspec.execution import Simulator
+
+    spec = load_spec(python_project(tmp_path / "p", n_runs=2))
+    runs = load_runs(spec.maneuvers[0], 0.01)
+    with Simulator(spec, ExecutionSettings.resolve(spec, workers=1, cache=False)) as sim:
+        sim.simulate_runs(runs[:1])
+        (pid,) = sim.executor.pids()
+        os.kill(pid, signals.SIGKILL)
+        import time
+
+        time.sleep(0.5)
+        assert sim.gather([sim.submit("again", runs[1].t, {"steering_wheel_angle": runs[1].signals["steering_wheel_angle"],
+                                                          "speed": runs[1].signals["speed"]})])
+
+
+def test_relative_imports_of_a_package_beside_the_model_are_part_of_it(tmp_path):
+    from vdspec.execution.bundle import model_files
+
+    folder = tmp_path / "p"
+    spec = python_project(folder, n_runs=2)
+    (folder / "vehicle").mkdir()
+    (folder / "vehicle" / "__init__.py").write_text("")
+    (folder / "vehicle" / "tyres.py").write_text("from .pacejka import GRIP\nfrom . import loads\n")
+    (folder / "vehicle" / "pacejka.py").write_text("GRIP = 1.0\n")
+    (folder / "vehicle" / "loads.py").write_text("")
+    model = folder / "model.py"
+    model.write_text("from vehicle import tyres\n" + model.read_text())
+    files = model_files(load_spec(spec).model)
+    assert {"vehicle/tyres.py", "vehicle/pacejka.py", "vehicle/loads.py"} <= set(files)
+
+
+def test_serial_models_of_two_documents_import_their_own_sibling_modules(tmp_path):
+    gains = {}
+    for name, grip in (("a", 1.0), ("b", 1.3)):
+        folder = tmp_path / name
+        spec = python_project(folder, n_runs=2)
+        (folder / "helpers.py").write_text(f"GRIP = {grip}\n")
+        model = folder / "model.py"
+        model.write_text("import helpers\n" + model.read_text().replace(
+            'return {"r": r,', 'r = r * helpers.GRIP\n    return {"r": r,'))
+        doc = _run(spec, executor="serial", cache=False)
+        gains[name] = doc["maneuvers"][0]["average"]["simulation"]["yaw_rate"]["steady_state_gain"]
+    assert gains["b"] == pytest.approx(1.3 * gains["a"], rel=1e-9)

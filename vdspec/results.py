@@ -85,9 +85,13 @@ def analyse_maneuver(spec: Spec, maneuver: Maneuver, simulator=None) -> dict:
         "classification": {k: ", ".join(getattr(entry, k)) for k in ("input", "domain", "application", "response")},
         "analysis": _plain(dict(maneuver.analysis)), "error": None,
     }
+    from vdspec.execution import UsageError
+
     try:
         with simulator.batch(maneuver.id):
             part = pipeline_for(maneuver.type)(spec, maneuver, simulator)
+    except UsageError:
+        raise  # an executor that cannot be used: the whole run stops, nothing is written
     except VdspecError as exc:
         text = str(exc)
         extra = {"curves": {}} if maneuver.type in FREQUENCY else {}

@@ -21,15 +21,27 @@ from vdspec.spec.model import ModelSpec
 __all__ = ["model_files", "files_digest", "ModelBundle", "bundle", "materialize"]
 
 
-def _imported(tree: ast.AST) -> set[str]:
-    names: set[str] = set()
+def _imported(tree: ast.AST, path: Path, root: Path) -> list[Path]:
+    """The files under ``root`` that the imports of ``tree`` (the source of ``path``) run:
+    absolute imports from ``root``, relative ones (``from .pacejka import f``) from the
+    importing file's package."""
+    found: list[Path] = []
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
-            names.update(a.name for a in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
-            names.add(node.module)
-            names.update(f"{node.module}.{a.name}" for a in node.names)
-    return names
+            for a in node.names:
+                found += _module_files(root, a.name)
+        elif isinstance(node, ast.ImportFrom):
+            base = root
+            if node.level:
+                base = path.parent
+                for _ in range(node.level - 1):
+                    base = base.parent
+            head = node.module.split(".") if node.module else []
+            if head:
+                found += _module_files(base, ".".join(head))
+            for a in node.names:
+                found += _module_files(base, ".".join([*head, a.name]))
+    return found
 
 
 def _module_files(root: Path, module: str) -> list[Path]:
@@ -53,7 +65,7 @@ def model_files(spec: ModelSpec) -> dict[str, Path]:
     main = Path(spec.path).resolve()
     if spec.kind != "python":
         return {main.name: main}
-    root = main.parent
+    root = main.parent.resolve()
     files: dict[str, Path] = {}
     todo = [main]
     while todo:
@@ -66,8 +78,7 @@ def model_files(spec: ModelSpec) -> dict[str, Path]:
             tree = ast.parse(path.read_bytes(), filename=str(path))
         except (OSError, SyntaxError, ValueError):
             continue  # the worker reports an unreadable model file when it loads it
-        for module in sorted(_imported(tree)):
-            todo.extend(_module_files(root, module))
+        todo.extend(p for p in _imported(tree, path, root) if p.resolve().is_relative_to(root))
     return dict(sorted(files.items()))
 
 

@@ -15,6 +15,7 @@ dependencies installed (docs/execution.md).
 from __future__ import annotations
 
 import logging
+import os
 import re
 import threading
 from concurrent.futures import Future
@@ -25,41 +26,61 @@ from vdspec.execution.tasks import Fault, SimTask
 
 __all__ = ["DaskExecutor", "run_on_worker"]
 
-_LOCAL = threading.local()
 CHUNK = 25       # most runs per Dask task
+
+
+_SANDBOXES: dict[int, object] = {}   # thread id -> the sandbox of that Dask worker thread
+_LOAD_FAILURES: dict = {}            # shared by this process's sandboxes (Sandbox.load_failures)
+_SANDBOX_LOCK = threading.Lock()
 
 
 def run_on_worker(model_bundle, tasks: list[SimTask]) -> list:
     """Runs on a Dask worker: the tasks one after another in this worker thread's sandbox, the
-    model read from the bundle's copy in the sandbox folder (messages still name the
-    controller's file)."""
+    model read from the bundle's copy in the sandbox folder. Messages name the controller's
+    files, not the copy, so that every executor gives the same text."""
     from vdspec.execution.bundle import materialize
     from vdspec.execution.sandbox import Sandbox
 
-    sandbox = getattr(_LOCAL, "sandbox", None)
-    if sandbox is None:
-        sandbox = _LOCAL.sandbox = Sandbox()
-        _SANDBOXES.append(sandbox)
+    with _SANDBOX_LOCK:
+        sandbox = _SANDBOXES.get(threading.get_ident())
+        if sandbox is None:
+            sandbox = _SANDBOXES[threading.get_ident()] = Sandbox(_LOAD_FAILURES)
     path = materialize(model_bundle, Path(sandbox.dir) / "model")
+    copy = str(path.parent) + os.sep
     outcomes = []
     for task in tasks:
         spec = replace(task.model.spec, path=path, fmu_source=None)
-        outcomes.append(sandbox.run(replace(task, model=replace(task.model, spec=spec))))
+        outcome = sandbox.run(replace(task, model=replace(task.model, spec=spec)))
+        if isinstance(outcome, Fault):
+            outcome = _original_paths(outcome, copy, os.path.dirname(task.model.name))
+        outcomes.append(outcome)
     return outcomes
 
 
-_SANDBOXES: list = []  # every sandbox of this Dask worker process
+def _original_paths(fault: Fault, copy: str, folder: str) -> Fault:
+    """A fault's text with the model copy's folder written as the controller's model folder."""
+    original = f"{folder}{os.sep}" if folder else ""
+
+    def fix(text):
+        return text.replace(copy, original) if isinstance(text, str) else text
+
+    location = fault.location
+    if location is not None and location.file.startswith(copy):
+        location = replace(location, file=fix(location.file))
+    return replace(fault, message=fix(fault.message), hint=fix(fault.hint), output=fix(fault.output),
+                   location=location)
 
 
 def close_sandboxes() -> int:
     """Runs on every Dask worker when vdspec is done with the cluster: stop the sandboxes and
     remove their folders (the model copies with them). Returns how many were closed."""
-    closed = 0
-    while _SANDBOXES:
-        _SANDBOXES.pop().close()
-        closed += 1
-    _LOCAL.__dict__.clear()
-    return closed
+    with _SANDBOX_LOCK:
+        sandboxes = list(_SANDBOXES.values())
+        _SANDBOXES.clear()
+        _LOAD_FAILURES.clear()
+    for sandbox in sandboxes:
+        sandbox.close()
+    return len(sandboxes)
 
 
 def _connect(address: str, timeout: float):
@@ -124,8 +145,15 @@ class DaskExecutor:
         if digest not in self._bundles:
             from vdspec.execution.bundle import bundle
 
-            self._bundles[digest] = self.client.scatter(bundle(task.model.spec, digest), broadcast=True,
-                                                        hash=False)
+            from vdspec.execution.simulator import UsageError
+
+            try:
+                self._bundles[digest] = self.client.scatter(bundle(task.model.spec, digest),
+                                                            broadcast=True, hash=False)
+            except (TimeoutError, OSError) as exc:
+                raise UsageError(f"the Dask cluster cannot take the model: {type(exc).__name__}: {exc}",
+                                 hint="does the scheduler have workers? start some with "
+                                      "'dask worker tcp://HOST:8786 --nthreads 1'") from None
         return self._bundles[digest]
 
     def submit(self, task: SimTask) -> Future:

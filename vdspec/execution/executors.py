@@ -24,7 +24,7 @@ from concurrent.futures import Future
 from multiprocessing.connection import wait
 
 from vdspec.execution.sandbox import Sandbox
-from vdspec.execution.tasks import Models, SimTask, run_in_process
+from vdspec.execution.tasks import Fault, Models, SimTask, run_in_process
 
 __all__ = ["SerialExecutor", "ProcessExecutor", "EXECUTORS", "cpu_count"]
 
@@ -69,7 +69,8 @@ class ProcessExecutor:
         self._closing = False
         self._wake_r, self._wake_w = socket.socketpair()
         self._wake_r.setblocking(False)
-        self._sandboxes = [Sandbox() for _ in range(self.workers)]
+        failures: dict = {}  # model digest -> load fault: a model that cannot load is not retried
+        self._sandboxes = [Sandbox(failures) for _ in range(self.workers)]
         self._running: dict[Sandbox, Future] = {}
         self._thread = threading.Thread(target=self._loop, name="vdspec-dispatch", daemon=True)
         self._thread.start()
@@ -101,8 +102,10 @@ class ProcessExecutor:
             if cancel or sandbox.busy:
                 sandbox.kill()
             sandbox.close()
-        for future in self._running.values():
-            future.cancel()
+        for future in self._running.values():  # running: a cancel() would leave waiters waiting
+            if not future.done():
+                future.set_result(Fault("the simulation was stopped before it ended (vdspec stopped "
+                                        "its workers)", kind="lost"))
         self._running.clear()
         self._wake_r.close()
         self._wake_w.close()
@@ -150,16 +153,18 @@ class ProcessExecutor:
 
     def _assign(self) -> None:
         for sandbox in self._sandboxes:
-            if not self._queue:
-                return
-            if sandbox.busy:
-                continue
-            task, future = self._queue.popleft()
-            if not future.set_running_or_notify_cancel():
-                continue
-            fault = sandbox.start(task)
-            if fault is not None:
-                future.set_result(fault)
-            else:
-                self._running[sandbox] = future
-
+            while self._queue and not sandbox.busy:
+                task, future = self._queue.popleft()
+                if not future.set_running_or_notify_cancel():
+                    continue  # cancelled while queued: the next task for this worker
+                try:
+                    fault = sandbox.start(task)
+                except Exception as exc:  # no process could be started (EAGAIN, EMFILE, ...)
+                    fault = Fault(f"{task.model.who}: no worker process could be started: "
+                                  f"{type(exc).__name__}: {exc}", kind="lost",
+                                  location=task.model.spec.loc,
+                                  hint="free processes or file descriptors, or use fewer --workers")
+                if fault is not None:
+                    future.set_result(fault)
+                else:
+                    self._running[sandbox] = future

@@ -36,7 +36,7 @@ _SIGNALS = {
     "SIGABRT": "an abort (abort() or a failed assertion)",
     "SIGBUS": "a bus error (misaligned or unmapped memory)",
     "SIGILL": "an illegal instruction",
-    "SIGKILL": "SIGKILL, sent by the system (often because memory ran out)",
+    "SIGKILL": "sent by the system (often because memory ran out)",
 }
 
 _CRASH_HINT = ("run the model alone on this run's inputs to find the cause (e.g. vdspec run "
@@ -81,7 +81,9 @@ def _worker_env(tmp: str) -> dict[str, str]:
 class Sandbox:
     """One worker process; see the module docstring."""
 
-    def __init__(self):
+    def __init__(self, load_failures: dict | None = None):
+        # model digest -> the fault of a load that hung or crashed (shared by a pool's sandboxes)
+        self.load_failures = load_failures if load_failures is not None else {}
         self.proc: subprocess.Popen | None = None
         self.conn: Connection | None = None
         self.task: SimTask | None = None
@@ -104,6 +106,9 @@ class Sandbox:
                      str(os.getpid()), str(memory_limit or 0), self.dir],
                     stdin=subprocess.DEVNULL, stdout=out, stderr=out, pass_fds=(child.fileno(),),
                     start_new_session=True, env=_worker_env(tmp))
+        except BaseException:
+            parent.close()
+            raise
         finally:
             child.close()
         self.conn = Connection(parent.detach())
@@ -148,7 +153,13 @@ class Sandbox:
     # -- one task --------------------------------------------------------------------------------
 
     def start(self, task: SimTask) -> Fault | None:
-        """Send ``task`` to the worker (started if needed); a Fault if it died on the way."""
+        """Send ``task`` to the worker (started if needed); a Fault if it died on the way, or
+        if this model's loading already hung or crashed a worker."""
+        known = self.load_failures.get(task.model.digest)
+        if known is not None:
+            return known
+        if self.proc is not None and self.proc.poll() is not None:  # died while idle
+            self.kill()
         if self.proc is None:
             self._spawn(task.model.memory_limit)
         self.task, self.loading = task, True
@@ -178,7 +189,10 @@ class Sandbox:
         task, loading = self.task, self.loading
         self.kill()
         self.task = None
-        return Fault(**{**timeout_fault(task, loading).__dict__, "output": self._tail()})
+        fault = Fault(**{**timeout_fault(task, loading).__dict__, "output": self._tail()})
+        if loading:
+            self.load_failures[task.model.digest] = fault
+        return fault
 
     def run(self, task: SimTask):
         """Run ``task`` to its end (outputs or Fault), blocking."""
@@ -204,7 +218,10 @@ class Sandbox:
                 returncode = None
         self.kill()
         self.task = None
-        return exit_fault(task, returncode, self._tail(), loading)
+        fault = exit_fault(task, returncode, self._tail(), loading)
+        if loading:
+            self.load_failures[task.model.digest] = fault
+        return fault
 
     def _tail(self) -> str:
         return output_tail(self._output)

@@ -104,6 +104,10 @@ def main(argv: list[str]) -> int:
             conn.send(("done", task.id, outcome))
     finally:
         models.close()
+        if os.getppid() != ppid:  # the controller is gone: nobody else removes the folder
+            import shutil
+
+            shutil.rmtree(folder, ignore_errors=True)
     return 0
 
 

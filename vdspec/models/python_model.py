@@ -111,11 +111,9 @@ class PythonModel(ModelRunner):
             if mod_spec is None or mod_spec.loader is None:
                 raise ImportError(f"not a Python source file: {self.path}")
             module = importlib.util.module_from_spec(mod_spec)
-            folder = str(self.path.parent)
-            if folder not in sys.path:  # modules beside the model file import as from a script
-                sys.path.append(folder)
             sys.modules[module_name] = module  # dataclasses, pickling and relative lookups need it
-            mod_spec.loader.exec_module(module)
+            with _beside(self.path.parent):
+                mod_spec.loader.exec_module(module)
         except SyntaxError as exc:
             sys.modules.pop(module_name, None)
             if exc.filename and not _same_file(exc.filename, self.path):  # in a module it imports
@@ -281,6 +279,42 @@ class PythonModel(ModelRunner):
 
     def __repr__(self) -> str:
         return f"PythonModel('{self.name}:{self.function_name}')"
+
+
+class _beside:
+    """Modules beside the model file import as from a script: its folder leads ``sys.path``
+    during the import (and stays at the end of it for imports at run time), and a module of
+    the same name that another model folder brought into this process is forgotten first (the
+    serial executor runs several documents' models in one process)."""
+
+    def __init__(self, folder: Path):
+        self.folder = str(folder)
+
+    def __enter__(self):
+        installed = [Path(p).resolve() for p in {sys.prefix, sys.base_prefix}]
+        for name in list(sys.modules):
+            m = sys.modules.get(name)
+            file = getattr(m, "__file__", None)
+            if not file or name.startswith("vdspec"):
+                continue
+            top = name.split(".")[0]
+            here = Path(self.folder, top)
+            if not (here.with_suffix(".py").is_file() or here.is_dir()):
+                continue
+            where = Path(file).resolve()
+            if not where.is_relative_to(Path(self.folder).resolve()) and \
+                    not any(where.is_relative_to(p) for p in installed):
+                del sys.modules[name]
+        sys.path.insert(0, self.folder)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        try:
+            sys.path.remove(self.folder)
+        except ValueError:
+            pass
+        if self.folder not in sys.path:
+            sys.path.append(self.folder)
 
 
 def _same_file(a: str, b: Path) -> bool:
