@@ -434,6 +434,8 @@ def pytest_sessionstart(session):
     config = session.config
     if not _is_controller(config) or not getattr(config, "_vdspec_specs", None):
         return
+    if config.getoption("collectonly"):
+        return  # nothing runs: nothing to simulate
     import json
     import tempfile
 

@@ -124,7 +124,8 @@ class ProcessExecutor:
                 with self._lock:
                     if self._closing:
                         return
-                    self._assign()
+                    assignments = self._take()
+                self._assign(assignments)  # outside the lock: spawning and sending take time
                 busy = [s for s in self._sandboxes if s.busy]
                 timeout = None
                 if busy:  # woken at the nearest deadline, and at least once a minute
@@ -151,20 +152,26 @@ class ProcessExecutor:
             self._running.clear()
             raise
 
-    def _assign(self) -> None:
+    def _take(self) -> list[tuple[Sandbox, SimTask, Future]]:
+        """Queued tasks for the idle sandboxes (a cancelled one is skipped, not an idle round)."""
+        out = []
         for sandbox in self._sandboxes:
-            while self._queue and not sandbox.busy:
+            while self._queue and not sandbox.busy and not any(s is sandbox for s, _, _ in out):
                 task, future = self._queue.popleft()
-                if not future.set_running_or_notify_cancel():
-                    continue  # cancelled while queued: the next task for this worker
-                try:
-                    fault = sandbox.start(task)
-                except Exception as exc:  # no process could be started (EAGAIN, EMFILE, ...)
-                    fault = Fault(f"{task.model.who}: no worker process could be started: "
-                                  f"{type(exc).__name__}: {exc}", kind="lost",
-                                  location=task.model.spec.loc,
-                                  hint="free processes or file descriptors, or use fewer --workers")
-                if fault is not None:
-                    future.set_result(fault)
-                else:
-                    self._running[sandbox] = future
+                if future.set_running_or_notify_cancel():
+                    out.append((sandbox, task, future))
+        return out
+
+    def _assign(self, assignments: list[tuple[Sandbox, SimTask, Future]]) -> None:
+        for sandbox, task, future in assignments:
+            try:
+                fault = sandbox.start(task)
+            except Exception as exc:  # no process could be started (EAGAIN, EMFILE, ...)
+                fault = Fault(f"{task.model.who}: no worker process could be started: "
+                              f"{type(exc).__name__}: {exc}", kind="lost",
+                              location=task.model.spec.loc,
+                              hint="free processes or file descriptors, or use fewer --workers")
+            if fault is not None:
+                future.set_result(fault)
+            else:
+                self._running[sandbox] = future
