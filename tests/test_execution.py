@@ -262,16 +262,18 @@ def test_xdist_reports_a_broken_spec_as_a_collection_error(pytester, tmp_path):
     assert result.ret != 0
 
 
-def test_no_stray_files_or_processes_after_a_run(tmp_path):
+def test_no_stray_files_or_processes_after_a_run(tmp_path, monkeypatch):
     import tempfile
 
+    temp = tmp_path / "tmp"  # a private TMPDIR: other vdspec runs on the machine do not count
+    temp.mkdir()
+    monkeypatch.setenv("TMPDIR", str(temp))
+    monkeypatch.setattr(tempfile, "tempdir", None)
     spec = python_project(tmp_path / "p", n_runs=2)
-    temp = Path(tempfile.gettempdir())
-    before_dirs = {p.name for p in temp.glob("vdspec-worker-*")}
     before = children()
     _run(spec, cache=False)
     assert children() == before
-    assert {p.name for p in temp.glob("vdspec-worker-*")} == before_dirs
+    assert not [p.name for p in temp.iterdir()]
     shutil.rmtree(tmp_path / "p")
 
 
