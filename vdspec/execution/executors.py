@@ -126,6 +126,9 @@ class ProcessExecutor:
                         return
                     assignments = self._take()
                 self._assign(assignments)  # outside the lock: spawning and sending take time
+                with self._lock:  # a task that ended at once (a known load failure) frees its
+                    if self._queue and any(not s.busy for s in self._sandboxes):  # worker now
+                        continue
                 busy = [s for s in self._sandboxes if s.busy]
                 timeout = None
                 if busy:  # woken at the nearest deadline, and at least once a minute
