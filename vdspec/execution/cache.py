@@ -61,30 +61,20 @@ class SimulationCache:
 
     def __init__(self, folder: Path):
         self.folder = Path(folder)
-        self.hits = 0
-        self.misses = 0
-        self.rewritten = 0
 
     def _path(self, key: str) -> Path:
         return self.folder / key[:2] / f"{key}.sim"
 
-    def get(self, key: str, signals: list[str] | None = None) -> dict[str, np.ndarray] | None:
-        """The cached outputs, or None (no entry, a damaged one, or one without exactly
-        ``signals`` of the expected length ``samples``)."""
-        path = self._path(key)
+    def get(self, key: str, signals: list[str], samples: int) -> dict[str, np.ndarray] | None:
+        """The cached outputs, or None: no entry, a damaged one, or one that does not hold
+        exactly ``signals`` with ``samples`` values each (it is rewritten after the simulation)."""
         try:
-            data = path.read_bytes()
+            outputs = _decode(self._path(key).read_bytes())
         except OSError:
-            self.misses += 1
             return None
-        outputs = _decode(data)
-        if outputs is not None and signals is not None and sorted(outputs) != sorted(signals):
-            outputs = None
-        if outputs is None:
-            self.rewritten += 1
-            self.misses += 1
+        if outputs is None or sorted(outputs) != sorted(signals) or \
+                any(v.size != samples for v in outputs.values()):
             return None
-        self.hits += 1
         return outputs
 
     def put(self, key: str, outputs: Mapping[str, np.ndarray]) -> None:

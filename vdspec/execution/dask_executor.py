@@ -182,7 +182,7 @@ class DaskExecutor:
                 outcomes = f.result()
             except BaseException as exc:  # the Dask worker itself failed (lost, killed)
                 outcomes = [Fault(f"{t.model.who}: the Dask worker running the simulation failed: "
-                                  f"{type(exc).__name__}: {exc}", kind="lost", location=t.model.spec.loc)
+                                  f"{type(exc).__name__}: {exc}", location=t.model.spec.loc)
                             for t in tasks]
             for (_, future), outcome in zip(batch, outcomes):
                 if not future.done():

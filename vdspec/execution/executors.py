@@ -105,7 +105,7 @@ class ProcessExecutor:
         for future in self._running.values():  # running: a cancel() would leave waiters waiting
             if not future.done():
                 future.set_result(Fault("the simulation was stopped before it ended (vdspec stopped "
-                                        "its workers)", kind="lost"))
+                                        "its workers)"))
         self._running.clear()
         self._wake_r.close()
         self._wake_w.close()
@@ -171,7 +171,7 @@ class ProcessExecutor:
                 fault = sandbox.start(task)
             except Exception as exc:  # no process could be started (EAGAIN, EMFILE, ...)
                 fault = Fault(f"{task.model.who}: no worker process could be started: "
-                              f"{type(exc).__name__}: {exc}", kind="lost",
+                              f"{type(exc).__name__}: {exc}",
                               location=task.model.spec.loc,
                               hint="free processes or file descriptors, or use fewer --workers")
             if fault is not None:

@@ -23,6 +23,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from multiprocessing.connection import Connection
 from pathlib import Path
 
@@ -56,14 +57,14 @@ def exit_fault(task: SimTask, returncode: int | None, output: str, loading: bool
         text = f"{who} crashed {during}: its worker process was killed by {name}"
         if what != name:
             text += f", {what}"
-        return Fault(text, _CRASH_HINT, task.model.spec.loc, "signal", output)
+        return Fault(text, _CRASH_HINT, task.model.spec.loc, output)
     if returncode is None:
         return Fault(f"{who}: its worker process stopped answering {during}", _CRASH_HINT,
-                     task.model.spec.loc, "lost", output)
+                     task.model.spec.loc, output)
     return Fault(f"{who} ended its worker process with exit status {returncode} {during} "
                  "(exit() in C, os._exit() in Python): the run returned no outputs",
                  "a model must return its outputs, never end the process", task.model.spec.loc,
-                 "exit", output)
+                 output)
 
 
 def _worker_env(tmp: str) -> dict[str, str]:
@@ -189,7 +190,7 @@ class Sandbox:
         task, loading = self.task, self.loading
         self.kill()
         self.task = None
-        fault = Fault(**{**timeout_fault(task, loading).__dict__, "output": self._tail()})
+        fault = replace(timeout_fault(task, loading), output=self._tail())
         if loading:
             self.load_failures[task.model.digest] = fault
         return fault

@@ -14,6 +14,7 @@ runs are still simulated, and later maneuvers go on).
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import os
 from dataclasses import dataclass
@@ -132,7 +133,6 @@ class Simulator:
         self._runs: dict[int, tuple[object, Pending]] = {}   # id(run) -> (run, its simulation)
         self._batch: list[Pending] | None = None
         self._ids = itertools.count()
-        self.simulated = 0   # tasks sent to the executor (not from the cache)
 
     # -- model and executor -------------------------------------------------------------------------
 
@@ -180,25 +180,26 @@ class Simulator:
 
     # -- batches (progress) ----------------------------------------------------------------------
 
+    @contextlib.contextmanager
     def batch(self, name: str):
-        simulator = self
-
-        class _Batch:
-            def __enter__(self):
-                simulator._batch = []
-                simulator.progress.begin(name, simulator.settings.executor, simulator.workers)
-
-            def __exit__(self, exc_type, exc, tb):
-                batch, simulator._batch = simulator._batch, None
-                if exc_type is not None:  # the maneuver stopped: its runs still queued are not needed
-                    for p in batch:
-                        if p.future is not None:
-                            p.future.cancel()
-                simulator._runs.clear()
-                # Ctrl-C, SIGTERM: no summary line (the caller says what happened)
-                simulator.progress.end(interrupted=exc_type is not None and not issubclass(exc_type, Exception))
-
-        return _Batch()
+        """One maneuver's simulations: progress shown for them; when the maneuver stops with an
+        error its runs still queued are cancelled (no summary line for Ctrl-C or SIGTERM: the
+        caller says what happened)."""
+        self._batch = []
+        self.progress.begin(name, self.settings.executor, self.workers)
+        interrupted = False
+        try:
+            yield
+        except BaseException as exc:
+            interrupted = not isinstance(exc, Exception)
+            for p in self._batch:
+                if p.future is not None:
+                    p.future.cancel()
+            raise
+        finally:
+            self._batch = None
+            self._runs.clear()
+            self.progress.end(interrupted=interrupted)
 
     # -- simulations -----------------------------------------------------------------------------
 
@@ -209,9 +210,7 @@ class Simulator:
         inputs = {k: np.ascontiguousarray(v, dtype=float) for k, v in inputs.items()}
         key = task_key(self._model_key, t, inputs) if self.cache is not None else None
         if key is not None:
-            outputs = self.cache.get(key, [v.signal for v in ref.spec.outputs])
-            if outputs is not None and any(o.shape != t.shape for o in outputs.values()):
-                outputs = None
+            outputs = self.cache.get(key, [v.signal for v in ref.spec.outputs], t.size)
             if outputs is not None:
                 self.progress.submitted(cached=True)
                 return Pending(label, None, outputs)
@@ -219,7 +218,6 @@ class Simulator:
         timeout = ref.spec.timeout if ref.spec.timeout is not None else default_timeout(duration)
         task = SimTask(next(self._ids), label, ref, t, inputs, float(timeout))
         future = self.executor.submit(task)
-        self.simulated += 1
         self.progress.submitted(cached=False)
         future.add_done_callback(lambda f: self.progress.finished())
         pending = Pending(label, key, None, future)

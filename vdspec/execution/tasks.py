@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import signal
 import threading
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
@@ -78,10 +78,6 @@ class SimTask:
     inputs: Mapping[str, np.ndarray]
     timeout: float                  # s of wall time for this run
 
-    @property
-    def duration(self) -> float:
-        return float(self.t[-1] - self.t[0])
-
 
 @dataclass(frozen=True)
 class Fault:
@@ -92,9 +88,7 @@ class Fault:
     message: str
     hint: str | None = None
     location: Location | None = None
-    kind: str = "error"             # "error" | "timeout" | "exit" | "signal" | "lost"
     output: str = ""
-    extra: dict = field(default_factory=dict)
 
     def text(self) -> str:
         if not self.output:
@@ -116,14 +110,14 @@ def timeout_fault(task: SimTask, loading: bool = False) -> Fault:
     ref = task.model
     if loading:
         return Fault(f"{ref.who} did not load within {ref.load_timeout:g} s", location=ref.spec.loc,
-                     kind="timeout", hint="loading (import, FMU extraction, instantiation) gets "
+                     hint="loading (import, FMU extraction, instantiation) gets "
                      "max(60 s, model.timeout); make the model load faster")
     given = ref.spec.timeout is not None
     return Fault(
         f"{ref.who} did not finish the run within {task.timeout:g} s "
         f"({'model.timeout' if given else 'the default timeout: 60 s + 10 x the run length'}); "
         "it was stopped",
-        location=ref.spec.loc, kind="timeout",
+        location=ref.spec.loc,
         hint="raise model.timeout if the model is only slow; otherwise find where it hangs "
              "(run it alone on this run's inputs, e.g. with --executor serial under a debugger)")
 
@@ -134,9 +128,7 @@ def simulate_task(task: SimTask, runner) -> dict[str, np.ndarray] | Fault:
         return runner.simulate(task.t, task.inputs)
     except ModelError as exc:
         return Fault(exc.message, exc.hint, exc.location)
-    except SystemExit as exc:  # an FMU's Python glue or a model outside PythonModel's checks
-        return Fault(f"{task.model.who} called sys.exit({exc.code!r})", location=task.model.spec.loc)
-    except MemoryError:
+    except MemoryError:  # outside the Python model's own handling (an FMU's output arrays)
         return Fault(f"{task.model.who} ran out of memory", location=task.model.spec.loc,
                      hint="model.memory_limit bounds each worker process (docs/execution.md)")
 
@@ -147,20 +139,18 @@ class Models:
     def __init__(self):
         self._loaded: dict[str, object] = {}
 
-    def get(self, ref: ModelRef):
-        """The runner of ``ref`` (loaded on first use) or the Fault of its loading."""
+    def get(self, ref: ModelRef, on_fault=None):
+        """The runner of ``ref`` (loaded on first use) or the Fault of its loading, kept as
+        ``on_fault(fault)`` returns it (a worker adds what the import printed)."""
         if ref.digest not in self._loaded:
             from vdspec.models import load_model
 
             try:
                 self._loaded[ref.digest] = load_model(ref.spec, name=ref.name)
             except (Exception, SystemExit) as exc:
-                self._loaded[ref.digest] = load_fault(ref, exc)
+                fault = load_fault(ref, exc)
+                self._loaded[ref.digest] = on_fault(fault) if on_fault is not None else fault
         return self._loaded[ref.digest]
-
-    def keep(self, ref: ModelRef, fault: "Fault") -> None:
-        """Replace the kept load failure of ``ref`` (with the output it printed)."""
-        self._loaded[ref.digest] = fault
 
     def close(self) -> None:
         for runner in self._loaded.values():

@@ -86,21 +86,25 @@ def main(argv: list[str]) -> int:
                 os.lseek(1, 0, os.SEEK_SET)
             except OSError:
                 pass
-            runner = models.get(task.model)
-            conn.send(("running", task.id))
-            try:
-                outcome = runner if isinstance(runner, Fault) else simulate_task(task, runner)
-            except BaseException as exc:  # KeyboardInterrupt, GeneratorExit raised by a model
-                outcome = Fault(f"{task.model.who} raised {type(exc).__name__}: {exc}",
-                                location=task.model.spec.loc)
-            if isinstance(outcome, Fault) and not outcome.extra.get("quoted"):
-                # what the model printed before it failed; a load failure keeps the output of
-                # its one import for every later run
+            def quoted(fault: Fault) -> Fault:
+                """The fault with what the model printed before it (this task's output only)."""
                 for stream in (sys.stdout, sys.stderr):
                     stream.flush()
-                outcome = replace(outcome, output=output_tail(output), extra={"quoted": True})
-                if outcome.message == getattr(runner, "message", None):
-                    models.keep(task.model, outcome)
+                return replace(fault, output=output_tail(output))
+
+            # a load failure is kept with the output of its one import, for every later run
+            runner = models.get(task.model, on_fault=quoted)
+            conn.send(("running", task.id))
+            if isinstance(runner, Fault):
+                outcome = runner
+            else:
+                try:
+                    outcome = simulate_task(task, runner)
+                except BaseException as exc:  # KeyboardInterrupt, GeneratorExit raised by a model
+                    outcome = Fault(f"{task.model.who} raised {type(exc).__name__}: {exc}",
+                                    location=task.model.spec.loc)
+                if isinstance(outcome, Fault):
+                    outcome = quoted(outcome)
             conn.send(("done", task.id, outcome))
     finally:
         models.close()

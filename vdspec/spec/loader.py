@@ -596,16 +596,16 @@ def _execution(ctx: Context, top: _View) -> ExecutionSpec:
     workers, cache = None, None
     if "executor" in view:
         from vdspec.execution.executors import EXECUTORS
+        from vdspec.execution.simulator import UsageError, parse_executor
 
         text = view.text("executor")
-        name, _, rest = text.partition("=")
-        if name not in EXECUTORS or (rest and name != "dask"):
-            close = did_you_mean(name, EXECUTORS, "executors")
+        try:
+            executor, address = parse_executor(text)
+        except UsageError:
+            close = did_you_mean(text.partition("=")[0], EXECUTORS, "executors")
             ctx.error(view.p("executor"), f"expected serial, processes, dask or dask=ADDRESS, got {text!r}",
                       close if close and "did you mean" in close else
                       "e.g. executor: processes (docs/execution.md)")
-        else:
-            executor, address = name, rest.strip() or None
     if "scheduler" in view:
         text = view.text("scheduler", example="tcp://scheduler.example:8786")
         if executor not in (None, "dask"):
