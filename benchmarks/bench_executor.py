@@ -87,8 +87,8 @@ def main() -> None:
         spec_path = make_campaign(tmp, args.runs + WARM, args.duration)
         spec = load_spec(spec_path)
         runs = load_runs(spec.maneuvers[0], 0.01)
-        print(f"{args.runs} runs (+{WARM} that start the workers) x {args.duration:g} s at 100 Hz through the single-track FMU; "
-              f"{args.workers} workers on {os.cpu_count()} cores")
+        print(f"{args.runs} runs (+{WARM} that start the workers) x {args.duration:g} s at 100 Hz "
+              f"through the single-track FMU; {args.workers} workers on {os.cpu_count()} cores")
 
         serial, reference = simulation_phase(spec, runs, executor="serial", cache=False)
         processes, out_p = simulation_phase(spec, runs, executor="processes", workers=args.workers, cache=False)
@@ -107,7 +107,7 @@ def main() -> None:
         cold, out_c = simulation_phase(spec, runs, 1, executor="processes", workers=args.workers, cache_dir=cache)
         warm, out_w = simulation_phase(spec, runs, executor="processes", workers=args.workers, cache_dir=cache)
         same = all(all(np.array_equal(a[k], b[k]) for k in a)
-                   for outs in (out_p, out_d, out_c, out_w) for a, b in zip(reference, outs))
+                   for outs in (out_p, out_d, out_c, out_w) for a, b in zip(reference, outs, strict=True))
 
         print("\nsimulation phase (Simulator.simulate_runs, workers started)  wall s   speed-up vs serial")
         print(f"  serial                                          {serial:8.2f}   1.00x")

@@ -100,7 +100,8 @@ def main() -> None:
 
             for mode, fn in (("load once", once), ("per run", per_run), ("fmpy", plain_fmpy)):
                 wall, cpu = best(fn, args.repeat)
-                print(f"{iface:15s} {mode:10s} {wall:8.3f} {1000 * wall / args.runs:8.2f} {1000 * cpu / args.runs:11.2f}")
+                print(f"{iface:15s} {mode:10s} {wall:8.3f} {1000 * wall / args.runs:8.2f} "
+                      f"{1000 * cpu / args.runs:11.2f}")
 
         # what loading alone costs
         wall, cpu = best(lambda: FmuModel(s).close(), max(args.repeat, 5))

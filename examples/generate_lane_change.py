@@ -238,8 +238,8 @@ class PreviewDriver:
     """
 
     def __init__(self, line: DesiredLine, anticipation: float, preview: float, heading: float, gain_a: float,
-                 gain_c: float, delay_steps: int, hand_lag: float, jitter: np.ndarray, wheelbase: float, understeer: float,
-                 steering_ratio: float, t0: float, dt: float = DT):
+                 gain_c: float, delay_steps: int, hand_lag: float, jitter: np.ndarray, wheelbase: float,
+                 understeer: float, steering_ratio: float, t0: float, dt: float = DT):
         self.line = line
         self.anticipation = anticipation
         self.preview = preview
@@ -368,8 +368,8 @@ def simulate_run(vehicle, track: Track, cond: dict, rng: np.random.Generator, du
     tj = (np.arange(len(w)) - n_pre) * DT  # time of the jitter samples
     w *= JITTER_STRAIGHT + (1.0 - JITTER_STRAIGHT) * np.clip((tj - cond["lead_in"] + 1.0) / 1.0, 0.0, 1.0)
     driver = PreviewDriver(line, cond["anticipation"] * preview_scale, cond["preview"] * preview_scale,
-                           cond["heading"], cond["gain_a"], cond["gain_c"], int(round(cond["delay"] / DT)), cond["hand_lag"], w, L, K,
-                           c.steering_ratio, -n_pre * DT)
+                           cond["heading"], cond["gain_a"], cond["gain_c"], int(round(cond["delay"] / DT)),
+                           cond["hand_lag"], w, L, K, c.steering_ratio, -n_pre * DT)
     x0 = -v * (cond["lead_in"] + n_pre * DT)  # at the entry gate (x = 0) at t = lead_in
     out = tv.simulate_closed_loop(vehicle, driver, v, duration, DT, x0=x0, y0=line.y1)
     t = out["time"]
@@ -558,10 +558,12 @@ def readme(seed: int, rows: list[dict], duration: float, track: Track, config, p
     ]
     for r in rows:
         cl = r["clear_lanes"]
-        ex = " | ".join(f"{tt:.2f} s, {vv:+.1f}" for tt, vv in zip(r["extrema_t"], r["extrema_deg"]))
+        ex = " | ".join(f"{tt:.2f} s, {vv:+.1f}" for tt, vv in zip(r["extrema_t"], r["extrema_deg"], strict=True))
         lines.append(
-            f"| {r['run']} | {r['speed_set_kmh']:.2f} | {r['speed_kmh']:.2f} ({r['speed_min_kmh']:.1f}-{r['speed_max_kmh']:.1f})"
-            f" | {r['t_gate']:.2f} | {r['anticipation']:.3f} | {r['gain_a']:.3f} | {r['preview']:.3f} | {r['gain_c']:.3f}"
+            f"| {r['run']} | {r['speed_set_kmh']:.2f} | {r['speed_kmh']:.2f}"
+            f" ({r['speed_min_kmh']:.1f}-{r['speed_max_kmh']:.1f})"
+            f" | {r['t_gate']:.2f} | {r['anticipation']:.3f} | {r['gain_a']:.3f} | {r['preview']:.3f}"
+            f" | {r['gain_c']:.3f}"
             f" | {r['heading']:.3f} | {r['delay']:.2f} | {r['hand_lag']:.3f}"
             f" | {r['swa_peak_deg']:.1f} | {r['ay_peak_true']:.2f} ({r['ay_peak']:.2f}) | {r['yaw_rate_peak_dps']:.1f}"
             f" | {r['beta_peak_deg']:.2f}"
@@ -575,8 +577,10 @@ def readme(seed: int, rows: list[dict], duration: float, track: Track, config, p
     lines += [
         "",
         f"Mean speed {sp.min():.2f}-{sp.max():.2f} km/h; peak |Ay| {ay.min():.2f}-{ay.max():.2f} m/s^2; smallest",
-        f"clearance {cmin.min():.3f} m (every run passes the cones).  The CG leaves the track (x = {track.length:g} m) at",
-        f"{min(r['t_end_track'] for r in rows):.2f}-{max(r['t_end_track'] for r in rows):.2f} s, so every file has at least"
+        f"clearance {cmin.min():.3f} m (every run passes the cones).  The CG leaves the track"
+        f" (x = {track.length:g} m) at",
+        f"{min(r['t_end_track'] for r in rows):.2f}-{max(r['t_end_track'] for r in rows):.2f} s,"
+        " so every file has at least"
         f" {duration - max(r['t_end_track'] for r in rows):.1f} s of driving on in the exit lane.",
     ]
     return "\n".join(lines) + "\n"
@@ -614,19 +618,23 @@ def generate(
         name = f"run{i:02d}"
         cl = res["clearance"]
         if cl["min"] < 0.0:
-            where = ", ".join(f"section {s}: {v[0]:+.3f} m at t = {res['t'][v[1]]:.2f} s" for s, v in cl["lanes"].items())
-            raise ConeHit(f"{name} hits a cone: smallest clearance {cl['min']:+.3f} m ({where}; cones {cl['cones']:+.3f} m)")
+            where = ", ".join(f"section {s}: {v[0]:+.3f} m at t = {res['t'][v[1]]:.2f} s"
+                              for s, v in cl["lanes"].items())
+            raise ConeHit(f"{name} hits a cone: smallest clearance {cl['min']:+.3f} m"
+                          f" ({where}; cones {cl['cones']:+.3f} m)")
         points = analyse(res["t"], res["meas"]["SWA"])
         step.write_csv(out_dir / f"{name}.csv", res["t"], res["meas"])
         row = summarize(name, res, cond, points, track)
         row["seconds"] = time.perf_counter() - t_run
         rows.append(row)
         if verbose:
-            ex = ", ".join(f"E{j + 1} {tt:.2f} s {vv:+.1f} deg" for j, (tt, vv) in enumerate(zip(row["extrema_t"], row["extrema_deg"])))
+            ex = ", ".join(f"E{j + 1} {tt:.2f} s {vv:+.1f} deg"
+                           for j, (tt, vv) in enumerate(zip(row["extrema_t"], row["extrema_deg"], strict=True)))
             c = row["clear_lanes"]
             print(
-                f"{name}: speed {row['speed_kmh']:.2f} km/h (set {row['speed_set_kmh']:.2f}, true {row['speed_min_kmh']:.2f}-"
-                f"{row['speed_max_kmh']:.2f})  gate {row['t_gate']:.2f} s  peak SWA {row['swa_peak_deg']:.1f} deg"
+                f"{name}: speed {row['speed_kmh']:.2f} km/h (set {row['speed_set_kmh']:.2f},"
+                f" true {row['speed_min_kmh']:.2f}-{row['speed_max_kmh']:.2f})"
+                f"  gate {row['t_gate']:.2f} s  peak SWA {row['swa_peak_deg']:.1f} deg"
                 f" (rate {row['swa_rate_peak_dps']:.0f} deg/s)  Ay {row['ay_peak_true']:.2f} m/s^2"
                 f"  yaw rate {row['yaw_rate_peak_dps']:.1f} deg/s  slip {row['beta_peak_deg']:.2f} deg"
                 f"  clearance {row['clear_min']:.3f} m (1: {c[1]:.3f}, 3: {c[3]:.3f}, 5: {c[5]:.3f}, 6: {c[6]:.3f},"

@@ -142,7 +142,8 @@ def make_driver(cond: dict, rng: np.random.Generator, t_from: float, t_to: float
     tg = t_from + np.arange(n) * FINE_DT
     tau = tg - cond["t_start"]
     # phase with the driver's slowly varying frequency error
-    e = cond["freq_bias"] + cond["freq_wave"] * np.sin(2 * math.pi * cond["freq_wave_hz"] * tau + cond["freq_wave_phase"])
+    e = cond["freq_bias"] + cond["freq_wave"] * np.sin(2 * math.pi * cond["freq_wave_hz"] * tau
+                                                        + cond["freq_wave_phase"])
     f_nom = F_START * (F_END / F_START) ** (tau / sweep_time)
     dphi = 2.0 * math.pi * f_nom * (1.0 + e)
     active = tau >= 0.0
@@ -153,7 +154,8 @@ def make_driver(cond: dict, rng: np.random.Generator, t_from: float, t_to: float
     phi[k0:] += dphi[k0] * tau[k0]  # phi(t_s) = 0 exactly, t_s between grid points
     # stop at the first multiple of pi reached after the sound ends
     k_T = int(np.searchsorted(tau, sweep_time))
-    too_short = ValueError(f"duration too short for the sweep (starts at {cond['t_start']:.2f} s, {sweep_time:g} s long)")
+    too_short = ValueError(f"duration too short for the sweep (starts at {cond['t_start']:.2f} s,"
+                           f" {sweep_time:g} s long)")
     if k_T >= n:
         raise too_short
     m = int(math.ceil(phi[k_T] / math.pi))
@@ -234,7 +236,7 @@ def _half_cycle_peaks(t: np.ndarray, x: np.ndarray, t0: float, t1: float) -> np.
     xx = x[m]
     s = np.signbit(xx)
     cuts = np.flatnonzero(s[1:] != s[:-1]) + 1
-    return np.array([np.abs(xx[a:b]).max() for a, b in zip(cuts[:-1], cuts[1:]) if b - a > 1])
+    return np.array([np.abs(xx[a:b]).max() for a, b in zip(cuts[:-1], cuts[1:], strict=True) if b - a > 1])
 
 
 def zero_crossing_cut(t: np.ndarray, swa: np.ndarray, lead: float = 0.9, min_peak: float = 5.0) -> tuple[float, float]:
@@ -313,10 +315,13 @@ def readme(seed: int, rows: list[dict], duration: float, sweep_time: float, amp:
         f"  test vehicle driven on a steady right-hand circle at {SPEED_KMH:g} km/h (cruise control on), the",
         "  hand-wheel angle corrected by the measured gain until the steady lateral acceleration is",
         f"  {AY_TARGET:g} m/s^2 (`test_vehicle.swa_for_steady_lateral_acceleration`): {amp['exact_deg']:.3f} deg gives",
-        f"  {resp['lateral_acceleration']:.4f} m/s^2 (yaw rate {math.degrees(resp['yaw_rate']):.3f} deg/s, road-wheel angle"
+        f"  {resp['lateral_acceleration']:.4f} m/s^2 (yaw rate {math.degrees(resp['yaw_rate']):.3f} deg/s,"
+        " road-wheel angle"
         f" {math.degrees(resp['road_wheel_angle']):.3f} deg,",
-        f"  roll {math.degrees(abs(resp['roll_angle'])):.2f} deg), rounded to 0.1 deg for the protocol.  The seed's car needed 35 deg.",
-        f"- Sweep (the \"sound file\"): f(tau) = {F_START:g} Hz * {F_END / F_START:g}^(tau / {sweep_time:g} s), phase 0 at the start, first",
+        f"  roll {math.degrees(abs(resp['roll_angle'])):.2f} deg), rounded to 0.1 deg for the protocol."
+        "  The seed's car needed 35 deg.",
+        f"- Sweep (the \"sound file\"): f(tau) = {F_START:g} Hz * {F_END / F_START:g}^(tau / {sweep_time:g} s),"
+        " phase 0 at the start, first",
         "  half cycle to the **right** (positive SWA, SAE J670 axes as in data/step_70kph).",
         "- Driver (varies run to run):",
         f"  - set speed U{SPEED_SET_KMH} km/h; straight lead-in: the sweep starts at U{LEAD_IN_S} s;",
@@ -383,12 +388,16 @@ def readme(seed: int, rows: list[dict], duration: float, sweep_time: float, amp:
         "",
         f"Cut lengths {cl.min():.2f}-{cl.max():.2f} s; the cuts lie within {min(r['cut_start'] for r in rows):.2f}-"
         f"{max(r['cut_end'] for r in rows):.2f} s of the files.",
-        f"Mean speed {sp.min():.2f}-{sp.max():.2f} km/h.  Ay low-f: mean {lo.mean():.3f} m/s^2 ({lo.min():.3f}-{lo.max():.3f}),",
-        f"below {AY_TARGET:g} m/s^2 for two reasons.  (1) The hand-wheel amplitude: SWA low-f averages {sw.mean():.2f} deg,",
-        f"{(1 - sw.mean() / amp['amplitude_deg']) * 100:.1f} % below {amp['amplitude_deg']:.1f} deg (the driver's lag takes about 1 %, the drawn",
+        f"Mean speed {sp.min():.2f}-{sp.max():.2f} km/h.  Ay low-f: mean {lo.mean():.3f} m/s^2"
+        f" ({lo.min():.3f}-{lo.max():.3f}),",
+        f"below {AY_TARGET:g} m/s^2 for two reasons.  (1) The hand-wheel amplitude: SWA low-f averages"
+        f" {sw.mean():.2f} deg,",
+        f"{(1 - sw.mean() / amp['amplitude_deg']) * 100:.1f} % below {amp['amplitude_deg']:.1f} deg"
+        " (the driver's lag takes about 1 %, the drawn",
         "amplitude errors and drift the rest).  (2) At 0.2-0.36 Hz the test vehicle's Ay/SWA gain is already",
         "below its steady-state value: (Ay low-f / SWA low-f) / (4 m/s^2 / "
-        f"{amp['exact_deg']:.3f} deg) = {gain.mean():.3f} on average ({gain.min():.3f}-{gain.max():.3f}, with the speed spread).",
+        f"{amp['exact_deg']:.3f} deg) = {gain.mean():.3f} on average ({gain.min():.3f}-{gain.max():.3f},"
+        " with the speed spread).",
     ]
     return "\n".join(lines) + "\n"
 
@@ -418,7 +427,8 @@ def generate(
         amp = nominal_amplitude(vehicle=vehicle)
         if verbose:
             its = ", ".join(f"{s:.3f} deg -> {a:.4f} m/s^2" for s, a in amp["iterations"])
-            print(f"amplitude: steady circle at {SPEED_KMH:g} km/h: {its}; protocol amplitude {amp['amplitude_deg']:.1f} deg")
+            print(f"amplitude: steady circle at {SPEED_KMH:g} km/h: {its};"
+                  f" protocol amplitude {amp['amplitude_deg']:.1f} deg")
     else:
         amp = {"amplitude_deg": float(amplitude_deg), "exact_deg": float("nan"), "response": None, "iterations": []}
     rows = []
@@ -434,7 +444,8 @@ def generate(
             print(
                 f"{name}: speed {row['speed_kmh']:6.2f} km/h (set {row['speed_set_kmh']:.2f}, true"
                 f" {row['speed_min_kmh']:.2f}-{row['speed_max_kmh']:.2f})  amplitude {amp['amplitude_deg']:.1f} deg"
-                f" x (1 {row['amp_bias']:+.3f}): SWA low-f {row['swa_low_deg']:5.2f} deg, peak {row['swa_peak_deg']:5.2f} deg"
+                f" x (1 {row['amp_bias']:+.3f}): SWA low-f {row['swa_low_deg']:5.2f} deg,"
+                f" peak {row['swa_peak_deg']:5.2f} deg"
                 f"  Ay low-f {row['ay_low']:.3f}, peak {row['ay_peak']:.3f} m/s^2 (true {row['ay_peak_true']:.3f})"
                 f"  sweep {row['t_start']:.2f}-{row['t_end']:.2f} s ({row['half_cycles']} half cycles,"
                 f" cut {row['cut_start']:.2f}-{row['cut_end']:.2f} s)"

@@ -236,7 +236,7 @@ def robot_servo(command: np.ndarray, dt: float = FINE_DT) -> np.ndarray:
     x, v = float(command[0]), 0.0
     wn2, c = ROBOT_WN**2, 2.0 * ROBOT_ZETA * ROBOT_WN
     lim = ROBOT_RATE_LIMIT_DPS
-    for k, (u, du) in enumerate(zip(command.tolist(), ud.tolist())):
+    for k, (u, du) in enumerate(zip(command.tolist(), ud.tolist(), strict=True)):
         pos[k] = x
         v += dt * (wn2 * (u - x) + c * (du - v))
         v = min(max(v, -lim), lim)
@@ -345,11 +345,13 @@ def simulate_run(cond: dict, rng: np.random.Generator | None, duration: float, c
     else:
         meas = {k: true[k] + cond["offset"][k] + rng.normal(0.0, NOISE[k], n) for k in true}
     fz = out["tyre_loads"]
-    res.update(true=true, meas=meas, min_load=float(fz.min()), min_load_wheel=("LF", "RF", "LR", "RR")[int(np.argmin(fz.min(axis=1)))])
+    res.update(true=true, meas=meas, min_load=float(fz.min()),
+               min_load_wheel=("LF", "RF", "LR", "RR")[int(np.argmin(fz.min(axis=1)))])
     lifted = fz.min(axis=0) < 0.0
     res["valid"] = not lifted.any()
     res["why"] = "" if res["valid"] else (
-        f"tyre load below zero ({res['min_load_wheel']}, min {res['min_load']:.0f} N) from t = {t[np.argmax(lifted)]:.2f} s,"
+        f"tyre load below zero ({res['min_load_wheel']}, min {res['min_load']:.0f} N)"
+        f" from t = {t[np.argmax(lifted)]:.2f} s,"
         f" {int(lifted.sum())} samples"
     )
     return res
@@ -358,8 +360,8 @@ def simulate_run(cond: dict, rng: np.random.Generator | None, duration: float, c
 def write_csv(path: Path, t: np.ndarray, meas: dict) -> None:
     cols = [t] + [meas[k] for k in COLUMNS[1:]]
     lines = [",".join(COLUMNS)]
-    for row in zip(*cols):
-        lines.append(",".join(step._fmt(f, v) for f, v in zip(FORMATS, row)))
+    for row in zip(*cols, strict=True):
+        lines.append(",".join(step._fmt(f, v) for f, v in zip(FORMATS, row, strict=True)))
     path.write_text("\n".join(lines) + "\n", encoding="utf-8", newline="\n")
 
 
@@ -539,7 +541,8 @@ def run_sis(seed: int, verbose: bool = False) -> list[dict]:
             rows.append(row)
             if verbose:
                 print(
-                    f"SIS {row['file']}: speed {row['speed_kmh']:.2f} km/h, ramp {SIS_RATE_DPS * (1 + cond['rate_err']):.3f}"
+                    f"SIS {row['file']}: speed {row['speed_kmh']:.2f} km/h,"
+                    f" ramp {SIS_RATE_DPS * (1 + cond['rate_err']):.3f}"
                     f" deg/s from {cond['t_start']:.2f} s, A {fit['A']:+.3f} deg -> {row['A']:+.1f}"
                     f" (noise-free {row['A_true']:+.3f}; {fit['n_fit']} samples), max |ay| {fit['ay_max_g']:.3f} g,"
                     f" min tyre load {res['min_load']:.0f} N  [{time.perf_counter() - t_run:.1f} s]",
@@ -592,7 +595,8 @@ def run_swd(seed: int, A: float, out_dir: Path | None, repeats: int = REPEATS, v
                         f"  ratio {100 * m['ratio_100']:6.1f} % / {100 * m['ratio_175']:6.1f} %"
                         f"  disp {m['displacement']:.3f} m (ground {row['disp_ground']:.3f})"
                         f"  min load {row['min_load']:5.0f} N  roll {row['roll_max']:.1f} deg"
-                        f"  {'ok' if row['valid'] else 'OUTSIDE: ' + row['why']}  [{time.perf_counter() - t_run:.1f} s]",
+                        f"  {'ok' if row['valid'] else 'OUTSIDE: ' + row['why']}"
+                        f"  [{time.perf_counter() - t_run:.1f} s]",
                         flush=True,
                     )
                 else:
@@ -644,13 +648,15 @@ def scan_series(series: list[tuple[str, float, float]], verbose: bool = False) -
                 rt = row.get("m", {})
                 print(
                     f"scan {amp:6.1f} deg ({sc:5.2f}A): min tyre load {row['min_load']:8.0f} N"
-                    f" (below zero {row['lift_time']:.2f} s), max roll {row['roll_max']:5.1f} deg, heading {row['heading_max']:6.1f} deg,"
+                    f" (below zero {row['lift_time']:.2f} s), max roll {row['roll_max']:5.1f} deg,"
+                    f" heading {row['heading_max']:6.1f} deg,"
                     f" slip {row['beta_max']:5.1f} deg, ratio {100 * rt.get('ratio_100', float('nan')):6.1f} %"
                     f"  [{time.perf_counter() - t_run:.1f} s]",
                     flush=True,
                 )
             else:
-                print(f"scan {amp:6.1f} deg ({sc:5.2f}A): {row['why']}  [{time.perf_counter() - t_run:.1f} s]", flush=True)
+                print(f"scan {amp:6.1f} deg ({sc:5.2f}A): {row['why']}  [{time.perf_counter() - t_run:.1f} s]",
+                      flush=True)
     return out
 
 
@@ -664,7 +670,8 @@ def _pct(x: float) -> str:
     return step._fmt("%.1f", 100.0 * x)
 
 
-def readme(seed: int, A: float, sis: list[dict], series, rows: list[dict], stop: dict | None, scan, runtime: float | None) -> str:
+def readme(seed: int, A: float, sis: list[dict], series, rows: list[dict], stop: dict | None, scan,
+           runtime: float | None) -> str:
     n_swd = int(round(SWD_DURATION / DT)) + 1
     n_sis = int(round(SIS_DURATION / DT)) + 1
     a_mean_raw = float(np.mean([abs(r["A"]) for r in sis]))
@@ -683,7 +690,8 @@ def readme(seed: int, A: float, sis: list[dict], series, rows: list[dict], stop:
         "```",
         "",
         "(needs the optional dependency group `generate`: commonroad-vehicle-models; written with",
-        f"version {_vehiclemodels_version()}).  Deterministic: run *r* draws from `numpy.random.default_rng([{seed}, r])`",
+        f"version {_vehiclemodels_version()}).  Deterministic: run *r* draws from"
+        f" `numpy.random.default_rng([{seed}, r])`",
         "(r = 1..6 for the slowly increasing steer, r = 100 k + j for repeat j of the k-th amplitude);",
         "two runs of the generator give byte-identical files.",
         "",
@@ -705,13 +713,15 @@ def readme(seed: int, A: float, sis: list[dict], series, rows: list[dict], stop:
         "  the moment of release hardly matters.",
         "- Steering robot (S6.3.4): program = the regulation's profile; per run an amplitude (SIS: ramp-rate)",
         f"  error U({100 * ROBOT_AMP_ERR[0]:+.1f}, {100 * ROBOT_AMP_ERR[1]:+.1f}) %, a time-base (frequency) error",
-        f"  U({100 * ROBOT_FREQ_ERR[0]:+.1f}, {100 * ROBOT_FREQ_ERR[1]:+.1f}) % and a dwell error U({1000 * ROBOT_DWELL_ERR_S[0]:+.0f},"
-        f" {1000 * ROBOT_DWELL_ERR_S[1]:+.0f}) ms; the hand wheel follows",
-        f"  the program through a position servo with velocity feed-forward ({ROBOT_WN / 2 / math.pi:g} Hz, damping {ROBOT_ZETA:g}:",
+        f"  U({100 * ROBOT_FREQ_ERR[0]:+.1f}, {100 * ROBOT_FREQ_ERR[1]:+.1f}) % and a dwell error"
+        f" U({1000 * ROBOT_DWELL_ERR_S[0]:+.0f}, {1000 * ROBOT_DWELL_ERR_S[1]:+.0f}) ms; the hand wheel follows",
+        f"  the program through a position servo with velocity feed-forward ({ROBOT_WN / 2 / math.pi:g} Hz,"
+        f" damping {ROBOT_ZETA:g}:",
         "  no lag on the sine, the corners at the start and the end of the steer rounded with a small",
         f"  overshoot) and a {ROBOT_RATE_LIMIT_DPS:g} deg/s rate limit.  Set speed U({SPEED_SET_KMH[0]:g},"
         f" {SPEED_SET_KMH[1]:g}) km/h; straight lead-in",
-        f"  U({SWD_LEAD_IN_S[0]:g}, {SWD_LEAD_IN_S[1]:g}) s before the steer (SIS: U({SIS_LEAD_IN_S[0]:g}, {SIS_LEAD_IN_S[1]:g}) s before the ramp).",
+        f"  U({SWD_LEAD_IN_S[0]:g}, {SWD_LEAD_IN_S[1]:g}) s before the steer"
+        f" (SIS: U({SIS_LEAD_IN_S[0]:g}, {SIS_LEAD_IN_S[1]:g}) s before the ramp).",
         "- Sensors: the step-steer generator's (white noise std SWA 0.1 deg, YawRate 0.1 deg/s, Ay",
         "  0.05 m/s^2, vx 0.1 km/h; a constant offset per run and channel, std 0.15 deg, 0.1 deg/s,",
         f"  0.04 m/s^2, 0.1 km/h), plus vy: noise {NOISE['vy']:g} m/s, offset std {OFFSET['vy']:g} m/s.",
@@ -739,24 +749,30 @@ def readme(seed: int, A: float, sis: list[dict], series, rows: list[dict], stop:
         "",
         "## The angle A (slowly increasing steer, S7.6)",
         "",
-        f"80 km/h (cruise control), the robot ramps the hand wheel at 13.5 deg/s to {SIS_END_DEG:g} deg (max |ay| in the table) and",
-        f"holds {SIS_HOLD_S:g} s; three runs counter-clockwise, three clockwise.  Per run: SWA filtered at 10 Hz, Ay at",
+        f"80 km/h (cruise control), the robot ramps the hand wheel at 13.5 deg/s to {SIS_END_DEG:g} deg"
+        " (max |ay| in the table) and",
+        f"holds {SIS_HOLD_S:g} s; three runs counter-clockwise, three clockwise.  Per run: SWA filtered at 10 Hz,"
+        " Ay at",
         "6 Hz (12-pole phaseless Butterworth, S7.11), both zeroed with the straight lead-in; ay = b0 + b1 SWA",
-        f"fitted by least squares over {A_FIT_G[0]:g} g <= |ay| <= {A_FIT_G[1]:g} g (the regulation says \"utilizing linear",
+        f"fitted by least squares over {A_FIT_G[0]:g} g <= |ay| <= {A_FIT_G[1]:g} g"
+        " (the regulation says \"utilizing linear",
         "regression\" and gives no range: this generator's choice), A = the angle at 0.3 g, rounded to 0.1 deg.",
         "",
-        "| file | direction | speed km/h | A deg | A noise-free deg | fit samples | A with 0.1-0.5 g | 0.15-0.45 g | 0.25-0.35 g | max \\|ay\\| g | min tyre load N |",
+        "| file | direction | speed km/h | A deg | A noise-free deg | fit samples | A with 0.1-0.5 g | 0.15-0.45 g"
+        " | 0.25-0.35 g | max \\|ay\\| g | min tyre load N |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in sis:
         al = r["alts"]
         lines.append(
-            f"| sis/{r['file']} | {r['direction']} | {r['speed_kmh']:.2f} | {r['A']:+.1f} | {r['A_true']:+.2f} | {r['n_fit']}"
-            f" | {al[(0.1, 0.5)]:+.2f} | {al[(0.15, 0.45)]:+.2f} | {al[(0.25, 0.35)]:+.2f} | {r['ay_max_g']:.3f} | {r['min_load']:.0f} |"
+            f"| sis/{r['file']} | {r['direction']} | {r['speed_kmh']:.2f} | {r['A']:+.1f} | {r['A_true']:+.2f}"
+            f" | {r['n_fit']} | {al[(0.1, 0.5)]:+.2f} | {al[(0.15, 0.45)]:+.2f} | {al[(0.25, 0.35)]:+.2f}"
+            f" | {r['ay_max_g']:.3f} | {r['min_load']:.0f} |"
         )
     lines += [
         "",
-        f"Mean of the six |A| = {a_mean_raw:.3f} deg, rounded: **A = {A:.1f} deg** (road wheel {A / tv.STEERING_RATIO:.2f} deg).",
+        f"Mean of the six |A| = {a_mean_raw:.3f} deg, rounded: **A = {A:.1f} deg**"
+        f" (road wheel {A / tv.STEERING_RATIO:.2f} deg).",
         "The 13.5 deg/s ramp is quasi-static: the response lags the hand wheel, which biases A by the lag",
         "times 13.5 deg/s, as in a real test.  A is small next to production cars (28-43 deg are quoted",
         "for ESC research and compliance cars): the test vehicle is nearly neutral-steer at 18:1.",
@@ -765,7 +781,8 @@ def readme(seed: int, A: float, sis: list[dict], series, rows: list[dict], stop:
         "",
         f"S7.9.3/S7.9.4 with A = {A:.1f} deg: 6.5A = {6.5 * A:.2f} deg <= 300 deg, so the final run is",
         f"max(6.5A, 270 deg) = {final:.0f} deg and the 0.5A steps continue past 6.5A: {len(series)} amplitudes,",
-        f"{series[0][2]:.2f} deg ({series[0][1]:.1f}A) ... {series[-2][2]:.2f} deg ({series[-2][1]:.1f}A), {final:.0f} deg.",
+        f"{series[0][2]:.2f} deg ({series[0][1]:.1f}A) ... {series[-2][2]:.2f} deg ({series[-2][1]:.1f}A),"
+        f" {final:.0f} deg.",
         f"Direction: clockwise first only (one of the regulation's two series); {REPEATS} repeats per amplitude.",
         "",
     ]
@@ -810,8 +827,10 @@ def readme(seed: int, A: float, sis: list[dict], series, rows: list[dict], stop:
         "  BOS), interpolated at BOS + 1.07 s, + = in the initial steer direction (S7.11.9, S5.2.3).",
         "  \"ground\" = the CG's true distance from its initial straight path, Y(BOS + 1.07 s) - Y(BOS), from",
         "  the noise-free model states (a check of the double integration).",
-        f"- Limits: S5.2.1 ratio at 1.00 s <= {100 * RATIO_100_MAX:g} %, S5.2.2 at 1.75 s <= {100 * RATIO_175_MAX:g} %,",
-        f"  S5.2.3 displacement >= {DISPLACEMENT_MIN_M:g} m at {DISPLACEMENT_FROM_SCALAR:g}A and above (\"n/a\" below 5A).",
+        f"- Limits: S5.2.1 ratio at 1.00 s <= {100 * RATIO_100_MAX:g} %,"
+        f" S5.2.2 at 1.75 s <= {100 * RATIO_175_MAX:g} %,",
+        f"  S5.2.3 displacement >= {DISPLACEMENT_MIN_M:g} m at {DISPLACEMENT_FROM_SCALAR:g}A and above"
+        " (\"n/a\" below 5A).",
         "- \"noise-free\" columns: the same processing on the run's true signals (no noise, no offsets).",
         "",
         "## Runs",
@@ -819,17 +838,19 @@ def readme(seed: int, A: float, sis: list[dict], series, rows: list[dict], stop:
         "Metrics from the measured (noisy) files; \"noise-free\" columns from the same run's true signals.",
         "",
         "| file | scalar | commanded deg | speed at BOS km/h | BOS s | COS s | COS-BOS s | peak yaw rate deg/s"
-        " | ratio 1.00 s % | ratio 1.75 s % | displacement m | noise-free ratio 1.00 / 1.75 % | noise-free / ground displacement m"
-        " | min tyre load N | S5.2.1 | S5.2.2 | S5.2.3 |",
+        " | ratio 1.00 s % | ratio 1.75 s % | displacement m | noise-free ratio 1.00 / 1.75 %"
+        " | noise-free / ground displacement m | min tyre load N | S5.2.1 | S5.2.2 | S5.2.3 |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     def table_row(r, m, mt, ground, name):
         p1 = "pass" if m["ratio_100"] <= RATIO_100_MAX else "FAIL"
         p2 = "pass" if m["ratio_175"] <= RATIO_175_MAX else "FAIL"
-        p3 = ("pass" if m["displacement"] >= DISPLACEMENT_MIN_M else "FAIL") if r["scalar"] >= DISPLACEMENT_FROM_SCALAR - 1e-9 else "n/a"
+        p3 = (("pass" if m["displacement"] >= DISPLACEMENT_MIN_M else "FAIL")
+              if r["scalar"] >= DISPLACEMENT_FROM_SCALAR - 1e-9 else "n/a")
         return (
-            f"| {name} | {r['scalar']:.1f} | {r['amplitude_deg']:.2f} | {m['speed_bos_kmh']:.2f} | {m['bos']:.3f} | {m['cos']:.3f}"
-            f" | {m['cos'] - m['bos']:.3f} | {m['peak']:.2f} | {_pct(m['ratio_100'])} | {_pct(m['ratio_175'])} | {m['displacement']:.3f}"
+            f"| {name} | {r['scalar']:.1f} | {r['amplitude_deg']:.2f} | {m['speed_bos_kmh']:.2f} | {m['bos']:.3f}"
+            f" | {m['cos']:.3f} | {m['cos'] - m['bos']:.3f} | {m['peak']:.2f} | {_pct(m['ratio_100'])}"
+            f" | {_pct(m['ratio_175'])} | {m['displacement']:.3f}"
             f" | {_pct(mt['ratio_100'])} / {_pct(mt['ratio_175'])} | {mt['displacement']:.3f} / {ground:.3f}"
             f" | {r['min_load']:.0f} | {p1} | {p2} | {p3} |"
         )
@@ -844,19 +865,21 @@ def readme(seed: int, A: float, sis: list[dict], series, rows: list[dict], stop:
         lines += [
             "(a) **The regulation's own zeroing rule fails on these runs.**  At this amplitude the opening steering",
             "rate (2 pi 0.7 Hz x amplitude, at most"
-            f" {min(r['amplitude_deg'] for r in flagged) * 2 * math.pi * SWD_FREQ_HZ:.0f} deg/s for the ideal profile; less after the robot's servo,",
+            f" {min(r['amplitude_deg'] for r in flagged) * 2 * math.pi * SWD_FREQ_HZ:.0f} deg/s for the ideal profile;"
+            " less after the robot's servo,",
             "the 10 Hz filter and the 0.1 s average) stays above 75 deg/s for less than 200 ms (the ideal profile",
             "needs an amplitude above 26.8 deg for that).  So S7.11.5.1 rejects that instant and takes the next",
             f"one, in the middle of the steer: here the zeroing range ends at {m0['t75']:.2f} s instead of"
             f" {m0['t75_first']:.2f} s, and the SWA moves",
-            f"by {m0['zero_swa_span']:.1f} deg inside it.  Zeroing on that range shifts every channel, BOS is then found on",
+            f"by {m0['zero_swa_span']:.1f} deg inside it.  Zeroing on that range shifts every channel,"
+            " BOS is then found on",
             "the way back from the first peak, and the metrics above are the literal, **meaningless** result",
             "(kept as the regulation's answer, e.g. for testing an implementation).  With the 200 ms check",
             "dropped (the zeroing range ending at the first |rate| > 75 deg/s, i.e. 1 s of straight driving):",
             "",
             "| file | scalar | commanded deg | speed at BOS km/h | BOS s | COS s | COS-BOS s | peak yaw rate deg/s"
-            " | ratio 1.00 s % | ratio 1.75 s % | displacement m | noise-free ratio 1.00 / 1.75 % | noise-free / ground displacement m"
-            " | min tyre load N | S5.2.1 | S5.2.2 | S5.2.3 |",
+            " | ratio 1.00 s % | ratio 1.75 s % | displacement m | noise-free ratio 1.00 / 1.75 %"
+            " | noise-free / ground displacement m | min tyre load N | S5.2.1 | S5.2.2 | S5.2.3 |",
             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         ]
         for r in flagged:
@@ -864,8 +887,10 @@ def readme(seed: int, A: float, sis: list[dict], series, rows: list[dict], stop:
         lines += ["", "(b) 200 ms check of S7.11.5.1 dropped; not the regulation's procedure.", ""]
     if rows:
         lines += [
-            f"Peak hand-wheel angle of the robot {min(r['swa_peak'] for r in rows):.1f}-{max(r['swa_peak'] for r in rows):.1f} deg;"
-            f" max roll {max(r['roll_max'] for r in rows):.1f} deg; max side slip {max(r['beta_max'] for r in rows):.2f} deg;"
+            "Peak hand-wheel angle of the robot"
+            f" {min(r['swa_peak'] for r in rows):.1f}-{max(r['swa_peak'] for r in rows):.1f} deg;"
+            f" max roll {max(r['roll_max'] for r in rows):.1f} deg;"
+            f" max side slip {max(r['beta_max'] for r in rows):.2f} deg;"
             f" speed at the file end {min(r['vx_end'] for r in rows):.1f}-{max(r['vx_end'] for r in rows):.1f} km/h.",
         ]
         if max(r["scalar"] for r in rows) < DISPLACEMENT_FROM_SCALAR - 1e-9:
@@ -891,8 +916,8 @@ def readme(seed: int, A: float, sis: list[dict], series, rows: list[dict], stop:
                 res = "inside" if s["valid"] else "tyre load < 0"
                 fl = s.get("m_flag", "")
                 lines.append(
-                    f"| {s['amplitude_deg']:.2f} | {s['scalar']:.2f} | {res} | {s['min_load']:.0f} | {s['lift_time']:.2f}"
-                    f" | {s['roll_max']:.1f} | {s['heading_max']:.1f} | {s['beta_max']:.1f}"
+                    f"| {s['amplitude_deg']:.2f} | {s['scalar']:.2f} | {res} | {s['min_load']:.0f}"
+                    f" | {s['lift_time']:.2f} | {s['roll_max']:.1f} | {s['heading_max']:.1f} | {s['beta_max']:.1f}"
                     f" | {_pct(m['ratio_100']) + fl if m else '-'} | {_pct(m['ratio_175']) + fl if m else '-'} |"
                 )
             else:
@@ -939,8 +964,10 @@ def generate(out_dir: Path, seed: int = SEED, repeats: int = REPEATS, scan: bool
         print(f"series stops at {stop['amplitude_deg']:.2f} deg ({stop['scalar']:.1f}A)", flush=True)
     sc = scan_series(series, verbose) if scan else []
     (out_dir / "amplitudes.csv").write_text(amplitudes_csv(rows), encoding="utf-8", newline="\n")
-    (out_dir / "README.md").write_text(readme(seed, A, sis, series, rows, stop, sc, None), encoding="utf-8", newline="\n")
-    return {"A": A, "sis": sis, "series": series, "rows": rows, "stop": stop, "scan": sc, "runtime": time.perf_counter() - t0}
+    (out_dir / "README.md").write_text(readme(seed, A, sis, series, rows, stop, sc, None), encoding="utf-8",
+                                       newline="\n")
+    return {"A": A, "sis": sis, "series": series, "rows": rows, "stop": stop, "scan": sc,
+            "runtime": time.perf_counter() - t0}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -951,8 +978,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-scan", action="store_true", help="skip the noise-free scan of the whole series")
     a = ap.parse_args(argv)
     res = generate(a.out, a.seed, a.runs, scan=not a.no_scan, verbose=True)
-    print(f"wrote {len(res['sis'])} SIS runs, {len(res['rows'])} sine-with-dwell runs (A = {res['A']:.1f} deg) and README.md"
-          f" to {a.out} in {res['runtime']:.1f} s")
+    print(f"wrote {len(res['sis'])} SIS runs, {len(res['rows'])} sine-with-dwell runs (A = {res['A']:.1f} deg)"
+          f" and README.md to {a.out} in {res['runtime']:.1f} s")
     return 0
 
 

@@ -377,7 +377,8 @@ def drive(vehicle: RampCruiseVehicle, driver, profile, t_max: float, stop=None,
             beta = math.degrees(math.atan2(z[tv.IX_VY], z[tv.IX_VX]))
             if not np.all(np.isfinite(z)) or frac < MIN_WHEEL_LOAD or abs(beta) > MAX_BETA_DEG:
                 raise SanityError(f"t = {tk:.2f} s: wheel load {frac:.3f} of static, side slip {beta:.2f} deg,"
-                                  f" speed {z[tv.IX_VX] * 3.6:.1f} km/h, yaw rate {math.degrees(z[tv.IX_YAW_RATE]):.2f} deg/s")
+                                  f" speed {z[tv.IX_VX] * 3.6:.1f} km/h,"
+                                  f" yaw rate {math.degrees(z[tv.IX_YAW_RATE]):.2f} deg/s")
         if k >= n_pre:
             keep_z.append(z.copy())
             keep_swa.append(swa)
@@ -517,9 +518,11 @@ class CircleDriver:
         lp = vx * self.preview
         e = e0 + self.heading * lp * math.tan(_wrap(psi_d - yaw))
         if self.on_circle:  # the trim: learn the understeer (dK/dt so that it acts like int e0 dt / T_i)
-            self.integral += e0 * self.dt * 2.0 * self.gain_c * self.path.radius / (self.preview**2 * vx**4 * self.trim_time)
+            self.integral += (e0 * self.dt * 2.0 * self.gain_c * self.path.radius
+                              / (self.preview**2 * vx**4 * self.trim_time))
         k = self.understeer + self.integral
-        return self.ratio * self.wheelbase * (self.gain_a * kappa * (1.0 + k * vx * vx) + self.gain_c * 2.0 * e / (lp * lp))
+        return self.ratio * self.wheelbase * (self.gain_a * kappa * (1.0 + k * vx * vx)
+                                              + self.gain_c * 2.0 * e / (lp * lp))
 
     def __call__(self, tk: float, z: np.ndarray, swa: float) -> float:
         k = int(round((tk - self.t0) / self.dt))
@@ -534,7 +537,8 @@ class HoldDriver:
     steer-in to the held angle over T_in, then the angle held by hand with three slow corrections
     and the jitter.  Open loop: the car's state is ignored."""
 
-    def __init__(self, angle: float, t_in: float, steer_in: float, wobble, jitter: np.ndarray, t0: float, dt: float = DT):
+    def __init__(self, angle: float, t_in: float, steer_in: float, wobble, jitter: np.ndarray, t0: float,
+                 dt: float = DT):
         self.angle = angle
         self.t_in = t_in
         self.steer_in = steer_in
@@ -619,8 +623,9 @@ def probe_limit(vehicle: RampCruiseVehicle | None = None, radius: float = RADIUS
     ramp (``SpeedProfile``, RAMP_AY_RATE, RAMP_AX_MAX) and the sanity checks off, until the
     integration fails or the car leaves the circle by more than 3 m.  (What happens, see the
     README: the hand-wheel angle needed grows without bound as the front tyres saturate, the inner
-    wheels unload, and once an inner wheel's load crosses zero the multibody model diverges -- the tyre model has no lift-off, the negative load
-    pulls the wheel down -- within about a second, until the tyre model divides by zero.)
+    wheels unload, and once an inner wheel's load crosses zero the multibody model diverges -- the
+    tyre model has no lift-off, the negative load pulls the wheel down -- within about a second,
+    until the tyre model divides by zero.)
     Returned: ``ay_limit``, the largest lateral acceleration (mean over 1 s) reached while every
     wheel kept at least MIN_WHEEL_LOAD of its static load (the model's trusted region); where the
     sanity limits were first left; where a wheel load first crossed zero; how the run ended; and a
@@ -635,8 +640,8 @@ def probe_limit(vehicle: RampCruiseVehicle | None = None, radius: float = RADIUS
     settle = vehicle.config.settle_time
     prof = SpeedProfile(V0_KMH / 3.6, 5.0, ay_rate, RAMP_AX_MAX, radius, -settle - 1.0, t_max + 1.0)
     path = CirclePath(radius)
-    driver = CircleDriver(path, 0.33, 1.0, 1.0, 1.03, 0.85, 8.0, 15, 0.10, np.zeros(int(round((t_max + settle) / DT)) + 10),
-                          cst["L"], cst["K"], cst["i_s"], -settle)
+    driver = CircleDriver(path, 0.33, 1.0, 1.0, 1.03, 0.85, 8.0, 15, 0.10,
+                          np.zeros(int(round((t_max + settle) / DT)) + 10), cst["L"], cst["K"], cst["i_s"], -settle)
     info = {}
 
     def stop(tk, z):
@@ -644,7 +649,8 @@ def probe_limit(vehicle: RampCruiseVehicle | None = None, radius: float = RADIUS
         e0, _ = path.error(float(z[tv.IX_X]), float(z[tv.IX_Y]), True)
         beta = math.degrees(math.atan2(z[tv.IX_VY], z[tv.IX_VX]))
         state = {"t": tk, "ay": float(z[tv.IX_VX] * z[tv.IX_YAW_RATE]), "wheel_load_frac": frac, "beta_deg": beta,
-                 "speed_kmh": float(z[tv.IX_VX] * 3.6), "swa_deg": math.degrees(driver.intended[-1]) if driver.intended else 0.0}
+                 "speed_kmh": float(z[tv.IX_VX] * 3.6),
+                 "swa_deg": math.degrees(driver.intended[-1]) if driver.intended else 0.0}
         if "sanity" not in info and (frac < MIN_WHEEL_LOAD or abs(beta) > MAX_BETA_DEG):
             info["sanity"] = state
         if "lift" not in info and frac < 0.0:
@@ -677,16 +683,20 @@ def probe_limit(vehicle: RampCruiseVehicle | None = None, radius: float = RADIUS
     table = [(float(t[k]), float(out["speed"][k] * 3.6), float(ay[k]), math.degrees(out["steering_wheel_angle"][k]),
               float(e0[k]), math.degrees(out["side_slip_angle"][k]), float(frac[k]))
              for k in range(0, len(t), int(round(5.0 / DT)))]
-    res = {"ay_limit": best, "t_limit": t_best, "ay_steady_max": steady_max, "speed_limit_kmh": float(out["speed"][kb] * 3.6),
+    res = {"ay_limit": best, "t_limit": t_best, "ay_steady_max": steady_max,
+           "speed_limit_kmh": float(out["speed"][kb] * 3.6),
            "swa_limit_deg": math.degrees(out["steering_wheel_angle"][kb]), "e0_limit": float(e0[kb]),
            "t_end": float(t[-1]), "ended": ended, "sanity": info.get("sanity"), "lift": info.get("lift"),
            "table": table}
     if verbose:
-        print(f"probe on R = {radius:g} m: limit {best:.3f} m/s^2 (1 s mean, every wheel load >= {MIN_WHEEL_LOAD:g} of static)"
-              f" at t = {t_best:.1f} s, {res['speed_limit_kmh']:.1f} km/h, SWA {res['swa_limit_deg']:.1f} deg, radial error"
-              f" {res['e0_limit']:+.2f} m; quasi-steady up to {steady_max:.2f} m/s^2; run ended at t = {t[-1]:.2f} s: {ended}",
+        print(f"probe on R = {radius:g} m: limit {best:.3f} m/s^2"
+              f" (1 s mean, every wheel load >= {MIN_WHEEL_LOAD:g} of static)"
+              f" at t = {t_best:.1f} s, {res['speed_limit_kmh']:.1f} km/h, SWA {res['swa_limit_deg']:.1f} deg,"
+              f" radial error {res['e0_limit']:+.2f} m; quasi-steady up to {steady_max:.2f} m/s^2;"
+              f" run ended at t = {t[-1]:.2f} s: {ended}",
               flush=True)
-        for key, what in (("sanity", f"a wheel load below {MIN_WHEEL_LOAD:g} of static or |side slip| > {MAX_BETA_DEG:g} deg"),
+        for key, what in (("sanity", f"a wheel load below {MIN_WHEEL_LOAD:g} of static"
+                                     f" or |side slip| > {MAX_BETA_DEG:g} deg"),
                           ("lift", "a wheel load below zero (lift-off; the model diverges from here)")):
             s = res[key]
             if s:
@@ -748,7 +758,8 @@ def draw_run(seed: int, method: int, run: int) -> tuple[dict, np.random.Generato
         cond.update({
             "steer_in": u(*STEER_IN_S),
             "swa_err_deg": u(*SWA_SET_ERR_DEG),
-            "wobble": tuple((math.radians(u(*HOLD_WOBBLE_DEG)), u(*HOLD_WOBBLE_HZ), u(0.0, 2.0 * math.pi)) for _ in range(3)),
+            "wobble": tuple((math.radians(u(*HOLD_WOBBLE_DEG)), u(*HOLD_WOBBLE_HZ), u(0.0, 2.0 * math.pi))
+                            for _ in range(3)),
         })
     cond["offset"] = {k: rng.normal(0.0, OFFSET[k]) for k in COLUMNS[1:]}
     return cond, rng
@@ -803,8 +814,8 @@ def simulate_run(vehicle: RampCruiseVehicle, method: int, cond: dict, rng: np.ra
 def write_csv(path: Path, t: np.ndarray, meas: dict) -> None:
     cols = [t] + [meas[k] for k in COLUMNS[1:]]
     lines = [",".join(COLUMNS)]
-    for row in zip(*cols):
-        lines.append(",".join(step._fmt(f, v) for f, v in zip(FORMATS, row)))
+    for row in zip(*cols, strict=True):
+        lines.append(",".join(step._fmt(f, v) for f, v in zip(FORMATS, row, strict=True)))
     path.write_text("\n".join(lines) + "\n", encoding="utf-8", newline="\n")
 
 
@@ -873,7 +884,8 @@ def characteristic_values(t: np.ndarray, sig: dict, t_zero_end: float, t_from: f
     t = np.asarray(t, dtype=float)
     sig = {k: np.asarray(v, dtype=float) for k, v in sig.items()}
     zmask = t <= t_zero_end
-    offsets = {k: (float(sig[k][zmask].mean()) if zero else 0.0) for k in ("SWA", "YawRate", "Ay", "Beta", "Roll", "Ax")}
+    offsets = {k: (float(sig[k][zmask].mean()) if zero else 0.0)
+               for k in ("SWA", "YawRate", "Ay", "Beta", "Roll", "Ax")}
     cor = {k: sig[k] - offsets.get(k, 0.0) for k in sig}
     segs = steady_segments(t, cor["vx"], t_from)
     n_p = int(round(POINT_S / (t[1] - t[0])))
@@ -1069,12 +1081,15 @@ def readme(seed: int, rows: dict, protocol: dict, config, p) -> str:
         "",
         "| directory | ISO 4138 method | runs |",
         "|---|---|---|",
-        f"| `constant_radius/` | method 1, constant radius, {RADIUS:g} m, closed-loop driver, discrete test speeds | {n1} |",
-        f"| `constant_steer/` | method 2, constant steering-wheel angle, {hold['swa_deg']:.1f} deg held, discrete test speeds | {n2} |",
+        f"| `constant_radius/` | method 1, constant radius, {RADIUS:g} m, closed-loop driver, discrete test speeds"
+        f" | {n1} |",
+        f"| `constant_steer/` | method 2, constant steering-wheel angle, {hold['swa_deg']:.1f} deg held,"
+        f" discrete test speeds | {n2} |",
         "",
         "## Protocol",
         "",
-        f"- **Radius {RADIUS:g} m** (method 1), and method 2's angle chosen for {RADIUS:g} m at {V0_KMH:g} km/h.  ISO 4138 is",
+        f"- **Radius {RADIUS:g} m** (method 1), and method 2's angle chosen for {RADIUS:g} m at {V0_KMH:g} km/h."
+        "  ISO 4138 is",
         "  usually quoted with 100 m as the preferred radius and smaller ones (down to about 40 m) allowed;",
         "  the standard's text was not at hand to check this.  100 m also suits the car: the last test",
         "  speed is reached at about 100 km/h (about 110 km/h in method 2), and the Ackermann angle stays",
@@ -1082,20 +1097,23 @@ def readme(seed: int, rows: dict, protocol: dict, config, p) -> str:
         _para(
             "**Discrete test speeds** (ISO 4138 8.4.2.2 and 8.5.2.2), not the continuous speed increase"
             " (8.4.2.3, 8.5.2.3) most test teams drive.  The continuous variant was tried first and rejected"
-            f" for this car (`ramp_bias`, computed at every generation): with the hand wheel fixed at {hold['swa_deg']:.1f} deg,"
-            f" reaching 70 km/h in a speed ramp (v^2/{RADIUS:g} m rising at {RAMP_AY_RATE:g} m/s^3, a_x <= {RAMP_AX_MAX:g} m/s^2,"
-            f" a_x = {rb['ramps'][0]['ax']:.2f} m/s^2 there) gives a yaw rate {_deficit(rb, rb['ramps'][0]):.1f} % below the steady"
-            f" state at that speed, and {_deficit(rb, rb['ramps'][1]):.1f} % at half the ramp rate (a_x = {rb['ramps'][1]['ax']:.2f}"
+            " for this car (`ramp_bias`, computed at every generation): with the hand wheel fixed at"
+            f" {hold['swa_deg']:.1f} deg, reaching 70 km/h in a speed ramp (v^2/{RADIUS:g} m rising at"
+            f" {RAMP_AY_RATE:g} m/s^3, a_x <= {RAMP_AX_MAX:g} m/s^2, a_x = {rb['ramps'][0]['ax']:.2f} m/s^2 there)"
+            f" gives a yaw rate {_deficit(rb, rb['ramps'][0]):.1f} % below the steady state at that speed, and"
+            f" {_deficit(rb, rb['ramps'][1]):.1f} % at half the ramp rate (a_x = {rb['ramps'][1]['ax']:.2f}"
             " m/s^2); a hand-wheel ramp at constant speed that raises a_y just as fast (0.72 deg/s) gives only"
-            f" {_deficit(rb, rb['swa_ramp']):.1f} %.  So it is not lag: it is the longitudinal acceleration, front-wheel-drive"
-            " traction understeer.  On the 100 m circle those few per cent of the Ackermann angle are a quarter of the"
-            " understeer angle at 3.5 m/s^2, and a first version of these data, driven with that ramp, gave an understeer"
-            " gradient of 0.034-0.035 deg/(m/s^2) noise-free, a third more than the holds give (below); a ramp slow"
-            " enough to avoid it (a_x of a few hundredths of m/s^2) would take ten minutes a run.  At a steady test"
-            f" speed |dv/dt| stays below {max(r['dvdt_hold_max'] for rr in rows.values() for r in rr):.3f} m/s^2 (all holds,"
+            f" {_deficit(rb, rb['swa_ramp']):.1f} %.  So it is not lag: it is the longitudinal acceleration,"
+            " front-wheel-drive traction understeer.  On the 100 m circle those few per cent of the Ackermann angle"
+            " are a quarter of the understeer angle at 3.5 m/s^2, and a first version of these data, driven with"
+            " that ramp, gave an understeer gradient of 0.034-0.035 deg/(m/s^2) noise-free, a third more than the"
+            " holds give (below); a ramp slow enough to avoid it (a_x of a few hundredths of m/s^2) would take ten"
+            " minutes a run.  At a steady test speed |dv/dt| stays below"
+            f" {max(r['dvdt_hold_max'] for rr in rows.values() for r in rr):.3f} m/s^2 (all holds,"
             " noise-free).", "- ", "  "),
         f"- **Test speeds:** the first is the initial speed, U{V0_SET_KMH} km/h (a_y about 0.3 m/s^2), held",
-        f"  U{HOLD_S} s after the entry (method 1) or the steer-in (method 2); then targets {AY_STEP:g}, {2 * AY_STEP:g}, ...",
+        f"  U{HOLD_S} s after the entry (method 1) or the steer-in (method 2); then targets {AY_STEP:g},"
+        f" {2 * AY_STEP:g}, ...",
         "  m/s^2 and the last test speed (ISO 4138:2021 8.3: increments of a_y no larger than 0.5 m/s^2;",
         f"  {AY_STEP:g} leaves room for the engineer's speed choice).",
         "  The engineer (`LevelEngineer`) reads the noise-free mean of vx r over each hold and sets the next",
@@ -1106,30 +1124,35 @@ def readme(seed: int, rows: dict, protocol: dict, config, p) -> str:
         f"  the closed loop takes seconds to settle); then U{SETTLE_S} s to settle (+ 0.4 s per m/s^2 of target",
         f"  above 3) and U{LEVEL_HOLD_S} s held.  The cruise control follows the set speed with its",
         "  derivative as feedforward.",
-        f"- **Last test speed: a_y = {protocol['ay_end']:.1f} m/s^2**, the lower of 0.8 x the test vehicle's limit on the",
-        f"  circle ({probe['ay_limit']:.2f} m/s^2, see below) and {AY_END_CAP:g} m/s^2, rounded down to {AY_END_GRID:g} m/s^2.  The run",
+        f"- **Last test speed: a_y = {protocol['ay_end']:.1f} m/s^2**, the lower of 0.8 x the test vehicle's limit"
+        " on the",
+        f"  circle ({probe['ay_limit']:.2f} m/s^2, see below) and {AY_END_CAP:g} m/s^2, rounded down to"
+        f" {AY_END_GRID:g} m/s^2.  The run",
         "  ends with its hold.",
         "",
         "## Limit and numerical sanity of the multibody model",
         "",
         _para(
             "`probe_limit` drives method 1 noise-free with the nominal driver and a continuous speed ramp"
-            f" ({RAMP_AY_RATE:g} m/s^3, a_x <= {RAMP_AX_MAX:g} m/s^2) and no stop, until the model breaks.  **The limit used here is"
-            f" the largest 1 s mean of a_y with every wheel load >= {MIN_WHEEL_LOAD:g} of its static value:"
-            f" {probe['ay_limit']:.2f} m/s^2** (t = {probe['t_limit']:.1f} s, {probe['speed_limit_kmh']:.1f} km/h, hand-wheel angle"
-            f" {probe['swa_limit_deg']:.1f} deg and climbing steeply, radial error {probe['e0_limit']:+.2f} m: the front tyres"
-            " saturate and the driver can no longer keep the car on the line); beyond it the inner wheels are nearly"
-            " unloaded and the model is outside the region trusted here.  The car stays quasi-steady a little further,"
-            f" to {probe['ay_steady_max']:.2f} m/s^2 (largest 1 s mean ending 1 s before a wheel load reaches zero).  "
-            + (f"The smallest wheel load (inner rear) falls below {MIN_WHEEL_LOAD:g} of static at {sanity['ay']:.2f} m/s^2"
-               f" ({sanity['speed_kmh']:.1f} km/h, t = {sanity['t']:.2f} s)" if sanity else "")
-            + (f" and crosses zero at t = {lift['t']:.2f} s ({lift['ay']:.2f} m/s^2, {lift['speed_kmh']:.1f} km/h).  From there the"
-               " model diverges: the tyre model has no lift-off, so a negative load pulls the wheel down, roll and lateral"
-               " acceleration run away within about a second, and the integration ends with"
+            f" ({RAMP_AY_RATE:g} m/s^3, a_x <= {RAMP_AX_MAX:g} m/s^2) and no stop, until the model breaks."
+            f"  **The limit used here is the largest 1 s mean of a_y with every wheel load >= {MIN_WHEEL_LOAD:g}"
+            f" of its static value: {probe['ay_limit']:.2f} m/s^2** (t = {probe['t_limit']:.1f} s,"
+            f" {probe['speed_limit_kmh']:.1f} km/h, hand-wheel angle {probe['swa_limit_deg']:.1f} deg and climbing"
+            f" steeply, radial error {probe['e0_limit']:+.2f} m: the front tyres saturate and the driver can no longer"
+            " keep the car on the line); beyond it the inner wheels are nearly unloaded and the model is outside the"
+            " region trusted here.  The car stays quasi-steady a little further, to"
+            f" {probe['ay_steady_max']:.2f} m/s^2 (largest 1 s mean ending 1 s before a wheel load reaches zero).  "
+            + (f"The smallest wheel load (inner rear) falls below {MIN_WHEEL_LOAD:g} of static at"
+               f" {sanity['ay']:.2f} m/s^2 ({sanity['speed_kmh']:.1f} km/h, t = {sanity['t']:.2f} s)"
+               if sanity else "")
+            + (f" and crosses zero at t = {lift['t']:.2f} s ({lift['ay']:.2f} m/s^2, {lift['speed_kmh']:.1f} km/h)."
+               "  From there the model diverges: the tyre model has no lift-off, so a negative load pulls the wheel"
+               " down, roll and lateral acceleration run away within about a second, and the integration ends with"
                f" {probe['ended'].split(': ', 1)[-1]} (t = {probe['t_end']:.2f} s)." if lift else ".")
-            + f"  Every written run is checked every 10 ms (wheel loads >= {MIN_WHEEL_LOAD:g} of static, |side slip| <="
-            f" {MAX_BETA_DEG:g} deg, finite state) and ends at {protocol['ay_end']:.1f} m/s^2, where the smallest wheel load is"
-            f" still {min(r['wheel_load_min'] for rr in rows.values() for r in rr):.2f} of static (all runs)."),
+            + f"  Every written run is checked every 10 ms (wheel loads >= {MIN_WHEEL_LOAD:g} of static,"
+            f" |side slip| <= {MAX_BETA_DEG:g} deg, finite state) and ends at {protocol['ay_end']:.1f} m/s^2, where"
+            " the smallest wheel load is still"
+            f" {min(r['wheel_load_min'] for rr in rows.values() for r in rr):.2f} of static (all runs)."),
         "",
         "Probe (noise-free, every 5 s up to the divergence):",
         "",
@@ -1139,8 +1162,8 @@ def readme(seed: int, rows: dict, protocol: dict, config, p) -> str:
     for row in probe["table"]:
         if row[0] < 5.0:
             continue
-        lines.append("| " + " | ".join([f"{row[0]:.0f}", f"{row[1]:.1f}", f"{row[2]:.2f}", f"{row[3]:.2f}", f"{row[4]:+.3f}",
-                                         f"{row[5]:+.2f}", f"{row[6]:.3f}"]) + " |")
+        lines.append("| " + " | ".join([f"{row[0]:.0f}", f"{row[1]:.1f}", f"{row[2]:.2f}", f"{row[3]:.2f}",
+                                         f"{row[4]:+.3f}", f"{row[5]:+.2f}", f"{row[6]:.3f}"]) + " |")
     lines += [
         "",
         "## Test vehicle, drivers, sensors",
@@ -1167,26 +1190,33 @@ def readme(seed: int, rows: dict, protocol: dict, config, p) -> str:
         "  (T_p^2 vx^4 T_i), which acts like an integral of e0 with time constant T_i and carries over to",
         "  the next, faster test speed (without it the proportional part leaves a path error growing with",
         "  the understeer).",
-        f"  Per run: T_a U{ANTICIPATION_S} s, G_a U{GAIN_A}, T_p U{PREVIEW_S} s, G_c U{GAIN_C}, H U{HEADING}, T_i U{TRIM_S} s,",
+        f"  Per run: T_a U{ANTICIPATION_S} s, G_a U{GAIN_A}, T_p U{PREVIEW_S} s, G_c U{GAIN_C}, H U{HEADING},"
+        f" T_i U{TRIM_S} s,",
         f"  reaction delay U{DELAY_S} s, hand lag U{HAND_LAG_S} s, hand jitter std U{JITTER_DEG} deg (white noise",
-        f"  through a {JITTER_BANDWIDTH_HZ:g} Hz 2nd-order Butterworth low-pass; {JITTER_STRAIGHT:g} of it on the straight).",
+        f"  through a {JITTER_BANDWIDTH_HZ:g} Hz 2nd-order Butterworth low-pass; {JITTER_STRAIGHT:g} of it"
+        " on the straight).",
         f"- Method 2 driver (open loop): after the straight a raised-cosine steer-in over U{STEER_IN_S} s to the",
-        f"  protocol angle **{hold['swa_deg']:.1f} deg** plus a per-run setting error U{SWA_SET_ERR_DEG} deg, held by hand with",
+        f"  protocol angle **{hold['swa_deg']:.1f} deg** plus a per-run setting error U{SWA_SET_ERR_DEG} deg,"
+        " held by hand with",
         f"  three slow corrections (U{HOLD_WOBBLE_DEG} deg each, U{HOLD_WOBBLE_HZ} Hz) and the same hand jitter.  The",
         "  protocol angle is computed, not guessed (`hold_angle`):",
         "  steady-state runs of the noise-free car at 20 km/h, corrected by the measured radius until it",
         "  is 100 m: " + " -> ".join(f"{a:.3f} deg (R = {R:.2f} m)" for a, R in hold["iterations"])
         + f", rounded to {hold['swa_deg']:.1f} deg (R = {hold['radius']:.2f} m).",
         "- Sensors: white noise (std) SWA 0.1 deg, YawRate 0.1 deg/s, Ay 0.05 m/s^2, vx 0.1 km/h (the",
-        f"  step-steer generator's), Beta {NOISE['Beta']:g} deg, Roll {NOISE['Roll']:g} deg, Ax {NOISE['Ax']:g} m/s^2; a constant offset per",
+        f"  step-steer generator's), Beta {NOISE['Beta']:g} deg, Roll {NOISE['Roll']:g} deg, Ax {NOISE['Ax']:g} m/s^2;"
+        " a constant offset per",
         "  run and channel, normal with std 0.15 deg, 0.1 deg/s, 0.04 m/s^2, 0.1 km/h,"
         f" {OFFSET['Beta']:g} deg, {OFFSET['Roll']:g} deg, {OFFSET['Ax']:g} m/s^2.",
         "",
         "## Files and columns",
         "",
-        f"`constant_radius/run01.csv` ... `run{n1:02d}.csv`, `constant_steer/run01.csv` ... `run{n2:02d}.csv`: one header",
-        f"line, comma separated, {1.0 / (DT * DECIMATE):g} Hz (simulated at {1.0 / DT:g} Hz, every {DECIMATE}th sample written, noise",
-        f"added at {1.0 / (DT * DECIMATE):g} Hz), t from 0 s; each run ends with the hold at its last test speed.  The first",
+        f"`constant_radius/run01.csv` ... `run{n1:02d}.csv`, `constant_steer/run01.csv` ... `run{n2:02d}.csv`:"
+        " one header",
+        f"line, comma separated, {1.0 / (DT * DECIMATE):g} Hz (simulated at {1.0 / DT:g} Hz, every {DECIMATE}th sample"
+        " written, noise",
+        f"added at {1.0 / (DT * DECIMATE):g} Hz), t from 0 s; each run ends with the hold at its last test speed."
+        "  The first",
         "five columns are those of data/step_70kph (same units and formats).",
         "",
         "| column | quantity | unit |",
@@ -1211,18 +1241,21 @@ def readme(seed: int, rows: dict, protocol: dict, config, p) -> str:
         "Method 1, constant radius (path: radial offset of the CG from the painted circle, from 3 s",
         "after the entry; rms: from the driver's own line):",
         "",
-        "| run | v0 set km/h | straight s | first hold s | end s | test speeds | a_y first / last m/s^2 | max step m/s^2"
-        " | max dv/dt m/s^2 | peak acc m/s^2 | settle s | hold s | line m | path mean (min, max) m | rms m"
-        " | T_a s | G_a | T_p s | G_c | H | T_i s | delay s | lag s | jitter deg | end km/h | min wheel load | max slip deg |",
+        "| run | v0 set km/h | straight s | first hold s | end s | test speeds | a_y first / last m/s^2"
+        " | max step m/s^2 | max dv/dt m/s^2 | peak acc m/s^2 | settle s | hold s | line m"
+        " | path mean (min, max) m | rms m | T_a s | G_a | T_p s | G_c | H | T_i s | delay s | lag s"
+        " | jitter deg | end km/h | min wheel load | max slip deg |",
         "|" + "---|" * 27,
     ]
     for r in rows[1]:
         lines.append(
-            f"| {r['run']} | {r['v0_set_kmh']:.2f} | {r['straight']:.2f} | {r['t_ramp']:.2f} | {r['t_end']:.2f} | {r['n_levels']}"
-            f" | {r['ay_first']:.3f} / {r['ay_last']:.3f} | {r['ay_step_max']:.3f} | {r['dvdt_hold_max']:.4f} | {r['trans_acc']:.3f}"
+            f"| {r['run']} | {r['v0_set_kmh']:.2f} | {r['straight']:.2f} | {r['t_ramp']:.2f} | {r['t_end']:.2f}"
+            f" | {r['n_levels']} | {r['ay_first']:.3f} / {r['ay_last']:.3f} | {r['ay_step_max']:.3f}"
+            f" | {r['dvdt_hold_max']:.4f} | {r['trans_acc']:.3f}"
             f" | {r['settle']:.2f} | {r['level_hold']:.2f} | {r['line_offset']:+.3f}"
             f" | {r['e_paint_mean']:+.3f} ({r['e_paint_min']:+.3f}, {r['e_paint_max']:+.3f})"
-            f" | {r['e_line_rms']:.3f} | {r['anticipation']:.3f} | {r['gain_a']:.3f} | {r['preview']:.3f} | {r['gain_c']:.3f}"
+            f" | {r['e_line_rms']:.3f} | {r['anticipation']:.3f} | {r['gain_a']:.3f} | {r['preview']:.3f}"
+            f" | {r['gain_c']:.3f}"
             f" | {r['heading']:.3f} | {r['trim']:.2f} | {r['delay']:.2f} | {r['hand_lag']:.3f} | {r['jitter_deg']:.3f}"
             f" | {r['speed_end_kmh']:.1f} | {r['wheel_load_min']:.3f} | {r['beta_extreme']:+.2f} |"
         )
@@ -1238,8 +1271,9 @@ def readme(seed: int, rows: dict, protocol: dict, config, p) -> str:
     ]
     for r in rows[2]:
         lines.append(
-            f"| {r['run']} | {r['v0_set_kmh']:.2f} | {r['straight']:.2f} | {r['steer_in']:.2f} | {r['t_ramp']:.2f} | {r['t_end']:.2f}"
-            f" | {r['n_levels']} | {r['ay_first']:.3f} / {r['ay_last']:.3f} | {r['ay_step_max']:.3f} | {r['dvdt_hold_max']:.4f}"
+            f"| {r['run']} | {r['v0_set_kmh']:.2f} | {r['straight']:.2f} | {r['steer_in']:.2f} | {r['t_ramp']:.2f}"
+            f" | {r['t_end']:.2f} | {r['n_levels']} | {r['ay_first']:.3f} / {r['ay_last']:.3f}"
+            f" | {r['ay_step_max']:.3f} | {r['dvdt_hold_max']:.4f}"
             f" | {r['trans_acc']:.3f} | {r['settle']:.2f} | {r['level_hold']:.2f} | {r['swa_hold_true']:.2f}"
             f" | {r['radius_start']:.2f} | {r['radius_end']:.1f} | {r['jitter_deg']:.3f} | {r['speed_end_kmh']:.1f}"
             f" | {r['wheel_load_min']:.3f} | {r['beta_extreme']:+.2f} |"
@@ -1257,13 +1291,16 @@ def readme(seed: int, rows: dict, protocol: dict, config, p) -> str:
         "   0.5 s before its end) are subtracted.",
         "2. Steady-state points, found in the file (`steady_segments`): dv/dt is the slope of a",
         "   least-squares line through vx over 2 s; a segment is a stretch from 2 s after the entry /",
-        f"   steer-in on with |dv/dt| < {STEADY_ACC:g} m/s^2 lasting at least {STEADY_MIN_S:g} s; the mean over its last {POINT_S:g} s is one",
+        f"   steer-in on with |dv/dt| < {STEADY_ACC:g} m/s^2 lasting at least {STEADY_MIN_S:g} s;"
+        f" the mean over its last {POINT_S:g} s is one",
         "   point.  (It finds exactly the test speeds driven in every run, in the files and noise-free;",
         "   the generator checks that.)",
         "3. Per point: path curvature rho = r/v (1/m; r yaw rate in rad/s, v = vx in m/s); understeer",
-        f"   angle delta_U = SWA/i_s - L rho (road wheel; i_s = {cst['i_s']:g}, L = {cst['L']:.5f} m), the steer angle beyond",
+        f"   angle delta_U = SWA/i_s - L rho (road wheel; i_s = {cst['i_s']:g}, L = {cst['L']:.5f} m),"
+        " the steer angle beyond",
         "   the Ackermann angle L/R.",
-        f"4. Gradients: least-squares straight lines against a_y over the points with {AY_LINEAR[0]:g} <= a_y <= {AY_LINEAR[1]:g} m/s^2",
+        "4. Gradients: least-squares straight lines against a_y over the points with"
+        f" {AY_LINEAR[0]:g} <= a_y <= {AY_LINEAR[1]:g} m/s^2",
         f"   (linear range: six test speeds), and local ones over a_y +- {LOCAL_BAND:g} m/s^2 at {loc} m/s^2 (three",
         "   test speeds each): steering-wheel angle",
         "   gradient dSWA/da_y (method 1 only: in method 2 the wheel is held), understeer gradient",
@@ -1272,7 +1309,9 @@ def readme(seed: int, rows: dict, protocol: dict, config, p) -> str:
         f"5. Yaw-rate gain r/SWA (1/s) at {V_GAIN_KMH:g} km/h: linear interpolation of r/SWA between the points in",
         "   speed.  Characteristic speed v_char = sqrt(L/U), U in rad/(m/s^2).",
         "",
-        f"| run | dSWA/da_y deg/(m/s^2) | (dSWA/da_y)/i_s deg/(m/s^2) | U deg/(m/s^2) ({AY_LINEAR[0]:g}-{AY_LINEAR[1]:g}) | U at {loc} | dBeta/da_y deg/(m/s^2) | dRoll/da_y deg/(m/s^2)"
+        "| run | dSWA/da_y deg/(m/s^2) | (dSWA/da_y)/i_s deg/(m/s^2)"
+        f" | U deg/(m/s^2) ({AY_LINEAR[0]:g}-{AY_LINEAR[1]:g}) | U at {loc}"
+        " | dBeta/da_y deg/(m/s^2) | dRoll/da_y deg/(m/s^2)"
         f" | r/SWA at {V_GAIN_KMH:g} km/h 1/s | v_char km/h |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
@@ -1280,7 +1319,7 @@ def readme(seed: int, rows: dict, protocol: dict, config, p) -> str:
         for r in rows[m]:
             cells = _cv_cells(r["cv"], m)
             true = _cv_cells(r["cv_true"], m)
-            both = [c if c == tc else f"{c} ({tc})" for c, tc in zip(cells, true)]
+            both = [c if c == tc else f"{c} ({tc})" for c, tc in zip(cells, true, strict=True)]
             lines.append(f"| {METHODS[m]} {r['run']} | " + " | ".join(both) + " |")
         mean = {}
         for key in ("swa_grad", "U_swa", "U", "beta_grad", "roll_grad", "yaw_gain"):
@@ -1289,8 +1328,8 @@ def readme(seed: int, rows: dict, protocol: dict, config, p) -> str:
         u_rad = math.radians(mean["U"])
         mean["v_char_kmh"] = math.sqrt(cst["L"] / u_rad) * 3.6 if u_rad > 0 else math.inf
         lines.append(f"| **{METHODS[m]} mean** | " + " | ".join(_cv_cells(mean, m)) + " |")
-    stc = [_f(st["swa_grad"], "%.3f"), _f(st["U"], "%.4f"), _f(st["U"], "%.4f"), "(linear)", _f(st["beta_grad"], "%.3f"), "--",
-           _f(st["yaw_gain"], "%.4f"), _f(st["v_char_kmh"], "%.0f")]
+    stc = [_f(st["swa_grad"], "%.3f"), _f(st["U"], "%.4f"), _f(st["U"], "%.4f"), "(linear)",
+           _f(st["beta_grad"], "%.3f"), "--", _f(st["yaw_gain"], "%.4f"), _f(st["v_char_kmh"], "%.0f")]
     lines += [
         "| single-track model (`single_track_parameters`) | " + " | ".join(stc) + " |",
         "",
@@ -1301,9 +1340,10 @@ def readme(seed: int, rows: dict, protocol: dict, config, p) -> str:
             " up to about +-0.25 deg but not its understeer angle; the measured curvature instead carries the speed"
             " sensor's offset (it cannot be zeroed on the straight: a 0.1 km/h offset is 0.5 % of L/R at 20 km/h and"
             " 0.2 % at 60 km/h, which tilts the fit over the linear range by about -0.0013 deg/(m/s^2) per +0.1 km/h)."
-            f"  Method 1: (dSWA/da_y)/i_s {_rng(rows[1], 'cv', 'U_swa')} (noise-free {_rng(rows[1], 'cv_true', 'U_swa')}),"
-            f" U {_rng(rows[1], 'cv', 'U')} (noise-free {_rng(rows[1], 'cv_true', 'U')}); method 2: U"
-            f" {_rng(rows[2], 'cv', 'U')} (noise-free {_rng(rows[2], 'cv_true', 'U')}).  A metric should use the measured"
+            f"  Method 1: (dSWA/da_y)/i_s {_rng(rows[1], 'cv', 'U_swa')}"
+            f" (noise-free {_rng(rows[1], 'cv_true', 'U_swa')}), U {_rng(rows[1], 'cv', 'U')}"
+            f" (noise-free {_rng(rows[1], 'cv_true', 'U')}); method 2: U {_rng(rows[2], 'cv', 'U')}"
+            f" (noise-free {_rng(rows[2], 'cv_true', 'U')}).  A metric should use the measured"
             " curvature and correct, or at least state, the speed offset."),
         "",
         _para(
@@ -1342,7 +1382,8 @@ def generate(out_dir: Path, n_runs: int = N_RUNS, seed: int = SEED, runs: list[i
         protocol = {"probe": probe, "hold": hold, "ay_end": ay_end(probe["ay_limit"]), "swa_hold_deg": hold["swa_deg"],
                     "ramp_bias": ramp_bias(vehicle, hold["swa_deg"])}
         if verbose:
-            print(f"protocol: last test speed a_y = {protocol['ay_end']:.1f} m/s^2, method 2 angle {hold['swa_deg']:.1f} deg"
+            print(f"protocol: last test speed a_y = {protocol['ay_end']:.1f} m/s^2,"
+                  f" method 2 angle {hold['swa_deg']:.1f} deg"
                   f" (R = {hold['radius']:.2f} m at {V0_KMH:g} km/h)  [{time.perf_counter() - t0:.1f} s]", flush=True)
     rows = {1: [], 2: []}
     for m in methods:
@@ -1359,13 +1400,16 @@ def generate(out_dir: Path, n_runs: int = N_RUNS, seed: int = SEED, runs: list[i
             rows[m].append(row)
             if verbose:
                 cv = row["cv"]
-                print(f"{METHODS[m]} {name}: {row['t_end']:.1f} s, end {row['speed_end_kmh']:.1f} km/h a_y {row['ay_end_true']:.2f},"
+                print(f"{METHODS[m]} {name}: {row['t_end']:.1f} s, end {row['speed_end_kmh']:.1f} km/h"
+                      f" a_y {row['ay_end_true']:.2f},"
                       f" min wheel load {row['wheel_load_min']:.3f}; dSWA/day {cv['swa_grad']:.3f} deg/(m/s^2),"
                       f" U {cv['U']:.4f} deg/(m/s^2), dBeta/day {cv['beta_grad']:.3f}, dRoll/day {cv['roll_grad']:.3f},"
-                      f" r/SWA@{V_GAIN_KMH:g} {cv['yaw_gain']:.4f} 1/s, v_char {cv['v_char_kmh']:.0f} km/h  [{row['seconds']:.1f} s]",
+                      f" r/SWA@{V_GAIN_KMH:g} {cv['yaw_gain']:.4f} 1/s, v_char {cv['v_char_kmh']:.0f} km/h"
+                      f"  [{row['seconds']:.1f} s]",
                       flush=True)
     if write_readme:
-        (out_dir / "README.md").write_text(readme(seed, rows, protocol, config, vehicle.p), encoding="utf-8", newline="\n")
+        (out_dir / "README.md").write_text(readme(seed, rows, protocol, config, vehicle.p), encoding="utf-8",
+                                           newline="\n")
     return {"rows": rows, "protocol": protocol}
 
 

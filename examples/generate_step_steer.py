@@ -179,8 +179,8 @@ def simulate_run(vehicle: tv.TestVehicle, cond: dict, rng: np.random.Generator, 
 def write_csv(path: Path, t: np.ndarray, meas: dict) -> None:
     cols = [t] + [meas[k] for k in COLUMNS[1:]]
     lines = [",".join(COLUMNS)]
-    for row in zip(*cols):
-        lines.append(",".join(_fmt(f, v) for f, v in zip(FORMATS, row)))
+    for row in zip(*cols, strict=True):
+        lines.append(",".join(_fmt(f, v) for f, v in zip(FORMATS, row, strict=True)))
     path.write_text("\n".join(lines) + "\n", encoding="utf-8", newline="\n")
 
 
@@ -217,7 +217,8 @@ def single_track_yaml(config: tv.TestVehicleConfig = DEFAULT_CONFIG) -> str:
         f"{p.a + p.b:.5f} m.\n"
         f"m: {st['m']:.3f}  # kg; m (MASS), total mass = m_s + m_uf + m_ur\n"
         f"Iz: {st['Iz']:.3f}  # kg m^2; I_z (IZZ), the only yaw inertia of vehicle_dynamics_mb\n"
-        f"lf: {st['lf']:.5f}  # m; CG of the total mass: lf = (m_s*a + m_ur*L)/m, from a (LENA), b (LENB), m_s, m_uf, m_ur\n"
+        f"lf: {st['lf']:.5f}  # m; CG of the total mass: lf = (m_s*a + m_ur*L)/m,"
+        " from a (LENA), b (LENB), m_s, m_uf, m_ur\n"
         f"lr: {st['lr']:.5f}  # m; lr = L - lf, so that m*g*lr/L = static front axle load of init_mb\n"
         f"cf: {st['cf']:.1f}  # N/rad; |tire.p_ky1| * Fz_front, Fz_front = m_s*g*b/L + m_uf*g = {fz_f:.1f} N"
         " (slope B*C*D = Fz*p_ky1 of tire_model.formula_lateral, 2 wheels; = mu*C_Sf*Fz of vehicle_dynamics_st)\n"

@@ -107,7 +107,7 @@ def smooth_steps(t, levels, t_first: float, hold: float, change: float) -> np.nd
     level, each held ``hold`` s."""
     y = np.full(t.size, float(levels[0]))
     t0 = t_first + hold
-    for a, b in zip(levels[:-1], levels[1:]):
+    for a, b in zip(levels[:-1], levels[1:], strict=True):
         s = np.clip((t - t0) / change, 0.0, 1.0)
         y = np.where(t >= t0, a + (b - a) * (0.5 - 0.5 * np.cos(np.pi * s)), y)
         t0 += change + hold
@@ -242,7 +242,8 @@ CRITERIA = """\
 
 #: the path-dependent metrics: refused on a constant radius, judged with the wheel held
 PATH_CRITERIA = """\
-- {id: C-SWAG, verifies: [REQ-1], metric: steering_wheel_angle_gradient, signals: [lateral_acceleration], allowance: 10 %}
+- {id: C-SWAG, verifies: [REQ-1], metric: steering_wheel_angle_gradient, signals: [lateral_acceleration], \
+allowance: 10 %}
 - {id: C-BETA, verifies: [REQ-1], metric: side_slip_gradient, signals: [side_slip_angle], allowance: 10 %}
 - {id: C-AYMAX, verifies: [REQ-1], metric: max_lateral_acceleration, signals: [lateral_acceleration], allowance: 2 %}
 - {id: C-SWA, verifies: [REQ-2], metric: steering_wheel_angle_curve, signals: [lateral_acceleration], allowance: 1 deg}

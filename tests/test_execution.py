@@ -74,7 +74,8 @@ def test_results_are_byte_identical_across_executors_workers_and_cache(example_o
 
 def test_an_unchanged_rerun_reads_every_simulation_from_the_cache(example_outputs):
     cold, warm = example_outputs["cache-cold"][2], example_outputs["cache-warm"][2]
-    assert cold.simulated == 12 + 24 + 8 + 2 * 4 + 12 and cold.from_cache == 0  # step, sweep, lane change, ISO 4138, SWD
+    # step, sweep, lane change, ISO 4138, SWD
+    assert cold.simulated == 12 + 24 + 8 + 2 * 4 + 12 and cold.from_cache == 0
     assert warm.simulated == 0 and warm.from_cache == 64
 
 
@@ -515,8 +516,9 @@ def test_a_worker_that_died_while_idle_is_replaced_without_a_fault(tmp_path):
         import time
 
         time.sleep(0.5)
-        assert sim.gather([sim.submit("again", runs[1].t, {"steering_wheel_angle": runs[1].signals["steering_wheel_angle"],
-                                                          "speed": runs[1].signals["speed"]})])
+        assert sim.gather([sim.submit("again", runs[1].t,
+                                      {"steering_wheel_angle": runs[1].signals["steering_wheel_angle"],
+                                       "speed": runs[1].signals["speed"]})])
 
 
 def test_relative_imports_of_a_package_beside_the_model_are_part_of_it(tmp_path):

@@ -34,7 +34,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SOURCE = ROOT / "models" / "single_track"
 LOC = Location("requirements/test.yaml", 12, 3)
 
-_spec = importlib.util.spec_from_file_location("single_track_ref", Path(__file__).parent / "models" / "single_track_ref.py")
+_spec = importlib.util.spec_from_file_location("single_track_ref",
+                                               Path(__file__).parent / "models" / "single_track_ref.py")
 ref = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(ref)
 
@@ -533,7 +534,8 @@ def test_check_model_description_reports_every_problem(fmu_path):
                                          "model.parameters.r"]
     assert problems[0].message == ("model.inputs: the FMU st.fmu has inputs that the spec does not drive: vx; "
                                    "its inputs are: swa, vx")
-    assert problems[1].message == "model.outputs.speed: the FMU st.fmu has no variable 'x'; its outputs are: r, ay, beta"
+    assert problems[1].message == ("model.outputs.speed: the FMU st.fmu has no variable 'x'; "
+                                   "its outputs are: r, ay, beta")
     assert problems[3].message.startswith("model.parameters.r: 'r' in the FMU st.fmu is an output, not a parameter")
     assert all(p.location == LOC for p in problems)
     assert check_model_description(md, spec, "st.fmu", allow_unconnected_inputs=True)[0].key == "model.outputs.speed"

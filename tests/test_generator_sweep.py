@@ -54,7 +54,7 @@ def _half_cycle_peaks(x: np.ndarray, min_peak: float) -> np.ndarray:
     """|x| at its extreme between consecutive sign changes; half cycles below min_peak dropped."""
     s = np.signbit(x)
     cuts = np.flatnonzero(s[1:] != s[:-1]) + 1
-    peaks = np.array([np.abs(x[a:b]).max() for a, b in zip(cuts[:-1], cuts[1:]) if b > a])
+    peaks = np.array([np.abs(x[a:b]).max() for a, b in zip(cuts[:-1], cuts[1:], strict=True) if b > a])
     return peaks[peaks > min_peak]
 
 

@@ -58,7 +58,7 @@ def test_true_model_passes_and_gives_back_the_constructed_metrics(tmp_path, runs
     assert {c["verdict"] for c in checks.values()} == {"PASS"}, \
         {n: c["message"] for n, c in checks.items() if c["verdict"] != "PASS"}
     _, truth = runs
-    for run, tr in zip(m["runs"], truth):
+    for run, tr in zip(m["runs"], truth, strict=True):
         # the steering's points: E1 < 0 < B, C > 0 > E4 at the constructed times
         pts = run["points"]
         assert pts["extrema_t"] == pytest.approx(tr["extrema_t"], abs=DT)
@@ -209,7 +209,7 @@ def test_alignment_b_puts_extrema_on_both_sides_of_the_reference(tmp_path, runs)
     m, checks = _maneuver(tmp_path, runs, analysis="analysis: {alignment: b}\n")
     assert {c["verdict"] for c in checks.values()} == {"PASS"}
     _, truth = runs
-    for run, tr in zip(m["runs"], truth):
+    for run, tr in zip(m["runs"], truth, strict=True):
         T1 = 1.0 / tr["f1"]
         # (b): r1 at the mean of E1 and B, the zero crossing half a period into wave 1
         sim = run["metrics"]["simulation"]["yaw_rate"]
@@ -245,7 +245,7 @@ def test_time_shift_of_the_runs_changes_nothing(tmp_path, runs):
                    fmt="%.8g")
     base, _ = _maneuver(tmp_path / "a", runs)
     moved, _ = _maneuver(tmp_path / "b", (shifted, None))
-    for r0, r1 in zip(base["runs"], moved["runs"]):
+    for r0, r1 in zip(base["runs"], moved["runs"], strict=True):
         assert r1["points"]["split"] == pytest.approx(r0["points"]["split"] + 7.5, abs=1e-9)
         for src in ("experiment", "simulation"):
             for key, v in r0["metrics"][src]["yaw_rate"].items():
@@ -260,7 +260,7 @@ def test_moving_the_second_wave_moves_only_the_second_half(tmp_path, runs):
     slc.write_runs(later, middle_extra=0.2)
     base, _ = _maneuver(tmp_path / "a", runs)
     moved, _ = _maneuver(tmp_path / "b", (later, None))
-    for r0, r1 in zip(base["runs"], moved["runs"]):
+    for r0, r1 in zip(base["runs"], moved["runs"], strict=True):
         p0, p1 = r0["points"], r1["points"]
         assert p1["references"][0] == pytest.approx(p0["references"][0], abs=1e-9)
         assert p1["references"][1] == pytest.approx(p0["references"][1] + 0.2, abs=DT / 10)
@@ -311,7 +311,7 @@ def test_entry_levels_are_taken_off(tmp_path, runs):
         np.savetxt(shifted / p.name, d, delimiter=",", header="t,swa,r,ay,vx", comments="", fmt="%.8g")
     base, _ = _maneuver(tmp_path / "a", runs)
     moved, _ = _maneuver(tmp_path / "b", (shifted, None))
-    for r0, r1 in zip(base["runs"], moved["runs"]):
+    for r0, r1 in zip(base["runs"], moved["runs"], strict=True):
         assert r1["points"]["entry_level"] == pytest.approx(r0["points"]["entry_level"] + off, abs=1e-6)
         for src in ("experiment", "simulation"):
             m0, m1 = r0["metrics"][src]["yaw_rate"], r1["metrics"][src]["yaw_rate"]

@@ -49,7 +49,7 @@ def wave(t, t0, f, a):
 def lobes(t, centres, amps, w=0.4):
     """Raised-cosine lobes of half-width w (smooth, exactly zero outside): a turn per lobe."""
     out = np.zeros(np.shape(t))
-    for c, a in zip(centres, amps):
+    for c, a in zip(centres, amps, strict=True):
         x = np.clip((t - c) / w, -1.0, 1.0)
         out = out + a * 0.5 * (1.0 + np.cos(np.pi * x))
     return out

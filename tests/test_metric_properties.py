@@ -221,4 +221,4 @@ def test_half_width_narrows_as_runs_are_added(confidence, std, mean, seed):
         iv = t_interval(x, confidence)
         assert math.isclose(iv.std, std, rel_tol=1e-9)
         widths.append(iv.half_width)
-    assert all(b < a for a, b in zip(widths, widths[1:]))
+    assert all(b < a for a, b in zip(widths, widths[1:], strict=False))

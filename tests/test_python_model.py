@@ -149,7 +149,8 @@ def test_nan_and_inf_outputs(function, text):
 
 
 def test_not_a_mapping_and_not_numeric():
-    with pytest.raises(ModelError, match="returned list; expected a dict of arrays keyed by the output variables r, ay"):
+    with pytest.raises(ModelError,
+                       match="returned list; expected a dict of arrays keyed by the output variables r, ay"):
         PythonModel(make_spec(function="returns_list")).simulate(*grid())
     with pytest.raises(ModelError, match="returned 'r' that is not numeric"):
         PythonModel(make_spec(function="returns_text")).simulate(*grid())

@@ -170,7 +170,8 @@ def test_html_is_well_formed(page, tree):
 def test_ids_are_unique_and_every_internal_link_resolves(tree):
     ids = [n.attrs["id"] for n in tree.root.iter() if "id" in n.attrs]
     assert len(ids) == len(set(ids))
-    targets = [n.attrs["href"][1:] for n in tree.root.iter() if n.tag == "a" and n.attrs.get("href", "").startswith("#")]
+    targets = [n.attrs["href"][1:] for n in tree.root.iter()
+               if n.tag == "a" and n.attrs.get("href", "").startswith("#")]
     assert targets
     missing = sorted(set(targets) - set(ids))
     assert missing == []
@@ -229,7 +230,8 @@ def test_metric_tables_follow_the_seed_layout(tree):
 
 def test_values_are_shown_in_display_units(doc, page):
     peak = next(c for c in all_checks(doc)
-                if c["metric"] == "peak_value" and c["signal"] == "yaw_rate" and c["comparison"] == "average_of_metrics")
+                if c["metric"] == "peak_value" and c["signal"] == "yaw_rate"
+                and c["comparison"] == "average_of_metrics")
     shown = report_html.fmt_num(peak["experiment"]["value"], 180.0 / 3.141592653589793)
     assert shown != report_html.fmt_num(peak["experiment"]["value"])
     assert f">{shown}<" in page
@@ -417,7 +419,7 @@ def test_nice_ticks(lo, hi, expected):
     ticks, _ = svg.nice_ticks(lo, hi, 5)
     if expected is not None:
         assert ticks == pytest.approx(expected)
-    steps = {round(b - a, 12) for a, b in zip(ticks, ticks[1:])}
+    steps = {round(b - a, 12) for a, b in zip(ticks, ticks[1:], strict=False)}
     assert len(steps) == 1
     mant = next(iter(steps)) / 10 ** __import__("math").floor(__import__("math").log10(next(iter(steps))))
     assert round(mant, 9) in (1, 2, 5)

@@ -269,7 +269,7 @@ def test_runs_table_lists_the_points_of_every_run(doc, tree):
     rows = [tr for tr in table.iter() if tr.tag == "tr" and tr.parent.tag == "tbody"]
     assert len(rows) == len(m["runs"])
     k = 180.0 / math.pi
-    for tr, r in zip(rows, m["runs"]):
+    for tr, r in zip(rows, m["runs"], strict=True):
         p = r["points"]
         cells = [n.text() for n in _elements(tr)]
         assert r["name"] in cells[1]

@@ -366,7 +366,7 @@ def test_load_runs_in_order(tmp_path):
     m = maneuver(reversed(paths), chans(cm("time", "t"), cm("speed", "y")))
     runs = load_runs(m, 0.01)
     assert [r.name for r in runs] == [p.stem for p in reversed(paths)]
-    for r, p in zip(runs, reversed(paths)):
+    for r, p in zip(runs, reversed(paths), strict=True):
         i = int(p.stem[3:])
         assert len(r.t) == 101 + i
         np.testing.assert_allclose(r.signals["speed"], r.t * (i + 1), atol=1e-12)
@@ -378,7 +378,7 @@ def test_load_runs_threads_equal_sequential(tmp_path):
     seq = load_runs(m, 0.01, max_workers=1)
     par = load_runs(m, 0.01, max_workers=4)
     assert [r.name for r in seq] == [r.name for r in par]
-    for a, b in zip(seq, par):
+    for a, b in zip(seq, par, strict=True):
         np.testing.assert_array_equal(a.t, b.t)
         np.testing.assert_array_equal(a.signals["speed"], b.signals["speed"])
 

@@ -135,7 +135,8 @@ def test_peak_and_ratios_of_a_first_order_yaw_model(amp_deg, gain, lag):
         truth = r_cos * math.exp(-after / lag) / peak
         # the ratio's error: the peak's (relative) plus the linear interpolation of an exponential
         interp = abs(r_cos) * math.exp(-after / lag) / lag ** 2 * DT ** 2 / 8
-        assert M.yaw_rate_ratio(t, r, ev, after) == pytest.approx(truth, abs=abs(truth) * tol / abs(peak) + interp / abs(peak) + 1e-12)
+        assert M.yaw_rate_ratio(t, r, ev, after) == pytest.approx(
+            truth, abs=abs(truth) * tol / abs(peak) + interp / abs(peak) + 1e-12)
     assert M.yaw_rate_ratio(t, r, ev, 1.0) > 0  # a first-order lag decays without swinging back
 
 
@@ -341,7 +342,8 @@ def test_the_right_model_passes_every_amplitude_and_a_wrong_one_fails(tmp_path):
     html = tmp_path / "r.html"
     write_html(doc, html)
     text = html.read_text()
-    assert "Validity over the amplitude series" in text and "S5.2.1 limit 35 %" in text and "S5.2.3 limit 1.83 m" in text
+    assert ("Validity over the amplitude series" in text and "S5.2.1 limit 35 %" in text
+            and "S5.2.3 limit 1.83 m" in text)
 
     wrong = {**syn.VEHICLE, "cf": syn.VEHICLE["cf"] * 0.8, "cr": syn.VEHICLE["cr"] * 1.2}  # more understeer
     spec = syn.write_project(tmp_path / "p", model_params=wrong)
@@ -381,7 +383,8 @@ def test_validity_is_the_highest_amplitude_below_the_first_failure():
     groups = [Group(f"{s:g}A", s, s, math.radians(18.1 * s), 1, []) for s in (1.5, 2.0, 2.5, 3.0)]
 
     def check(node, verdicts):
-        return {"node": node, "amplitudes": [{"label": g.label, "verdict": v} for g, v in zip(groups, verdicts) if v]}
+        return {"node": node,
+                "amplitudes": [{"label": g.label, "verdict": v} for g, v in zip(groups, verdicts, strict=True) if v]}
 
     v = validity(groups, [check("a", ["PASS", "PASS", "FAIL", "PASS"]), check("b", ["PASS", "PASS", "PASS", "PASS"])])
     assert v["up_to"]["label"] == "2A" and v["first_invalid"]["label"] == "2.5A"

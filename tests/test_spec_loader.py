@@ -543,7 +543,8 @@ def test_step_catalog_entry():
     step = load_catalog()["iso7401-step"]
     assert list(step.metrics) == ["steady_state_gain", "response_time", "rise_time", "delay_time",
                                   "peak_time", "peak_value", "overshoot_ratio", "settling_time", "edz"]
-    assert step.defaults == {"sample_time": 0.01, "window": (-1.0, 4.0), "steady_after": 1.0, "lowpass": {"cutoff": 0.0, "order": 2},
+    assert step.defaults == {"sample_time": 0.01, "window": (-1.0, 4.0), "steady_after": 1.0,
+                             "lowpass": {"cutoff": 0.0, "order": 2},
                              "steady_state": {"window": 1.0, "increment": 0.1, "confidence": 0.95}}
     assert step.metrics["rise_time"].options == {"low": pytest.approx(0.1), "high": pytest.approx(0.9)}
     assert step.metrics["response_time"].options == {"level": pytest.approx(0.9)}
@@ -581,7 +582,8 @@ def test_missing_parameters_file_never_suggests_the_spec_itself(tmp_path):
     assert p.hint == "the folder holds: data, models, par.txt, par_f.yaml"
     # a real parameters file next to it is still suggested
     (tmp_path / "par_x.yaml").write_text("m: 1\n")
-    assert one_error(path).hint == "did you mean 'par_x.yaml'? the folder holds: data, models, par.txt, par_f.yaml, par_x.yaml"
+    assert one_error(path).hint == ("did you mean 'par_x.yaml'? the folder holds: data, models, par.txt, par_f.yaml, "
+                                    "par_x.yaml")
 
 
 def test_over_indented_key_hints_at_the_indentation(tmp_path):

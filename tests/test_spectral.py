@@ -490,7 +490,7 @@ def test_coherence_drops_as_noise_is_added(steer):
         # up to 0.08 here (n_d = 28 segments), and is biased up by about (1 - g^2)^2 / n_d; the
         # band's 49 bins (about 25 independent ones, Hann) average it to 3 sigma + bias < 0.06
         assert abs(np.mean(c[b]) - np.mean(pred)) < 0.06
-    assert all(a > b_ for a, b_ in zip(means, means[1:]))
+    assert all(a > b_ for a, b_ in zip(means, means[1:], strict=False))
     assert means[-1] < 0.9
 
 

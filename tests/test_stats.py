@@ -94,7 +94,7 @@ def test_half_width_shrinks_in_expectation():
         mean, _, upper = edz(draws[:n])  # one t interval per column (see the EDZ test)
         mean_hw.append(float(np.mean(upper - mean)))
     assert np.all(np.diff(mean_hw) < 0)
-    for n, hw in zip(range(2, 21), mean_hw):
+    for n, hw in zip(range(2, 21), mean_hw, strict=True):
         c4 = math.sqrt(2 / (n - 1)) * math.gamma(n / 2) / math.gamma((n - 1) / 2)
         expected = stats.t.ppf(0.975, n - 1) * c4 / math.sqrt(n)
         mc_rel = math.sqrt(1 - c4**2) / c4 / math.sqrt(reps)

@@ -89,7 +89,8 @@ def test_side_slip_gradient_on_a_constant_radius_is_minus_m_lf_over_l_cr(radius_
 def test_yaw_rate_gain_and_characteristic_speed(radius_points):
     v = math.sqrt(3.0 * 100.0)  # a test speed: no interpolation between points
     assert ch.gain_at_speed(radius_points, radius_points.r, v) == pytest.approx(syn.yaw_gain(v), rel=1e-3)
-    assert ch.gain_at_speed(radius_points, radius_points.r, 40.0) != ch.gain_at_speed(radius_points, radius_points.r, 40.0)  # NaN outside
+    assert (ch.gain_at_speed(radius_points, radius_points.r, 40.0)
+            != ch.gain_at_speed(radius_points, radius_points.r, 40.0))  # NaN outside
     u = ch.understeer_gradient(radius_points, _veh(), (0.5, 3.0))
     assert ch.characteristic_speed(u, 2.6) == pytest.approx(math.sqrt(2.6 / syn.understeer()), rel=1e-3)
     assert math.isnan(ch.critical_speed(u, 2.6))
@@ -103,7 +104,8 @@ def test_constant_steering_wheel_angle_gives_the_same_understeer_gradient():
     assert np.ptp(p.swa) < 1e-9  # the wheel is held
     assert ch.understeer_gradient(p, _veh(), (0.5, 3.5)) == pytest.approx(syn.understeer(), rel=1e-3)
     # side slip: beta = lr rho - m lf a_y / (L cr), rho falling with a_y
-    truth = syn.VEHICLE["lr"] * ch.curvature(p) - syn.VEHICLE["m"] * syn.VEHICLE["lf"] * p.ay / (2.6 * syn.VEHICLE["cr"])
+    truth = (syn.VEHICLE["lr"] * ch.curvature(p)
+             - syn.VEHICLE["m"] * syn.VEHICLE["lf"] * p.ay / (2.6 * syn.VEHICLE["cr"]))
     np.testing.assert_allclose(p.beta, truth, atol=2e-6)
 
 
@@ -315,7 +317,8 @@ def test_a_run_that_never_reaches_steady_state_is_named(tmp_path):
     assert "run01" in p.message and "run01.csv" in p.message and "quasi-steady point" in p.message
     assert "needs at least 3" in p.message and "procedure: continuous" in p.hint
     assert str(p.location.file).endswith("run01.csv")
-    with pytest.raises(AnalysisError, match=r"run run01 \(runs/run01\.csv\): (no quasi-steady stretch|[01] quasi-steady points?)"):
+    with pytest.raises(AnalysisError,
+                       match=r"run run01 \(runs/run01\.csv\): (no quasi-steady stretch|[01] quasi-steady points?)"):
         pl.prepare_run(_run(syn.ramp_run(np.random.default_rng(0), 0.1, settle=0.0, ay_from=0.05)),
                        dict(ANALYSIS))
 
@@ -450,7 +453,8 @@ def test_path_metrics_and_the_radius_ackermann_angle_are_refused_on_a_constant_r
                        analysis=syn.ANALYSIS + "  ackermann: radius\n")
     problems = _errors(spec)
     refused = [p for p in problems if "with method constant-radius" in p.message]
-    assert sorted(re.search(r"metric (\w+) with method", p.message).group(1) for p in refused) == sorted(pl.PATH_METRICS)
+    assert (sorted(re.search(r"metric (\w+) with method", p.message).group(1) for p in refused)
+            == sorted(pl.PATH_METRICS))
     for p in refused:
         assert "driven by the measured steering" in p.message and "not on the circle" in p.message
         assert "understeer_angle_curve" in p.hint and "constant-steering-wheel-angle" in p.hint
@@ -489,7 +493,7 @@ def _holds(t, v, t_from):
     ok = np.concatenate(([False], (np.abs(slope) < 0.05) & (t >= t_from), [False]))
     d = np.flatnonzero(np.diff(ok.astype(int)))
     need = int(round(2.0 / dt))
-    return [float(np.mean(v[b - need:b])) for a, b in zip(d[::2], d[1::2]) if b - a >= need]
+    return [float(np.mean(v[b - need:b])) for a, b in zip(d[::2], d[1::2], strict=True) if b - a >= need]
 
 
 def _readme_runs():
@@ -558,8 +562,10 @@ def test_a_zero_window_over_the_circle_entry_is_named(tmp_path):
 
 def test_options_beyond_the_driven_points_are_named(tmp_path, monkeypatch):
     crit = """\
-- {id: C-GAIN, verifies: [REQ-1], metric: steady_state_gain, signals: [yaw_rate], options: {speed: 130 km/h}, allowance: 3 %}
-- {id: C-US, verifies: [REQ-1], metric: understeer_gradient, signals: [lateral_acceleration], options: {range: [0.4 m/s^2, 1.2 m/s^2]}, allowance: 10 %}
+- {id: C-GAIN, verifies: [REQ-1], metric: steady_state_gain, signals: [yaw_rate], options: {speed: 130 km/h}, \
+allowance: 3 %}
+- {id: C-US, verifies: [REQ-1], metric: understeer_gradient, signals: [lateral_acceleration], \
+options: {range: [0.4 m/s^2, 1.2 m/s^2]}, allowance: 10 %}
 - {id: C-DU, verifies: [REQ-2], metric: understeer_angle_curve, signals: [lateral_acceleration], allowance: 0.05 deg}
 """
     spec = syn.project(tmp_path, criteria=crit, n=2)

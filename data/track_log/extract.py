@@ -124,12 +124,15 @@ def analyse(d: dict[str, np.ndarray]) -> None:
     print(f"samples {len(t)}, t {t[0]:.2f} ... {t[-1]:.2f} s, steps {np.unique(np.round(np.diff(t), 6))} s")
     b, info, s, psi = laps(d)
     print(f"distance {s[-1]:.0f} m, heading change {psi[-1] / (2 * np.pi):+.3f} turns (negative: clockwise)")
-    print("lap | start s | end s | duration s | distance m | vx min-max m/s | vx mean | match corr | heading turns at end")
+    print("lap | start s | end s | duration s | distance m | vx min-max m/s | vx mean | match corr | "
+          "heading turns at end")
     for k in range(len(b) - 1):
         m = (t >= b[k]) & (t < b[k + 1])
         print(
-            f"{k + 1} | {b[k]:.2f} | {b[k + 1]:.2f} | {b[k + 1] - b[k]:.2f} | {np.interp(b[k + 1], t, s) - np.interp(b[k], t, s):.0f}"
-            f" | {vx[m].min():.1f}-{vx[m].max():.1f} | {vx[m].mean():.1f} | {info[k + 1][0]:.3f} | {info[k + 1][1]:+.4f}"
+            f"{k + 1} | {b[k]:.2f} | {b[k + 1]:.2f} | {b[k + 1] - b[k]:.2f}"
+            f" | {np.interp(b[k + 1], t, s) - np.interp(b[k], t, s):.0f}"
+            f" | {vx[m].min():.1f}-{vx[m].max():.1f} | {vx[m].mean():.1f}"
+            f" | {info[k + 1][0]:.3f} | {info[k + 1][1]:+.4f}"
         )
     m = t >= b[-1]
     print(
@@ -156,14 +159,17 @@ def analyse(d: dict[str, np.ndarray]) -> None:
         q, above, df = power_quantiles(x)
         print(
             f"power of {name}: 50/90/95/99 % below {q[0]:.3f}/{q[1]:.3f}/{q[2]:.3f}/{q[3]:.3f} Hz; "
-            f"above 0.5/1/2 Hz: {above[0.5] * 100:.2f}/{above[1.0] * 100:.2f}/{above[2.0] * 100:.2f} % (resolution {df:.4f} Hz)"
+            f"above 0.5/1/2 Hz: {above[0.5] * 100:.2f}/{above[1.0] * 100:.2f}/{above[2.0] * 100:.2f} % "
+            f"(resolution {df:.4f} Hz)"
         )
     for k in range(len(b) - 1):
         m = (t >= b[k]) & (t < b[k + 1])
         q, _, _ = power_quantiles(delta_clean[m], nperseg=4096)
-        print(f"  lap {k + 1} (spikes removed, 4096-sample segments): 90 % of delta's power below {q[1]:.3f} Hz, 99 % below {q[3]:.3f} Hz")
+        print(f"  lap {k + 1} (spikes removed, 4096-sample segments): 90 % of delta's power below {q[1]:.3f} Hz, "
+              f"99 % below {q[3]:.3f} Hz")
     ay_vr = d["vx"] * d["yawRate"]
-    print(f"ayCG vs vx*yawRate: correlation {np.corrcoef(d['ayCG'], ay_vr)[0, 1]:.3f}, slope {np.polyfit(ay_vr, d['ayCG'], 1)[0]:.3f}")
+    print(f"ayCG vs vx*yawRate: correlation {np.corrcoef(d['ayCG'], ay_vr)[0, 1]:.3f}, "
+          f"slope {np.polyfit(ay_vr, d['ayCG'], 1)[0]:.3f}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -174,7 +180,8 @@ def main(argv: list[str] | None = None) -> int:
     if not a.analyse_only:
         raw = a.original.read_bytes()
         sha = hashlib.sha256(raw).hexdigest()
-        print(f"original {a.original}: {len(raw)} bytes, sha256 {sha}" + ("" if sha == ORIGINAL_SHA256 else "  (NOT the recorded file)"))
+        print(f"original {a.original}: {len(raw)} bytes, sha256 {sha}"
+              + ("" if sha == ORIGINAL_SHA256 else "  (NOT the recorded file)"))
         text = gzip.decompress(raw).decode("ascii")
         sel = select_columns(text).encode("ascii")
         write_gzip(OUT, sel)

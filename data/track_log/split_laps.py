@@ -28,7 +28,7 @@ def main(out: Path | None = None) -> list[Path]:
     for k, (start, end) in enumerate(LAPS, 1):
         # compare in hundredths of a second: the times are exact multiples of 0.01 s
         a, b = round(start * 100), round(end * 100)
-        rows = [line for t, line in zip(times, lines) if a <= round(t * 100) < b]
+        rows = [line for t, line in zip(times, lines, strict=True) if a <= round(t * 100) < b]
         path = out / f"lap{k}.csv"
         path.write_text(header + "".join(rows), newline="")
         paths.append(path)

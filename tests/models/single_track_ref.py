@@ -89,7 +89,7 @@ def ivp_reference(t, swa, vx, p: dict[str, float], rtol: float = 1e-10) -> dict[
     sol = solve_ivp(rhs, (t[0], t[-1]), [0.0, 0.0], t_eval=t, rtol=rtol, atol=1e-12, method="DOP853",
                     max_step=float(np.min(np.diff(t))))
     beta, r = sol.y
-    ay = np.array([derivatives(s, v, b, rr, p)[2] for s, v, b, rr in zip(swa, vx, beta, r)])
+    ay = np.array([derivatives(s, v, b, rr, p)[2] for s, v, b, rr in zip(swa, vx, beta, r, strict=True)])
     return {"r": r, "ay": ay, "beta": beta}
 
 

@@ -68,7 +68,7 @@ class SteadyHold(ManeuverPlugin):
         t = runs[0].t[:n] - runs[0].t[0]
         u_avg = np.mean([r.signals[STEERING][:n] for r in runs], axis=0)
         avg = {(src, s): np.mean([(r.signals if src == "experiment" else sim)[s][:n]
-                                  for r, sim in zip(runs, sims)], axis=0)
+                                  for r, sim in zip(runs, sims, strict=True)], axis=0)
                for src in ("experiment", "simulation") for s in signals}
         per_run = [{src: {s: {} for s in signals} for src in ("experiment", "simulation")} for _ in runs]
         average = {src: {s: {} for s in signals} for src in ("experiment", "simulation")}
@@ -76,7 +76,7 @@ class SteadyHold(ManeuverPlugin):
         for c in maneuver.criteria:
             for s in c.signals:
                 values = {"runs": {"experiment": [], "simulation": []}, "average": {}}
-                for i, (run, sim) in enumerate(zip(runs, sims)):
+                for i, (run, sim) in enumerate(zip(runs, sims, strict=True)):
                     for src, y in (("experiment", run.signals[s]), ("simulation", sim[s])):
                         v = hold_gain(run.t - run.t[0], run.signals[STEERING], y, hold)
                         values["runs"][src].append(v)
