@@ -32,16 +32,42 @@ def test_one_version_for_the_package_the_command_and_the_results(capsys, tmp_pat
     assert doc["vdspec_version"] == doc["provenance"]["vdspec_version"] == vdspec.__version__
 
 
+def _tool(name: str) -> str:
+    path = shutil.which(name, path=str(Path(sys.executable).parent))
+    assert path, f"{name} is in the test extras"
+    return path
+
+
+def test_ci_runs_the_static_checks_before_the_tests():
+    ci = (ROOT / ".ci" / "run").read_text().splitlines()
+    assert ci.index("bash scripts/lint.sh") < ci.index("bash scripts/test.sh")
+    lint = (ROOT / "scripts" / "lint.sh").read_text()
+    assert ".venv/bin/ruff check ." in lint and ".venv/bin/mypy" in lint and "set -euo pipefail" in lint
+    hooks = (ROOT / ".pre-commit-config.yaml").read_text()
+    assert ".venv/bin/ruff check" in hooks and ".venv/bin/mypy" in hooks
+
+
 def test_the_linter_ci_runs_fails_on_a_lint_error(tmp_path):
-    """.ci/run runs `ruff check .` with pyproject.toml's rules: an unused import fails it."""
-    ruff = shutil.which("ruff", path=str(Path(sys.executable).parent))
-    assert ruff, "ruff is in the test extras"
-    assert "ruff check ." in (ROOT / ".ci" / "run").read_text()
+    """scripts/lint.sh runs `ruff check .` with pyproject.toml's rules: an unused import fails it,
+    and so does a zip() that does not say whether its lengths must agree (B905)."""
+    ruff = _tool("ruff")
     bad = tmp_path / "bad.py"
-    bad.write_text("import os\n\n\ndef f():\n    return 1\n")
+    bad.write_text("import os\n\n\ndef f(a, b):\n    return list(zip(a, b))\n")
     proc = subprocess.run([ruff, "check", "--config", str(ROOT / "pyproject.toml"), str(bad)],
                           capture_output=True, text=True)
-    assert proc.returncode == 1 and "F401" in proc.stdout
+    assert proc.returncode == 1 and "F401" in proc.stdout and "B905" in proc.stdout
     clean = subprocess.run([ruff, "check", "--config", str(ROOT / "pyproject.toml"), str(ROOT / "vdspec")],
                            capture_output=True, text=True)
     assert clean.returncode == 0, clean.stdout
+
+
+def test_the_type_checker_ci_runs_fails_on_a_type_error(tmp_path):
+    """scripts/lint.sh runs mypy with pyproject.toml's settings (check_untyped_defs among them):
+    a None reaching an attribute access in an unannotated function body fails it. (That the
+    package itself is clean is what scripts/lint.sh checks, before the tests.)"""
+    mypy = _tool("mypy")
+    bad = tmp_path / "bad.py"
+    bad.write_text("import re\n\n\ndef first_word(text):\n    return re.match(r'\\w+', text).group(0)\n")
+    proc = subprocess.run([mypy, "--config-file", str(ROOT / "pyproject.toml"), "--cache-dir",
+                           str(tmp_path / "cache"), str(bad)], capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 1 and "[union-attr]" in proc.stdout, proc.stdout

@@ -4,8 +4,9 @@ Every entry carries the classification of table 3.1 of the seed (input type, ana
 application, response type, who can perform it), the standard it comes from, the signals it
 needs, the metrics it offers and the defaults of its analysis. An entry is *implemented* when a
 maneuver plug-in for its type is installed (``vdspec.plugins``), *planned* otherwise (listed so
-users find the name); a plug-in may bring an entry of its own (``ManeuverPlugin.catalog_file``). Quantities in the catalog carry units like the spec does; ``CatalogEntry.defaults``
-holds them converted to SI, ``defaults_text`` as written (the spec loader uses the written form
+users find the name); a plug-in may bring an entry of its own (``ManeuverPlugin.catalog_file``).
+Quantities in the catalog carry units like the spec does; ``CatalogEntry.defaults`` holds them
+converted to SI, ``defaults_text`` as written (the spec loader uses the written form
 to know the dimension of an override).
 
 ``load_catalog()`` finds the folder at ``vdspec/_catalog`` (installed wheel, see

@@ -153,13 +153,13 @@ def average_of_metrics(exp_values, sim_values, allowance: Allowance | None, metr
     paired = np.isfinite(exp_all)
     sim = sim_all[paired & np.isfinite(sim_all)]
     missing = int(np.sum(paired & ~np.isfinite(sim_all)))
-    sim_doc = {"value": float(np.mean(sim)) if sim.size else None, "n": int(sim.size)}
-    errors = _errors(sim_doc["value"], ci.mean) if sim.size else None
-    if missing:
+    sim_mean = float(np.mean(sim)) if sim.size else None
+    sim_doc = {"value": sim_mean, "n": int(sim.size)}
+    errors = _errors(sim_mean, ci.mean) if sim_mean is not None else None
+    if missing or sim_mean is None:  # no simulated value at all means missing >= 2 (exp.size >= 2)
         return Comparison(experiment, _allowance_doc(allowance, max(widths), widths), bounds, sim_doc, errors, FAIL,
                           f"the simulation has no {metric} in {missing} of the {exp.size} runs whose "
                           f"experiment has one{note}")
-    sim_mean = sim_doc["value"]
     ok = lower <= sim_mean <= upper
     return Comparison(experiment, _allowance_doc(allowance, max(widths), widths), bounds, sim_doc, errors,
                       PASS if ok else FAIL, (_outside_message(sim_mean, lower, upper, display) + note).strip())

@@ -22,8 +22,9 @@ def write_atomic(path: str | os.PathLike, text: str, what: str) -> Path:
     """
     target = Path(path)
     if target.is_dir():
+        example = target / ("report.html" if "HTML" in what else "results.json")
         raise OutputError(f"cannot write the {what} to {target}: it is a folder",
-                          hint=f"give a file name, e.g. {target / ('report.html' if 'HTML' in what else 'results.json')}")
+                          hint=f"give a file name, e.g. {example}")
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")

@@ -48,9 +48,9 @@ class Example:
     """What ``vdspec init --maneuver TYPE`` writes for a type (``ManeuverPlugin.example``).
 
     ``inputs(rng, run)`` gives synthetic run number ``run``'s (0, 1, ...) time grid (s),
-    steering-wheel angle (rad) and speed (m/s), drawn with ``rng`` (numpy Generator); ``criteria`` is the YAML list of the
-    document's criteria, verifying the ``requirements`` (id, title); ``analysis`` an optional
-    flow mapping of settings."""
+    steering-wheel angle (rad) and speed (m/s), drawn with ``rng`` (numpy Generator);
+    ``criteria`` is the YAML list of the document's criteria, verifying the ``requirements``
+    (id, title); ``analysis`` an optional flow mapping of settings."""
 
     title: str
     inputs: Callable[[Any, int], tuple[Any, Any, Any]]

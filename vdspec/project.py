@@ -94,7 +94,8 @@ def _runs(example, folder: Path, seed: int) -> list[str]:
 
 
 def _spec(maneuver_type: str, example, entry, data: str) -> str:
-    reqs = "\n".join(f"  - id: {rid}\n    title: {title}\n    derived_from: [RE-1]" for rid, title in example.requirements)
+    reqs = "\n".join(f"  - id: {rid}\n    title: {title}\n    derived_from: [RE-1]"
+                     for rid, title in example.requirements)
     analysis = (f"    analysis: {example.analysis}     # REPLACE: your vehicle's data and test settings "
                 "(docs/maneuvers.md)\n" if example.analysis else "")
     criteria = textwrap.indent(textwrap.dedent(example.criteria).strip("\n"), "      ")
@@ -139,14 +140,14 @@ def init_project(folder: str | Path, maneuver_type: str, seed: int = 2026) -> li
     import yaml
 
     from vdspec.catalog import catalog_entry, implemented_types, load_catalog
-    from vdspec.plugins import plugin_for
+    from vdspec.plugins import plugin_for, require
 
     catalog = load_catalog()
     entry = catalog_entry(maneuver_type)  # SpecError naming the known types
     plugin = plugin_for(maneuver_type)
     example = plugin.example() if plugin is not None else None
     if example is None:
-        have = [t for t in implemented_types(catalog) if plugin_for(t).example() is not None]
+        have = [t for t in implemented_types(catalog) if require(t).example() is not None]
         raise VdspecError(f"maneuver type {maneuver_type!r} has no example project"
                           + ("" if plugin is not None else " (it is planned: no plug-in implements it)"),
                           hint=f"types with one: {', '.join(have)}")

@@ -13,7 +13,9 @@ with its location, never a traceback.
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -21,6 +23,24 @@ from vdspec.criteria import VERDICT_MEANING
 from vdspec.errors import VdspecError
 from vdspec.plugins import part_title, plugin_for
 from vdspec.spec.model import node_id
+
+
+@dataclass
+class _Session:
+    """vdspec's state of one pytest session (kept in ``config.stash``)."""
+
+    specs: dict[Path, Path] = field(default_factory=dict)  # resolved -> as given
+    files: list[Any] = field(default_factory=list)  # the SpecFile (or _Detached) of each document
+    shared: dict | None = None  # on an xdist worker: the controller's results documents
+    shared_path: str | None = None  # on the controller: the file they are passed in
+    output_error: VdspecError | None = None  # --vd-json / --vd-report could not be written
+
+
+_SESSION = pytest.StashKey[_Session]()
+
+
+def _state(config) -> _Session:
+    return config.stash.setdefault(_SESSION, _Session())
 
 
 def pytest_addoption(parser):
@@ -76,8 +96,9 @@ def pytest_configure(config):
         path = Path(arg.split("::")[0])
         if path.suffix in (".yaml", ".yml") and path.is_file() and _is_spec(path) and path not in specs:
             specs.append(path)
-    config._vdspec_specs = {p.resolve(): p for p in specs}
-    config._vdspec_files = []
+    state = _state(config)
+    state.specs = {p.resolve(): p for p in specs}
+    state.files = []
     if specs:
         from _pytest.config import Config
 
@@ -101,8 +122,7 @@ def _is_spec(path: Path) -> bool:
 
 
 def pytest_collect_file(file_path: Path, parent):
-    specs = getattr(parent.config, "_vdspec_specs", {})
-    if file_path.resolve() in specs:
+    if file_path.resolve() in _state(parent.config).specs:
         return SpecFile.from_parent(parent, path=file_path)
     return None
 
@@ -124,7 +144,7 @@ class SpecFile(pytest.File):
         from vdspec.spec import load_spec
 
         self.spec = load_spec(self.path)
-        self.config._vdspec_files.append(self)
+        _state(self.config).files.append(self)
         for m in self.spec.maneuvers:
             yield ManeuverNode.from_parent(self, name=m.id, maneuver=m)
         gaps = [w for w in self.spec.warnings if getattr(w, "code", None) == "not-covered"]
@@ -199,8 +219,9 @@ class CoverageNode(pytest.Collector):
         self.gaps = gaps
 
     def collect(self):
-        verified = {rid for c in self.parent.spec.criteria() for rid in c.verifies}
-        for r in self.parent.spec.requirements:
+        spec = _spec_file(self).spec
+        verified = {rid for c in spec.criteria() for rid in c.verifies}
+        for r in spec.requirements:
             if r.waived is None and r.id not in verified:
                 problem = next((g for g in self.gaps if r.id in g.message), self.gaps[0])
                 yield CoverageItem.from_parent(self, name=r.id, problem=problem)
@@ -239,13 +260,21 @@ class CheckFailed(Exception):
         self.check = check
 
 
+def _spec_file(node) -> SpecFile:
+    """The requirements document a vdspec node was collected from."""
+    spec_file = node.getparent(SpecFile)
+    if spec_file is None:
+        raise RuntimeError(f"{node.nodeid} is not inside a vdspec document")  # not a user error
+    return spec_file
+
+
 class CheckItem(pytest.Item):
     def __init__(self, *, criterion, signal, comparison, part=None, **kw):
         super().__init__(**kw)
         self.criterion = criterion
         self.signal = signal
         self.comparison = comparison
-        self.spec_file: SpecFile = self.getparent(SpecFile)
+        self.spec_file = _spec_file(self)
         self.node = node_id(criterion, signal, comparison, part)
         self.user_properties.append(("requirements", ",".join(criterion.verifies)))
         for rid in criterion.verifies:
@@ -323,7 +352,8 @@ def format_check(check: dict, doc: dict) -> str:
                 ("Excluded window", "none" if e.get("exclude") is None
                  else f"{_fmt(e['exclude'][0])} … {_fmt(e['exclude'][1])} s"),
                 ("Judged samples", _fmt(e.get("samples"))),
-                ("Samples outside the EDZ", f"{_fmt(e.get('outside'))} ({100 * (e.get('fraction_outside') or 0):.1f} %)"),
+                ("Samples outside the EDZ",
+                 f"{_fmt(e.get('outside'))} ({100 * (e.get('fraction_outside') or 0):.1f} %)"),
                 ("First exit", f"{_fmt(e.get('first_exit'))} s"),
                 ("Largest excess", _fmt(e.get("max_excess"), scale)),
                 ("RMS error", _fmt((check.get("error") or {}).get("absolute"), scale))]
@@ -398,7 +428,7 @@ class _Detached:
         self.config = config
         self.path = path
         self.spec = load_spec(path)
-        self._doc = None
+        self._doc: dict | None = None
 
     def results(self) -> dict:
         if self._doc is None:
@@ -424,19 +454,20 @@ def _controller_results(config, path: Path) -> dict | None:
     shared = getattr(config, "workerinput", {}).get("vdspec_results")
     if not shared:
         return None
-    cache = getattr(config, "_vdspec_shared", None)
-    if cache is None:
+    state = _state(config)
+    if state.shared is None:
         import json
 
         with open(shared, encoding="utf-8") as f:
-            cache = config._vdspec_shared = json.load(f)
-    return cache.get(str(Path(path).resolve()))
+            state.shared = json.load(f)
+    return state.shared.get(str(Path(path).resolve()))
 
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_sessionstart(session):
     config = session.config
-    if not _is_controller(config) or not getattr(config, "_vdspec_specs", None):
+    state = _state(config)
+    if not _is_controller(config) or not state.specs:
         return
     if config.getoption("collectonly"):
         return  # nothing runs: nothing to simulate
@@ -444,29 +475,29 @@ def pytest_sessionstart(session):
     import tempfile
 
     files, docs = [], {}
-    for resolved, given in config._vdspec_specs.items():
+    for resolved, given in state.specs.items():
         try:
             detached = _Detached(config, given)
             docs[str(resolved)] = detached.results()
         except VdspecError:
             continue  # the workers report it at collection
         files.append(detached)
-    config._vdspec_files = files
+    state.files = files
     fd, name = tempfile.mkstemp(prefix="vdspec-results-", suffix=".json")
     with open(fd, "w", encoding="utf-8") as f:
         json.dump(docs, f)
-    config._vdspec_shared_path = name
+    state.shared_path = name
 
 
 @pytest.hookimpl(optionalhook=True)
 def pytest_configure_node(node):
-    path = getattr(node.config, "_vdspec_shared_path", None)
+    path = _state(node.config).shared_path
     if path:
         node.workerinput["vdspec_results"] = path
 
 
 def pytest_unconfigure(config):
-    path = getattr(config, "_vdspec_shared_path", None)
+    path = _state(config).shared_path
     if path:
         Path(path).unlink(missing_ok=True)
 
@@ -475,11 +506,12 @@ def pytest_sessionfinish(session, exitstatus):
     config = session.config
     if hasattr(config, "workerinput"):
         return  # xdist worker: the controller writes the files
-    files = getattr(config, "_vdspec_files", [])
+    state = _state(config)
+    files = state.files
     wanted = config.getoption("vd_json") or config.getoption("vd_report")
     try:
         if wanted and not files and config.pluginmanager.hasplugin("dsession"):
-            files = config._vdspec_files = [_Detached(config, p) for p in config._vdspec_specs.values()]
+            files = state.files = [_Detached(config, p) for p in state.specs.values()]
         for f, path in _targets(config.getoption("vd_json"), files, ".json"):
             from vdspec.results import write_json
 
@@ -489,17 +521,18 @@ def pytest_sessionfinish(session, exitstatus):
 
             write_html(f.results(), path)
     except VdspecError as exc:
-        config._vdspec_output_error = exc
+        state.output_error = exc
         session.exitstatus = pytest.ExitCode.USAGE_ERROR
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
-    error = getattr(config, "_vdspec_output_error", None)
+    state = _state(config)
+    error = state.output_error
     if error is not None:
         terminalreporter.section("vdspec: output not written", red=True)
         terminalreporter.write_line(str(error))
         return
-    files = [f for f in getattr(config, "_vdspec_files", []) if f._doc is not None]
+    files = [f for f in state.files if f._doc is not None]
     for f in files:
         doc = f._doc
         terminalreporter.section(f"vdspec: {doc['project']['name']} ({f.path.name})")
@@ -509,6 +542,6 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
         terminalreporter.write_line(f"all {s['checks']} checks of the document: {s['passed']} not invalid, "
                                     f"{s['failed']} invalid, {s['errors']} not evaluated")
     for opt, label in (("vd_json", "results JSON"), ("vd_report", "report")):
-        for _, path in _targets(config.getoption(opt), getattr(config, "_vdspec_files", []),
+        for _, path in _targets(config.getoption(opt), state.files,
                                 ".json" if opt == "vd_json" else ".html"):
             terminalreporter.write_line(f"vdspec {label}: {path}")

@@ -26,6 +26,7 @@ from __future__ import annotations
 import difflib
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -70,7 +71,7 @@ def format_dimension(dim: Dimension) -> str:
 def _compose(names: tuple[str, ...], dim: Dimension) -> str:
     """Write a dimension with one name per base: numerator, then '/' and the denominator."""
     num, den = [], []
-    for name, exp in zip(names, dim):
+    for name, exp in zip(names, dim, strict=True):
         if exp > 0:
             num.append(name if exp == 1 else f"{name}^{exp}")
         elif exp < 0:
@@ -98,6 +99,12 @@ _EXAMPLES: dict[Dimension, tuple[str, ...]] = {
 _SI_NAMES = ("rad", "m", "s")
 
 
+def as_dimension(dim: Sequence[int]) -> Dimension:
+    """A dimension given as any sequence of three exponents (a list read from JSON) as the tuple."""
+    angle, length, time = dim
+    return int(angle), int(length), int(time)
+
+
 def si_unit_text(dim: Dimension) -> str:
     """The SI unit of a dimension as text: ``(0, 1, -2)`` -> ``'m/s^2'``."""
     if tuple(dim) == DIMENSIONLESS:
@@ -107,7 +114,7 @@ def si_unit_text(dim: Dimension) -> str:
 
 def dimension_examples(dim: Dimension) -> tuple[str, ...]:
     """A few units of a dimension for messages, most common first."""
-    return _EXAMPLES.get(tuple(dim), (si_unit_text(dim),))
+    return _EXAMPLES.get(as_dimension(dim), (si_unit_text(dim),))
 
 
 def describe_expected(dim: Dimension) -> str:
@@ -255,8 +262,9 @@ class _Parser:
         if not self.tokens:
             raise UnitSyntaxError("the unit is empty")
         scale, offset, dim = self.expr()
-        if self.peek() is not None:
-            raise UnitSyntaxError(f"unexpected {self.peek()[1]!r}")
+        extra = self.peek()
+        if extra is not None:
+            raise UnitSyntaxError(f"unexpected {extra[1]!r}")
         return scale, offset, dim
 
     def expr(self) -> tuple[float, float, Dimension]:
@@ -445,7 +453,7 @@ def _example_quantity(dim: Dimension) -> str:
         FREQUENCY: "1 Hz",
         LENGTH: "1.5 m",
     }
-    return examples.get(tuple(dim), f"1 {dimension_examples(dim)[0]}")
+    return examples.get(as_dimension(dim), f"1 {dimension_examples(dim)[0]}")
 
 
 def parse_quantity(
@@ -460,7 +468,7 @@ def parse_quantity(
     ``expected`` is dimensionless (or None = any dimension allowed, bare number dimensionless).
     Raises ``SpecError`` with the key path, what was expected and a corrected example.
     """
-    exp_dim = tuple(expected) if expected is not None else None
+    exp_dim = as_dimension(expected) if expected is not None else None
     if isinstance(text, bool) or text is None:
         want = _example_quantity(exp_dim or DIMENSIONLESS)
         raise _problem(
@@ -486,7 +494,8 @@ def parse_quantity(
             key_path,
             loc,
             f"expected a quantity such as '{want}', got "
-            f"{'a list' if isinstance(text, list) else 'a mapping' if isinstance(text, dict) else 'a ' + type(text).__name__}",
+            + ("a list" if isinstance(text, list) else "a mapping" if isinstance(text, dict)
+               else "a " + type(text).__name__),
             f"e.g. {want}",
         )
     m = _QUANTITY.match(text)

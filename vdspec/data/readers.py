@@ -410,7 +410,7 @@ def _flatten_struct(prefix: str, obj: Any, out: dict[str, Any]) -> None:
     import scipy.io.matlab as sm
 
     if isinstance(obj, sm.mat_struct):
-        for field in obj._fieldnames:
+        for field in obj._fieldnames:  # type: ignore[attr-defined]  # public, but not in scipy-stubs
             _flatten_struct(f"{prefix}.{field}", getattr(obj, field), out)
     else:
         out[prefix] = obj

@@ -257,11 +257,11 @@ def load_runs(maneuver: Maneuver, sample_time: float, max_workers: int = 1,
         return run
 
     if workers == 1:
-        return [named(load_run(p, maneuver.channels, sample_time), n) for p, n in zip(paths, names)]
+        return [named(load_run(p, maneuver.channels, sample_time), n) for p, n in zip(paths, names, strict=True)]
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="vdspec-load")
     try:
         futures = [pool.submit(load_run, p, maneuver.channels, sample_time) for p in paths]
-        return [named(f.result(), n) for f, n in zip(futures, names)]
+        return [named(f.result(), n) for f, n in zip(futures, names, strict=True)]
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
@@ -291,6 +291,6 @@ def run_names(paths: Sequence[Path]) -> list[str]:
         candidates = [r.with_suffix("").as_posix() for r in rel]
         if len(set(candidates)) < len(candidates):
             candidates = [r.as_posix() for r in rel]
-        for i, name in zip(group, candidates):
+        for i, name in zip(group, candidates, strict=True):
             names[i] = name
     return names

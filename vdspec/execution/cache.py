@@ -137,12 +137,13 @@ def _decode(data: bytes) -> dict[str, np.ndarray] | None:
         return None
     payload = data[end + 1:]
     try:
-        if len(payload) != 8 * sum(samples) or _digest(names, samples, payload) != digest:
+        if (len(names) != len(samples) or len(payload) != 8 * sum(samples)
+                or _digest(names, samples, payload) != digest):
             return None
     except TypeError:
         return None
     out, offset = {}, 0
-    for name, n in zip(names, samples):
+    for name, n in zip(names, samples, strict=True):
         out[name] = np.frombuffer(payload, dtype="<f8", count=n, offset=offset).astype(np.float64)
         offset += 8 * n
     return out

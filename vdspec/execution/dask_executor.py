@@ -21,16 +21,20 @@ import threading
 from concurrent.futures import Future
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from vdspec.execution.tasks import Fault, SimTask
+
+if TYPE_CHECKING:
+    from vdspec.execution.sandbox import Sandbox
 
 __all__ = ["DaskExecutor", "run_on_worker"]
 
 CHUNK = 25       # most runs per Dask task
 
 
-_SANDBOXES: dict[int, object] = {}   # thread id -> the sandbox of that Dask worker thread
-_LOAD_FAILURES: dict = {}            # shared by this process's sandboxes (Sandbox.load_failures)
+_SANDBOXES: dict[int, Sandbox] = {}  # thread id -> the sandbox of that Dask worker thread
+_LOAD_FAILURES: dict[str, Fault] = {}  # shared by this process's sandboxes (Sandbox.load_failures)
 _SANDBOX_LOCK = threading.Lock()
 
 
@@ -183,7 +187,7 @@ class DaskExecutor:
                 outcomes = [Fault(f"{t.model.who}: the Dask worker running the simulation failed: "
                                   f"{type(exc).__name__}: {exc}", location=t.model.spec.loc)
                             for t in tasks]
-            for (_, future), outcome in zip(batch, outcomes):
+            for (_, future), outcome in zip(batch, outcomes, strict=True):
                 if not future.done():
                     future.set_result(outcome)
             self._flush()  # a worker is free: the runs that waited go now

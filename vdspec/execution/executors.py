@@ -133,7 +133,7 @@ class ProcessExecutor:
                 timeout = None
                 if busy:  # woken at the nearest deadline, and at least once a minute
                     timeout = min(60.0, max(0.0, min(s.deadline for s in busy) - time.monotonic()))
-                ready = wait([self._wake_r, *(s.conn for s in busy)], timeout)
+                ready = wait([self._wake_r, *(s.pipe for s in busy)], timeout)
                 if self._wake_r in ready:
                     try:
                         while self._wake_r.recv(4096):
@@ -142,7 +142,7 @@ class ProcessExecutor:
                         pass
                 now = time.monotonic()
                 for s in busy:
-                    if s.conn in ready:
+                    if s.pipe in ready:
                         done, outcome = s.receive()
                         if done:
                             self._running.pop(s).set_result(outcome)
@@ -157,7 +157,7 @@ class ProcessExecutor:
 
     def _take(self) -> list[tuple[Sandbox, SimTask, Future]]:
         """Queued tasks for the idle sandboxes (a cancelled one is skipped, not an idle round)."""
-        out = []
+        out: list[tuple[Sandbox, SimTask, Future]] = []
         for sandbox in self._sandboxes:
             while self._queue and not sandbox.busy and not any(s is sandbox for s, _, _ in out):
                 task, future = self._queue.popleft()

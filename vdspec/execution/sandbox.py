@@ -153,6 +153,20 @@ class Sandbox:
 
     # -- one task --------------------------------------------------------------------------------
 
+    @property
+    def pipe(self) -> Connection:
+        """The connection to the started worker."""
+        if self.conn is None:
+            raise RuntimeError("no worker is started")  # a vdspec bug: start() spawns one
+        return self.conn
+
+    @property
+    def _busy(self) -> SimTask:
+        """The task the worker is running."""
+        if self.task is None:
+            raise RuntimeError("no task is running")  # a vdspec bug: only start() sets one
+        return self.task
+
     def start(self, task: SimTask) -> Fault | None:
         """Send ``task`` to the worker (started if needed); a Fault if it died on the way, or
         if this model's loading already hung or crashed a worker."""
@@ -166,7 +180,7 @@ class Sandbox:
         self.task, self.loading = task, True
         self.deadline = time.monotonic() + task.model.load_timeout
         try:
-            self.conn.send(task)
+            self.pipe.send(task)
         except OSError:
             return self._died()
         return None
@@ -175,19 +189,19 @@ class Sandbox:
         """Read one message of the busy worker: (True, outcome) when the task ended, (False,
         None) for the note that the model is loaded (the run's own time bound starts)."""
         try:
-            message = self.conn.recv()
+            message = self.pipe.recv()
         except (EOFError, OSError):
             return True, self._died()
         if message[0] == "running":
             self.loading = False
-            self.deadline = time.monotonic() + self.task.timeout
+            self.deadline = time.monotonic() + self._busy.timeout
             return False, None
         self.task = None
         return True, message[2]
 
     def expire(self) -> Fault:
         """The busy task overran its bound: stop the worker, return the timeout fault."""
-        task, loading = self.task, self.loading
+        task, loading = self._busy, self.loading
         self.kill()
         self.task = None
         fault = replace(timeout_fault(task, loading), output=self._tail())
@@ -204,13 +218,13 @@ class Sandbox:
             remaining = self.deadline - time.monotonic()
             if remaining <= 0:
                 return self.expire()
-            if self.conn.poll(min(remaining, 60.0)):
+            if self.pipe.poll(min(remaining, 60.0)):
                 done, outcome = self.receive()
                 if done:
                     return outcome
 
     def _died(self) -> Fault:
-        task, loading, proc = self.task, self.loading, self.proc
+        task, loading, proc = self._busy, self.loading, self.proc
         returncode = None
         if proc is not None:
             try:

@@ -208,8 +208,9 @@ class Simulator:
         ref = self.model()
         t = np.ascontiguousarray(t, dtype=float)
         inputs = {k: np.ascontiguousarray(v, dtype=float) for k, v in inputs.items()}
-        key = task_key(self._model_key, t, inputs) if self.cache is not None else None
-        if key is not None:
+        key = None
+        if self.cache is not None:
+            key = task_key(self._model_key, t, inputs)
             outputs = self.cache.get(key, [v.signal for v in ref.spec.outputs], t.size)
             if outputs is not None:
                 self.progress.submitted(cached=True)
@@ -266,7 +267,7 @@ class Simulator:
                     results.append(None)
                     continue
                 p.outputs, p.future = outcome, None
-                if p.key is not None:
+                if p.key is not None and self.cache is not None:  # a key is made only with a cache
                     self.cache.put(p.key, outcome)
             results.append(p.outputs)
         if faults:

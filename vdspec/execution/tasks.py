@@ -12,11 +12,15 @@ import signal
 import threading
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from vdspec.errors import Location, ModelError
 from vdspec.spec.model import ModelSpec
+
+if TYPE_CHECKING:
+    from vdspec.models import ModelRunner
 
 __all__ = ["ModelRef", "SimTask", "Fault", "simulate_task", "load_fault", "timeout_fault",
            "default_timeout", "output_tail", "LOAD_TIMEOUT"]
@@ -137,9 +141,9 @@ class Models:
     """The models loaded in one process, each once (a load failure is kept and returned again)."""
 
     def __init__(self):
-        self._loaded: dict[str, object] = {}
+        self._loaded: dict[str, ModelRunner | Fault] = {}
 
-    def get(self, ref: ModelRef, on_fault=None):
+    def get(self, ref: ModelRef, on_fault=None) -> ModelRunner | Fault:
         """The runner of ``ref`` (loaded on first use) or the Fault of its loading, kept as
         ``on_fault(fault)`` returns it (a worker adds what the import printed)."""
         if ref.digest not in self._loaded:

@@ -17,11 +17,16 @@ folder DIR and exits.
 
 from __future__ import annotations
 
+import io
 import os
 import signal
 import sys
 import threading
 import time
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 def _limit_memory(limit: int) -> None:
@@ -58,10 +63,11 @@ def main(argv: list[str]) -> int:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _watch_parent(ppid, folder)
     _limit_memory(limit)
-    try:
-        sys.stdout.reconfigure(line_buffering=True)
-    except (AttributeError, ValueError):
-        pass
+    if isinstance(sys.stdout, io.TextIOWrapper):
+        try:
+            sys.stdout.reconfigure(line_buffering=True)
+        except ValueError:  # closed or detached
+            pass
 
     from dataclasses import replace
     from multiprocessing.connection import Connection
@@ -94,6 +100,7 @@ def main(argv: list[str]) -> int:
             # a load failure is kept with the output of its one import, for every later run
             runner = models.get(task.model, on_fault=quoted)
             conn.send(("running", task.id))
+            outcome: dict[str, np.ndarray] | Fault
             if isinstance(runner, Fault):
                 outcome = runner
             else:

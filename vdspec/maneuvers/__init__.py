@@ -3,8 +3,19 @@ their pipelines and checks share."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from typing import Any
+
+SOURCES = ("experiment", "simulation")
+
+#: A results part's metric values: source (``SOURCES``) -> signal -> metric key -> value.
+MetricValues = dict[str, dict[str, dict[str, Any]]]
+
+
+def metric_values(signals: Iterable[str]) -> MetricValues:
+    """An empty ``MetricValues`` table for the signals."""
+    signals = tuple(signals)
+    return {src: {s: {} for s in signals} for src in SOURCES}
 
 
 def load_analysed_runs(maneuver, sample_time: float, signals=(), prefetch=None) -> list:

@@ -25,7 +25,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from vdspec.models.python_model import PythonModel
     from vdspec.spec.model import ModelSpec
 
-__all__ = ["ModelRunner", "open_model", "prepare_model", "load_model", "describe", "FmuModel", "PythonModel", "build_fmu"]
+__all__ = ["ModelRunner", "open_model", "prepare_model", "load_model", "describe", "FmuModel", "PythonModel",
+           "build_fmu"]
 
 
 @runtime_checkable

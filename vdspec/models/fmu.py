@@ -33,6 +33,7 @@ from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from fmpy.fmi1 import FMICallException
@@ -270,7 +271,8 @@ def check_model_description(md, spec: ModelSpec, name: str | None = None, *,
             problem(key, f"the FMU {name} has no variable '{var}'; {listing}", location, hint)
             return None
         if v.causality not in causalities:
-            what = "a calculated parameter" if v.causality == "calculatedParameter" else f"{_article(v.causality)} {v.causality}"
+            what = ("a calculated parameter" if v.causality == "calculatedParameter"
+                    else f"{_article(v.causality)} {v.causality}")
             problem(key, f"'{var}' in the FMU {name} is {what}, not {_article(role)} {role}; {listing}", location)
             return None
         return v
@@ -361,8 +363,8 @@ class FmuModel(ModelRunner):
         self.solver = solver
         self.max_step = float(max_step)
         self.rtol = float(rtol)
-        self._fmu = None
-        self._fmu_ref = [None]  # shared with the finalizer
+        self._fmu: Any = None  # an FMPy FMU2Slave/FMU2Model (FMPy ships no type information)
+        self._fmu_ref: list[Any] = [None]  # shared with the finalizer
         self._tmpdir: str | None = None
         self._dirty = False
         self._log: deque[str] = deque(maxlen=20)
@@ -522,7 +524,8 @@ class FmuModel(ModelRunner):
         u = model_inputs(self.spec, t, inputs, who)
         U = np.array([u[v.name] for v in self._in_vars], dtype=float).reshape(len(self._in_vars), t.size)
         grid, index = self._grid(t)
-        if self.interface == "CoSimulation" and not getattr(self._iface, "canHandleVariableCommunicationStepSize", True):
+        if (self.interface == "CoSimulation"
+                and not getattr(self._iface, "canHandleVariableCommunicationStepSize", True)):
             steps = np.diff(grid)
             if np.ptp(steps) > 1e-9 * steps.max():
                 raise ModelError(
@@ -565,11 +568,12 @@ class FmuModel(ModelRunner):
         else:
             Y = np.array([np.interp(t, grid, row) for row in Y]).reshape(len(self._out_vars), t.size)
         result: dict[str, np.ndarray] = {}
-        for mv, v, row in zip(self.spec.outputs, self._out_vars, Y):
+        for mv, v, row in zip(self.spec.outputs, self._out_vars, Y, strict=True):
             bad = first_nonfinite(t, row)
             if bad is not None:
                 raise ModelError(
-                    f"model.outputs.{mv.signal}: the FMU {self.name} returned {bad[1]} for '{v.name}' at t = {bad[0]:.6g} s",
+                    f"model.outputs.{mv.signal}: the FMU {self.name} returned {bad[1]} for '{v.name}' "
+                    f"at t = {bad[0]:.6g} s",
                     location=mv.loc,
                     hint=_NO_STEP_HINT,
                 )
@@ -625,6 +629,7 @@ class FmuModel(ModelRunner):
 
     def _set_parameters(self, fmu) -> None:
         c = fmu.component
+        ctype: Any  # c_double or c_int32: the array type the setter takes
         for items, ctype, setter in (
             (self._par_real, ctypes.c_double, fmu.fmi2SetReal),
             (self._par_int, ctypes.c_int32, fmu.fmi2SetInteger),
@@ -798,7 +803,8 @@ class FmuModel(ModelRunner):
                     except Exception as exc:
                         if solver.failure is not None:
                             raise solver.failure from None
-                        raise _Aborted(f"the CVode solver failed: {solver.error_info[3] if solver.error_info else exc}") from None
+                        reason = solver.error_info[3] if solver.error_info else exc
+                        raise _Aborted(f"the CVode solver failed: {reason}") from None
                     t1 = float(grid[k + 1])
                     apply(t1, U[:, k + 1], None)  # the solver has set the states at t1
                     if step_completed(t1):

@@ -20,6 +20,7 @@ import importlib.util
 import inspect
 import sys
 import traceback
+import types
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -91,7 +92,7 @@ class PythonModel(ModelRunner):
         self.path = Path(spec.path).resolve()
         self.name = name or display_path(spec.path)  # as shown in messages
         self.function_name = spec.function or "simulate"
-        self._module = None
+        self._module: types.ModuleType | None = None
         self.function = self._load()
 
     # ---------------------------------------------------------------------------------------

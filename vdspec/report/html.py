@@ -21,9 +21,9 @@ from __future__ import annotations
 import math
 import os
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict, TypeGuard
 
 import jinja2
 from markupsafe import Markup
@@ -76,14 +76,42 @@ COMPARISON_TITLES = {
 }
 CLASSIFICATION_KEYS = ("input", "domain", "application", "response")
 
+#: an object of the results document (parsed JSON: string keys, heterogeneous values)
+JSONObject = Mapping[str, Any]
+
 
 # --------------------------------------------------------------------------- small helpers
 
 
-def _edz_plot_args(signal: str, unit: str, k: float, t: list, ser: Mapping, ec: Mapping, conf: Any,
-                   runs: list) -> dict:
+class EdzPlotArgs(TypedDict):
+    """The keyword arguments of ``svg.edz_plot`` every EDZ plot of one signal shares."""
+
+    quantity: str
+    display_unit: str
+    display_scale: float
+    t: list[Any]
+    mean: list[Any]
+    lower: list[Any] | None
+    upper: list[Any] | None
+    simulation: list[Any] | None
+    exclude: list[Any] | None
+    allowance_width: Any  # a number or one per sample (JSON)
+    confidence: float | None
+    runs: int | None
+
+
+class _XAxisArgs(TypedDict, total=False):
+    """``svg.edz_plot``'s x-axis naming, when not time (the random steer's EDZ over distance)."""
+
+    x_label: str
+    x_desc: str
+    x_unit: str
+
+
+def _edz_plot_args(signal: str, unit: str, k: float, t: list[Any], ser: JSONObject,
+                   ec: JSONObject, conf: Any, runs: Sequence[Any]) -> EdzPlotArgs:
     """The keyword arguments every EDZ plot of one signal shares (main plot and MVW zooms)."""
-    return dict(
+    return EdzPlotArgs(
         quantity=signal_title(signal), display_unit=unit, display_scale=k, t=t,
         mean=_l(ser.get("experiment_mean")),
         lower=_l(ser.get("experiment_lower")) or None,
@@ -96,9 +124,9 @@ def _edz_plot_args(signal: str, unit: str, k: float, t: list, ser: Mapping, ec: 
     )
 
 
-def _unique_verifies(cols: list[dict]) -> list[dict]:
+def _unique_verifies(cols: Sequence[JSONObject]) -> list[dict[str, Any]]:
     """The requirement links of a table's columns, each once, in order."""
-    out: list[dict] = []
+    out: list[dict[str, Any]] = []
     for col in cols:
         for v in col["verifies"]:
             if v not in out:
@@ -114,7 +142,7 @@ def _widths_text(allow: Mapping, k: float = 1.0) -> str:
     return f"± {fmt_short(allow.get('width'), k)}"
 
 
-def _finite(v: Any) -> bool:
+def _finite(v: Any) -> TypeGuard[float]:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
@@ -186,7 +214,7 @@ def signal_title(name: Any) -> str:
     return SIGNAL_TITLES.get(name) or name.replace("_", " ").capitalize()
 
 
-def rollup(verdicts: Iterable[str]) -> str:
+def rollup(verdicts: Iterable[str | None]) -> str:
     """Worst verdict wins: ERROR > FAIL > PASS. An empty input gives "NOT COVERED"."""
     vs = set(verdicts)
     for v in ("ERROR", "FAIL", "PASS"):
@@ -216,11 +244,12 @@ def _text(value: Any) -> str:
     return fmt_num(value) if value is None or isinstance(value, bool) else str(value)
 
 
-def _d(obj: Any) -> dict:
+def _d(obj: Any) -> JSONObject:
+    """A JSON object of the document, or {} for anything else (missing, null, wrong type)."""
     return obj if isinstance(obj, Mapping) else {}
 
 
-def _l(obj: Any) -> list:
+def _l(obj: Any) -> list[Any]:
     return list(obj) if isinstance(obj, (list, tuple)) else []
 
 
@@ -287,7 +316,7 @@ class _View:
         self.problems: list[str] = []
         self.table_no = 0
         self.figure_no = 0
-        self.checks: dict[str, tuple[dict, dict]] = {}  # node -> (maneuver, check)
+        self.checks: dict[str, tuple[JSONObject, JSONObject]] = {}  # node -> (maneuver, check)
         self.conf = _d(doc.get("project")).get("confidence")
         self._index()
 
@@ -389,7 +418,7 @@ class _View:
 
     # -- header ---------------------------------------------------------------------------
 
-    def _edz_summaries(self, edz: list[Mapping], at) -> list[dict]:
+    def _edz_summaries(self, edz: Sequence[JSONObject], at: Callable[[Any], str]) -> list[dict]:
         """One line per EDZ check of a figure: link, verdict, samples outside, first exit."""
         out = []
         for c in edz:
@@ -520,7 +549,7 @@ class _View:
 
     def trace(self) -> list[dict]:
         """Rows of the nested trace table with rowspans: event -> requirement -> check."""
-        groups: list[tuple[dict | None, list[dict]]] = []
+        groups: list[tuple[JSONObject | None, list[JSONObject]]] = []
         seen: set[str] = set()
         for e in self.events:
             eid = e.get("id")
@@ -531,7 +560,7 @@ class _View:
         if orphans:
             groups.append((None, orphans))
         rows: list[dict] = []
-        for e, rs in groups:
+        for ev, rs in groups:
             ev_rows: list[dict] = []
             for r in rs:
                 rid = _s(r.get("id"))
@@ -563,15 +592,15 @@ class _View:
                     })
             if not ev_rows:
                 ev_rows.append({"req": None, "check": None, "empty": True})
-            ev_cell = (
+            ev_cell: dict[str, Any] = (
                 {
-                    "id": _s(e.get("id")),
-                    "anchor": self.a("re", e.get("id")),
-                    "title": e.get("title"),
-                    "text": e.get("text"),
-                    "status": _verdict(self.event_status(e)),
+                    "id": _s(ev.get("id")),
+                    "anchor": self.a("re", ev.get("id")),
+                    "title": ev.get("title"),
+                    "text": ev.get("text"),
+                    "status": _verdict(self.event_status(ev)),
                 }
-                if e is not None
+                if ev is not None
                 else {"id": None, "anchor": None, "title": "(no real event)", "text":
                       "Requirements not derived from any real event of the document.",
                       "status": _verdict("ERROR")}
@@ -626,7 +655,7 @@ class _View:
             "n_checks": len(checks),
         }
 
-    def _runs(self, runs: list[dict], signals: Mapping, plugin=None) -> dict:
+    def _runs(self, runs: Sequence[JSONObject], signals: Mapping, plugin=None) -> dict:
         if runs and all("span" in r for r in runs):  # frequency response: spans and bands
             band_keys = [s for s in _d(runs[0].get("usable_band"))]
             rows = [{"i": i, "name": r.get("name"), "path": r.get("path"),
@@ -656,7 +685,8 @@ class _View:
             })
         return {"sweep": False, "level_keys": keys, "level_unit": unit, "rows": rows}
 
-    def _run_metrics(self, m: Mapping, runs: list[dict], checks: list[dict], signals: Mapping) -> list[dict]:
+    def _run_metrics(self, m: Mapping, runs: Sequence[JSONObject], checks: Sequence[JSONObject],
+                     signals: Mapping) -> list[dict]:
         """Per-run metric values (experiment / simulation) per output signal, SI -> display."""
         disp: dict[tuple[str, str], tuple[str, float, str]] = {}
         for c in checks:
@@ -678,11 +708,12 @@ class _View:
         avg = _d(m.get("average"))
         out = []
         for s in order:
-            cols = []
+            cols: list[dict[str, Any]] = []
             for name in metrics[s]:
-                unit, k, title = disp.get((s, name), (None, 1.0, name.replace("_", " ").capitalize()))
-                cols.append({"name": name, "title": title, "unit": pretty_unit(unit) if unit is not None else None,
-                             "scale": k})
+                # a metric no check compares: no display unit known, shown in SI
+                col_unit, k, title = disp.get((s, name), (None, 1.0, name.replace("_", " ").capitalize()))
+                cols.append({"name": name, "title": title,
+                             "unit": pretty_unit(col_unit) if col_unit is not None else None, "scale": k})
             rows = []
             for r in runs:
                 mm = _d(r.get("metrics"))
@@ -730,8 +761,8 @@ class _View:
             "verifies": [self.req_link(v) for v in _l(c.get("verifies"))],
         }
 
-    def _metric_tables(self, m: Mapping, checks: list[dict], signals: Mapping, conf: Any) -> list[dict]:
-        groups: dict[tuple[str, str], list[dict]] = {}
+    def _metric_tables(self, m: Mapping, checks: Sequence[JSONObject], signals: Mapping, conf: Any) -> list[dict]:
+        groups: dict[tuple[str, str], list[JSONObject]] = {}
         for c in checks:
             comp = _s(c.get("comparison"))
             if comp in ("edz", "band"):
@@ -761,7 +792,7 @@ class _View:
             })
         return tables
 
-    def _error_checks(self, m: Mapping, checks: list[dict]) -> list[dict]:
+    def _error_checks(self, m: Mapping, checks: Sequence[JSONObject]) -> list[dict]:
         """The checks of a maneuver that could not be analysed: one compact row each."""
         return [{
             "anchor": self.a("check", c.get("node")),
@@ -774,15 +805,15 @@ class _View:
             "message": "" if c.get("message") == m.get("error") else (c.get("message") or ""),
         } for c in checks]
 
-    def _edz_checks(self, checks: list[dict], signal: str) -> list[dict]:
+    def _edz_checks(self, checks: Sequence[JSONObject], signal: str) -> list[JSONObject]:
         return [c for c in checks if c.get("comparison") == "edz" and c.get("signal") == signal]
 
     def _figures(self, m, series, signals, checks, runs, conf) -> list[dict]:
         # series.x: the random steer's EDZ over distance along the lap (m) instead of time
         by_distance = "x" in series and "t" not in series
         t = _l(series.get("x" if by_distance else "t"))
-        axis = {"x_label": "distance along the lap in m", "x_desc": "distance along the lap",
-                "x_unit": "m"} if by_distance else {}
+        axis: _XAxisArgs = {"x_label": "distance along the lap in m", "x_desc": "distance along the lap",
+                            "x_unit": "m"} if by_distance else {}
         at = (lambda v: f"{float(v):.1f} m" if _finite(v) else DASH) if by_distance else fmt_time
         names = [s for s in series if s not in ("t", "x") and isinstance(series.get(s), Mapping)]
         order = self._signal_order(signals, names)
@@ -827,7 +858,7 @@ class _View:
             })
         return figs
 
-    def _bode_figures(self, m: Mapping, checks: list[dict]) -> list[dict]:
+    def _bode_figures(self, m: Mapping, checks: Sequence[JSONObject]) -> list[dict]:
         """Frequency-response maneuvers (results "curves"): per signal a Bode plot of gain and
         phase (log frequency axis, experimental interval, allowance, averaged simulation, declared
         range and validity limits) and the coherence with its threshold."""
@@ -883,11 +914,11 @@ class _View:
                     xlim=(float(f_range[0]), float(f_range[1])) if len(f_range) == 2 else None)
                 summaries = [{"link": self.check_link(_s(c.get("node"))), "verdict": _verdict(c.get("verdict")),
                               "text": _text(c.get("message"))} for c in cs]
+                per = signal_title(_s(_d(m.get("analysis")).get("input") or "steering_wheel_angle")).lower()
                 figs.append({
                     "no": self.figure_no, "anchor": pid + "-fig", "title": title,
                     "svg": Markup(svg.render(plot)),
-                    "caption": (f"{quantity.capitalize()} of {signal_title(s)} per "
-                                f"{signal_title(_s(_d(m.get('analysis')).get('input') or 'steering_wheel_angle')).lower()}"
+                    "caption": (f"{quantity.capitalize()} of {signal_title(s)} per {per}"
                                 + (" (deg)" if quantity == "phase" else "")
                                 + f"; declared range {fmt_num(f_range[0])}–{fmt_num(f_range[1])} Hz"
                                 + (f", validity limit {fmt_num(limit)} Hz" if _finite(limit) else "")
@@ -905,8 +936,8 @@ class _View:
                     desc="Minimum over runs of the coherence of steering-wheel angle and output, with the threshold",
                     x_label="frequency in Hz (log)", y_label="coherence",
                     lines=[svg.Line("minimum coherence", _l(coh.get("min"))),
-                           svg.Line(f"threshold {threshold:g}" if _finite(threshold) else "threshold", [threshold] * len(fc),
-                                    color=svg.OKABE_ITO["vermillion"], dash="6 4")],
+                           svg.Line(f"threshold {threshold:g}" if _finite(threshold) else "threshold",
+                                    [threshold] * len(fc), color=svg.OKABE_ITO["vermillion"], dash="6 4")],
                     vlines=[v for v in f_range if _finite(v)], ylim=(0.0, 1.0), xlog=True)
                 figs.append({
                     "no": self.figure_no, "anchor": pid + "-fig", "title": title,
@@ -1111,7 +1142,7 @@ def render_html(doc: Mapping) -> str:
     return _env().get_template("report.html.j2").render(context)
 
 
-def _plugin_css(maneuvers: list[dict]) -> list[str]:
+def _plugin_css(maneuvers: Sequence[JSONObject]) -> list[str]:
     """The style sheets of the maneuver plug-ins whose sections the report has, once each."""
     out: list[str] = []
     for m in maneuvers:
@@ -1233,7 +1264,7 @@ def validate_results(doc: Any) -> list[str]:
         for ws, ser, extra in parts:
             xk = "x" if "x" in ser and "t" not in ser else "t"  # x: distance in m (random steer)
             t = ser.get(xk)
-            if ser and typ(t, list, f"{ws}.{xk}"):
+            if ser and typ(t, list, f"{ws}.{xk}") and isinstance(t, list):  # isinstance narrows t
                 for s, sv in ser.items():
                     if s == xk:
                         continue

@@ -15,9 +15,10 @@ element that carries meaning is also distinguished by line style or shape, not b
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from html import escape
+from typing import Any, TypeGuard
 
 Number = float | int | None
 
@@ -101,8 +102,8 @@ class Points:
     """Markers at (x, y) data coordinates."""
 
     label: str
-    x: Sequence[float]
-    y: Sequence[float]
+    x: Sequence[Number]  # None (or non-finite) values are not drawn
+    y: Sequence[Number]
     color: str = OKABE_ITO["reddish_purple"]
     shape: str = "circle"  # "circle" | "diamond"
     size: float = 3.0
@@ -137,7 +138,7 @@ class Plot:
 # --------------------------------------------------------------------------- numbers
 
 
-def _finite(v: Number) -> bool:
+def _finite(v: object) -> TypeGuard[float]:
     return v is not None and isinstance(v, (int, float)) and math.isfinite(v)
 
 
@@ -230,9 +231,9 @@ def _segments(xs: Sequence[Number], ys: Sequence[Number]) -> list[list[tuple[flo
     """Split (x, y) pairs into runs of consecutive finite samples."""
     out: list[list[tuple[float, float]]] = []
     cur: list[tuple[float, float]] = []
-    for x, y in zip(xs, ys):
+    for x, y in zip(xs, ys, strict=False):  # a layer may be shorter than x (e.g. [] when missing)
         if _finite(x) and _finite(y):
-            cur.append((float(x), float(y)))  # type: ignore[arg-type]
+            cur.append((float(x), float(y)))
         elif cur:
             out.append(cur)
             cur = []
@@ -241,10 +242,12 @@ def _segments(xs: Sequence[Number], ys: Sequence[Number]) -> list[list[tuple[flo
     return out
 
 
-def _band_segments(xs, lo, hi) -> list[list[tuple[float, float, float]]]:
+def _band_segments(
+    xs: Sequence[Number], lo: Sequence[Number], hi: Sequence[Number]
+) -> list[list[tuple[float, float, float]]]:
     out: list[list[tuple[float, float, float]]] = []
     cur: list[tuple[float, float, float]] = []
-    for x, a, b in zip(xs, lo, hi):
+    for x, a, b in zip(xs, lo, hi, strict=False):  # a bound may be shorter than x: draw what is there
         if _finite(x) and _finite(a) and _finite(b):
             cur.append((float(x), float(a), float(b)))
         elif cur:
@@ -299,20 +302,21 @@ def _data_range(plot: Plot) -> tuple[float, float, float, float] | None:
     """(xlo, xhi, ylo, yhi) of everything drawn (inside `xlim` when given)."""
     lim = plot.xlim
 
-    def inside(x) -> bool:
+    def inside(x: Number) -> TypeGuard[float]:
         return _finite(x) and (lim is None or lim[0] <= x <= lim[1]) and (not plot.xlog or x > 0)
 
     xs = [float(x) for x in plot.x if inside(x)]
     ys: list[float] = []
+    # layers shorter than x (e.g. [] when missing) are tolerated: zip(strict=False)
     for ln in plot.lines:
-        ys += [float(v) for x, v in zip(plot.x, ln.y) if inside(x) and _finite(v)]
+        ys += [float(v) for x, v in zip(plot.x, ln.y, strict=False) if inside(x) and _finite(v)]
     for b in plot.bands:
-        ys += [float(v) for x, v in zip(plot.x, b.lower) if inside(x) and _finite(v)]
-        ys += [float(v) for x, v in zip(plot.x, b.upper) if inside(x) and _finite(v)]
+        ys += [float(v) for x, v in zip(plot.x, b.lower, strict=False) if inside(x) and _finite(v)]
+        ys += [float(v) for x, v in zip(plot.x, b.upper, strict=False) if inside(x) and _finite(v)]
     for bx in plot.boxes:
         ys += [v for v in (bx.y0, bx.y1) if _finite(v)]
     for p in plot.points:
-        ys += [float(v) for x, v in zip(p.x, p.y) if inside(x) and _finite(v)]
+        ys += [float(v) for x, v in zip(p.x, p.y, strict=False) if inside(x) and _finite(v)]
     if lim is not None:
         xs = [float(lim[0]), float(lim[1])]
     if plot.ylim is not None:
@@ -326,33 +330,27 @@ _LEGEND_ROW = 20
 _CHAR_W = 6.6  # approximate advance of a 12 px sans-serif glyph
 
 
-def _legend_items(plot: Plot) -> list[tuple[str, str]]:
-    """(kind, label) for every labelled layer, in drawing order; glyph drawn per kind."""
-    items: list[tuple[str, object]] = []
-    for b in plot.bands:
-        if b.label:
-            items.append(("band", b))
-    for s in plot.spans:
-        if s.label:
-            items.append(("span", s))
-    for ln in plot.lines:
-        if ln.label:
-            items.append(("line", ln))
-    for bx in plot.boxes:
-        if bx.label:
-            items.append(("box", bx))
-    for p in plot.points:
-        if p.label:
-            items.append(("points", p))
-    return items  # type: ignore[return-value]
+#: a layer that can have a legend entry (its glyph is drawn per type)
+Layer = Band | Span | Line | Box | Points
 
 
-def _legend_layout(items, width: int, left: int) -> list[tuple[float, int]]:
+def _legend_items(plot: Plot) -> list[Layer]:
+    """Every labelled layer, in drawing order."""
+    items: list[Layer] = []
+    items += [b for b in plot.bands if b.label]
+    items += [s for s in plot.spans if s.label]
+    items += [ln for ln in plot.lines if ln.label]
+    items += [bx for bx in plot.boxes if bx.label]
+    items += [p for p in plot.points if p.label]
+    return items
+
+
+def _legend_layout(items: Sequence[Layer], width: int, left: int) -> list[tuple[float, int]]:
     """(x offset, row) for each legend item, wrapping at the plot width."""
     pos: list[tuple[float, int]] = []
     x, row = 0.0, 0
     avail = width - left - 18
-    for _, obj in items:
+    for obj in items:
         w = 30 + len(obj.label) * _CHAR_W + 18
         if x > 0 and x + w > avail:
             x, row = 0.0, row + 1
@@ -361,14 +359,14 @@ def _legend_layout(items, width: int, left: int) -> list[tuple[float, int]]:
     return pos
 
 
-def _glyph(kind: str, obj, x: float, y: float, hatch_id: str) -> list[str]:
+def _glyph(obj: Layer, x: float, y: float, hatch_id: str) -> list[str]:
     """A 24 x 12 legend sample at (x, y) = left, vertical centre."""
     out: list[str] = []
-    if kind == "band":
+    if isinstance(obj, Band):
         fill = f'fill="{obj.color}" fill-opacity="{obj.opacity:.2f}"' if obj.fill else 'fill="none"'
         stroke = f' stroke="{obj.color}" stroke-dasharray="{obj.outline_dash}"' if obj.outline_dash else ""
         out.append(f'<rect x="{fmt_coord(x)}" y="{fmt_coord(y - 6)}" width="24" height="12" {fill}{stroke}/>')
-    elif kind == "span":
+    elif isinstance(obj, Span):
         out.append(
             f'<rect x="{fmt_coord(x)}" y="{fmt_coord(y - 6)}" width="24" height="12" '
             f'fill="{obj.color}" fill-opacity="{obj.opacity:.2f}" stroke="{AXIS}" stroke-width="0.5"/>'
@@ -378,19 +376,19 @@ def _glyph(kind: str, obj, x: float, y: float, hatch_id: str) -> list[str]:
                 f'<rect x="{fmt_coord(x)}" y="{fmt_coord(y - 6)}" width="24" height="12" '
                 f'fill="url(#{hatch_id})" stroke="none"/>'
             )
-    elif kind == "line":
+    elif isinstance(obj, Line):
         dash = f' stroke-dasharray="{obj.dash}"' if obj.dash else ""
         out.append(
             f'<line x1="{fmt_coord(x)}" y1="{fmt_coord(y)}" x2="{fmt_coord(x + 24)}" y2="{fmt_coord(y)}" '
             f'stroke="{obj.color}" stroke-width="{obj.width:.1f}"{dash}/>'
         )
-    elif kind == "box":
+    elif isinstance(obj, Box):
         out.append(
             f'<rect x="{fmt_coord(x + 2)}" y="{fmt_coord(y - 6)}" width="20" height="12" '
             f'fill="{obj.color}" fill-opacity="{obj.opacity:.2f}" stroke="{obj.color}" '
             f'stroke-width="{obj.width:.1f}"/>'
         )
-    elif kind == "points":
+    elif isinstance(obj, Points):
         out.append(_marker(obj, x + 12, y, obj.size + 1))
     return out
 
@@ -469,7 +467,7 @@ def render(plot: Plot) -> str:
     # with fixed limits, only the samples inside (plus one neighbour each side) are written
     xs_eff: list[Number] = list(plot.x)
     if plot.xlim is not None:
-        inside = [_finite(x) and xlo <= float(x) <= xhi for x in plot.x]  # type: ignore[arg-type]
+        inside = [_finite(x) and xlo <= float(x) <= xhi for x in plot.x]
         n = len(inside)
         xs_eff = [
             x if (inside[i] or (i > 0 and inside[i - 1]) or (i + 1 < n and inside[i + 1])) else None
@@ -480,10 +478,10 @@ def render(plot: Plot) -> str:
     for s in plot.spans:
         if not (_finite(s.x0) and _finite(s.x1)):
             continue
-        a, b = sorted((fr.clamp_x(float(s.x0)), fr.clamp_x(float(s.x1))))
-        if b <= a:
+        sa, sb = sorted((fr.clamp_x(float(s.x0)), fr.clamp_x(float(s.x1))))
+        if sb <= sa:
             continue
-        X, W = fmt_coord(fr.px(a)), fmt_coord(fr.px(b) - fr.px(a))
+        X, W = fmt_coord(fr.px(sa)), fmt_coord(fr.px(sb) - fr.px(sa))
         o.append(
             f'<g class="span"><rect x="{X}" y="{fmt_coord(y0)}" width="{W}" height="{fmt_coord(fr.h)}" '
             f'fill="{s.color}" fill-opacity="{s.opacity:.2f}"/>'
@@ -497,16 +495,16 @@ def render(plot: Plot) -> str:
 
     # bands
     for b in plot.bands:
-        for seg in _band_segments(xs_eff, b.lower, b.upper):
-            up = " ".join(f"{fmt_coord(fr.px(x))},{fmt_coord(fr.py(hi))}" for x, _, hi in seg)
-            dn = " ".join(f"{fmt_coord(fr.px(x))},{fmt_coord(fr.py(lo))}" for x, lo, _ in reversed(seg))
+        for bseg in _band_segments(xs_eff, b.lower, b.upper):
+            up = " ".join(f"{fmt_coord(fr.px(x))},{fmt_coord(fr.py(hi))}" for x, _, hi in bseg)
+            dn = " ".join(f"{fmt_coord(fr.px(x))},{fmt_coord(fr.py(lo))}" for x, lo, _ in reversed(bseg))
             if b.fill:
                 o.append(
                     f'<polygon class="band" points="{up} {dn}" fill="{b.color}" '
                     f'fill-opacity="{b.opacity:.2f}" stroke="none"/>'
                 )
             if b.outline_dash:
-                lo_pts = " ".join(f"{fmt_coord(fr.px(x))},{fmt_coord(fr.py(lo))}" for x, lo, _ in seg)
+                lo_pts = " ".join(f"{fmt_coord(fr.px(x))},{fmt_coord(fr.py(lo))}" for x, lo, _ in bseg)
                 o.append(
                     f'<polyline points="{up}" fill="none" stroke="{b.color}" stroke-width="1" '
                     f'stroke-dasharray="{b.outline_dash}"/>'
@@ -558,19 +556,19 @@ def render(plot: Plot) -> str:
             continue
         xa, xb = sorted((fr.clamp_x(float(bx.x0)), fr.clamp_x(float(bx.x1))))
         ya, yb = sorted((fr.clamp_y(float(bx.y0)), fr.clamp_y(float(bx.y1))))
-        X, Y = fr.px(xa), fr.py(yb)
-        W, H = max(fr.px(xb) - X, 1.0), max(fr.py(ya) - Y, 1.0)
+        bx_x, bx_y = fr.px(xa), fr.py(yb)
+        bx_w, bx_h = max(fr.px(xb) - bx_x, 1.0), max(fr.py(ya) - bx_y, 1.0)
         o.append(
-            f'<rect class="{_e(bx.cls)}" x="{fmt_coord(X)}" y="{fmt_coord(Y)}" width="{fmt_coord(W)}" '
-            f'height="{fmt_coord(H)}" fill="{bx.color}" fill-opacity="{bx.opacity:.2f}" '
+            f'<rect class="{_e(bx.cls)}" x="{fmt_coord(bx_x)}" y="{fmt_coord(bx_y)}" width="{fmt_coord(bx_w)}" '
+            f'height="{fmt_coord(bx_h)}" fill="{bx.color}" fill-opacity="{bx.opacity:.2f}" '
             f'stroke="{bx.color}" stroke-width="{bx.width:.1f}"'
             + (f' stroke-dasharray="{_e(bx.dash)}"' if bx.dash else "") + '/>'
         )
         if bx.text:
-            above, below = Y - 5, Y + H + 13
+            above, below = bx_y - 5, bx_y + bx_h + 13
             ty = below if (bx.text_below and below < fr.top + fr.h) or above <= fr.top + 10 else above
             o.append(
-                f'<text x="{fmt_coord(X + W / 2)}" y="{fmt_coord(ty)}" text-anchor="middle" '
+                f'<text x="{fmt_coord(bx_x + bx_w / 2)}" y="{fmt_coord(ty)}" text-anchor="middle" '
                 f'fill="{TEXT}" font-size="11" font-weight="600">{_e(bx.text)}</text>'
             )
 
@@ -578,7 +576,7 @@ def render(plot: Plot) -> str:
     for p in plot.points:
         marks = [
             _marker(p, fr.px(float(x)), fr.py(float(y)))
-            for x, y in zip(p.x, p.y)
+            for x, y in zip(p.x, p.y, strict=False)  # as in _data_range: draw the complete pairs
             if _finite(x) and _finite(y) and xlo <= x <= xhi and ylo <= y <= yhi
         ]
         if marks:
@@ -586,17 +584,17 @@ def render(plot: Plot) -> str:
 
     o.append("</g>")
     # axes, tick labels, axis labels
-    a: list[str] = [
+    ax: list[str] = [
         f'<line x1="{fmt_coord(x0)}" y1="{fmt_coord(y1)}" x2="{fmt_coord(x1)}" y2="{fmt_coord(y1)}"/>',
         f'<line x1="{fmt_coord(x0)}" y1="{fmt_coord(y0)}" x2="{fmt_coord(x0)}" y2="{fmt_coord(y1)}"/>',
     ]
     for v in xt:
         X = fmt_coord(fr.px(v))
-        a.append(f'<line x1="{X}" y1="{fmt_coord(y1)}" x2="{X}" y2="{fmt_coord(y1 + 5)}"/>')
+        ax.append(f'<line x1="{X}" y1="{fmt_coord(y1)}" x2="{X}" y2="{fmt_coord(y1 + 5)}"/>')
     for v in yt:
         Y = fmt_coord(fr.py(v))
-        a.append(f'<line x1="{fmt_coord(x0 - 5)}" y1="{Y}" x2="{fmt_coord(x0)}" y2="{Y}"/>')
-    o.append(f'<g class="axes" stroke="{AXIS}" stroke-width="1">{"".join(a)}</g>')
+        ax.append(f'<line x1="{fmt_coord(x0 - 5)}" y1="{Y}" x2="{fmt_coord(x0)}" y2="{Y}"/>')
+    o.append(f'<g class="axes" stroke="{AXIS}" stroke-width="1">{"".join(ax)}</g>')
     lab: list[str] = []
     for v in xt:
         lab.append(
@@ -623,10 +621,10 @@ def render(plot: Plot) -> str:
     if items:
         ly = y1 + 48 + _LEGEND_ROW / 2
         lg: list[str] = []
-        for (kind, obj), (dx, row) in zip(items, layout):
+        for obj, (dx, row) in zip(items, layout, strict=True):
             gx = fr.left + dx
             gy = ly + row * _LEGEND_ROW
-            lg += _glyph(kind, obj, gx, gy, f"{pid}-hatch")
+            lg += _glyph(obj, gx, gy, f"{pid}-hatch")
             lg.append(
                 f'<text x="{fmt_coord(gx + 30)}" y="{fmt_coord(gy + 4)}" fill="{TEXT}">{_e(obj.label)}</text>'
             )
@@ -643,6 +641,17 @@ def _scaled(values: Sequence[Number] | None, scale: float) -> list[float | None]
     if values is None:
         return []
     return [float(v) * scale if _finite(v) else None for v in values]
+
+
+def _finite_pair(values: Sequence[Number] | None) -> tuple[float, float] | None:
+    """Two finite numbers, sorted (an exclusion window ``[t0, t1]``); None for anything else."""
+    if not values or len(values) != 2:
+        return None
+    a, b = values
+    if not (_finite(a) and _finite(b)):
+        return None
+    lo, hi = sorted((float(a), float(b)))
+    return lo, hi
 
 
 def _widen(values: Sequence[Number], width: Number | Sequence[Number], sign: float) -> list[float | None]:
@@ -671,13 +680,12 @@ def excursions(
     exclude: Sequence[Number] | None = None,
 ) -> Excursions:
     """Samples where `sim` lies outside [lower, upper], ignoring t inside `exclude`."""
-    ex = None
-    if exclude and len(exclude) == 2 and all(_finite(v) for v in exclude):
-        ex = sorted(float(v) for v in exclude)
+    ex = _finite_pair(exclude)
     xs: list[float] = []
     ys: list[float] = []
     n = 0
-    for ti, s, lo, hi in zip(t, sim, lower, upper):
+    # tolerant of series of unequal length (a malformed document): the samples all of them have
+    for ti, s, lo, hi in zip(t, sim, lower, upper, strict=False):
         if not (_finite(ti) and _finite(s) and _finite(lo) and _finite(hi)):
             continue
         if ex is not None and ex[0] <= ti <= ex[1]:
@@ -703,7 +711,7 @@ def edz_plot(
     simulation: Sequence[Number] | None = None,
     exclude: Sequence[Number] | None = None,
     allowance_width: Number | Sequence[Number] = None,
-    mvw: dict | None = None,
+    mvw: Mapping[str, Any] | None = None,
     confidence: float | None = None,
     runs: int | None = None,
     detail: bool = False,
@@ -712,7 +720,7 @@ def edz_plot(
     x_label: str = "time relative to reference time in s",
     x_desc: str = "time relative to the reference time",
     x_unit: str = "s",
-    mvws: Sequence[dict] | None = None,
+    mvws: Sequence[Mapping[str, Any]] | None = None,
     split: Number = None,
 ) -> str:
     """The experimental data zone of one signal with the averaged simulation, as SVG.
@@ -739,23 +747,22 @@ def edz_plot(
     points: list[Points] = []
     notes: list[str] = []
 
-    ex_ok = bool(exclude) and len(exclude) == 2 and all(_finite(v) for v in exclude)  # type: ignore[arg-type]
-    if ex_ok:
-        a, b = sorted(float(v) for v in exclude)  # type: ignore[union-attr]
+    ex = _finite_pair(exclude)
+    if ex is not None:
+        a, b = ex
         spans.append(Span(f"excluded {fmt_tick(a, 2)} … {fmt_tick(b, 2)} s", a, b))
         notes.append(f"The window from {fmt_tick(a, 2)} s to {fmt_tick(b, 2)} s is excluded from the check.")
 
-    has_band = lower is not None and upper is not None and len(lower) and len(upper)
-    has_allow = bool(has_band) and (
-        _finite(allowance_width) or isinstance(allowance_width, (list, tuple))  # type: ignore[arg-type]
-    )
-    if has_band:
+    band = (lower, upper) if lower is not None and upper is not None and len(lower) and len(upper) else None
+    has_band = band is not None
+    has_allow = has_band and (_finite(allowance_width) or isinstance(allowance_width, (list, tuple)))
+    if band is not None:
         if has_allow:
             bands.append(
                 Band(
                     "band + allowance",
-                    _scaled(_widen(lower, allowance_width, -1.0), k),  # type: ignore[arg-type]
-                    _scaled(_widen(upper, allowance_width, +1.0), k),  # type: ignore[arg-type]
+                    _scaled(_widen(band[0], allowance_width, -1.0), k),
+                    _scaled(_widen(band[1], allowance_width, +1.0), k),
                     color=OKABE_ITO["sky_blue"],
                     opacity=0.16,
                     outline_dash="3 2",
@@ -765,11 +772,12 @@ def edz_plot(
             Band(f"experiment {conf}CI", _scaled(lower, k), _scaled(upper, k), OKABE_ITO["sky_blue"], 0.42)
         )
     lines.append(Line("experiment mean", _scaled(mean, k), OKABE_ITO["black"], 1.6, "6 4"))
-    has_sim = simulation is not None and any(_finite(v) for v in simulation)
+    sim = simulation if simulation is not None and any(_finite(v) for v in simulation) else None
+    has_sim = sim is not None
     if has_sim:
-        lines.append(Line("simulation mean", _scaled(simulation, k), OKABE_ITO["vermillion"], 2.0))
+        lines.append(Line("simulation mean", _scaled(sim, k), OKABE_ITO["vermillion"], 2.0))
 
-    if mvw and isinstance(mvw, dict):
+    if mvw and isinstance(mvw, Mapping):
         metric = str(mvw.get("metric") or "extremum")
         rect = _window(mvw, k)
         if rect:
@@ -795,7 +803,7 @@ def edz_plot(
     sim_t: list[float] = []
     sim_v: list[float] = []
     for box in mvws or []:
-        if not isinstance(box, dict):
+        if not isinstance(box, Mapping):
             continue
         mv = box.get("value") or {}
         tag = f"E{box.get('extremum')}" if box.get("extremum") is not None else "MVW"
@@ -827,14 +835,14 @@ def edz_plot(
                              shape="diamond", size=4.0))
     vmarks: list[tuple[float, str]] = []
     if _finite(split):
-        vmarks.append((float(split), f"split {fmt_tick(float(split), 2)} s"))  # type: ignore[arg-type]
-        notes.append(f"The halves are split at {fmt_tick(float(split), 2)} s.")  # type: ignore[arg-type]
+        vmarks.append((float(split), f"split {fmt_tick(float(split), 2)} s"))
+        notes.append(f"The halves are split at {fmt_tick(float(split), 2)} s.")
 
-    if has_sim and has_band:
+    if sim is not None and band is not None:
         w = allowance_width if has_allow else 0.0
-        lo = _widen(lower, w, -1.0)  # type: ignore[arg-type]
-        hi = _widen(upper, w, +1.0)  # type: ignore[arg-type]
-        exc = excursions(t, simulation, lo, hi, exclude if ex_ok else None)  # type: ignore[arg-type]
+        lo = _widen(band[0], w, -1.0)
+        hi = _widen(band[1], w, +1.0)
+        exc = excursions(t, sim, lo, hi, ex)
         if exc.t:
             points.append(
                 Points(
@@ -895,14 +903,14 @@ def edz_plot(
     return render(plot)
 
 
-def _window(d: dict, k: float) -> tuple[float, float, float, float] | None:
+def _window(d: Mapping[str, Any], k: float) -> tuple[float, float, float, float] | None:
     """(t lower, t upper, value lower, value upper) of an MVW-like ``{t: {lower, upper}, value:
     {lower, upper}}``, values times the display scale ``k``; None unless all four are finite."""
     mt, mv = d.get("t") or {}, d.get("value") or {}
-    vals = (mt.get("lower"), mt.get("upper"), mv.get("lower"), mv.get("upper"))
-    if not all(_finite(v) for v in vals):
+    t0, t1, v0, v1 = mt.get("lower"), mt.get("upper"), mv.get("lower"), mv.get("upper")
+    if not (_finite(t0) and _finite(t1) and _finite(v0) and _finite(v1)):
         return None
-    return float(vals[0]), float(vals[1]), float(vals[2]) * k, float(vals[3]) * k
+    return float(t0), float(t1), float(v0) * k, float(v1) * k
 
 
 def _window_text(rect: tuple[float, float, float, float], unit: str) -> str:
@@ -910,7 +918,7 @@ def _window_text(rect: tuple[float, float, float, float], unit: str) -> str:
     return f"time {fmt_tick(t0, 3)} to {fmt_tick(t1, 3)} s, value {fmt_tick(v0, 3)} to {fmt_tick(v1, 3)} {unit}"
 
 
-def _accepted_box(mvw: dict, k: float, unit: str, boxes: list[Box], notes: list[str]) -> None:
+def _accepted_box(mvw: Mapping[str, Any], k: float, unit: str, boxes: list[Box], notes: list[str]) -> None:
     """The MVW widened by the criteria's allowances (``mvw["accepted"]``), dashed, if given."""
     rect = _window(mvw.get("accepted") or {}, k)
     if rect is None:
@@ -924,21 +932,23 @@ def _accepted_box(mvw: dict, k: float, unit: str, boxes: list[Box], notes: list[
                  f"{fmt_tick(t1, 3)} s, {fmt_tick(v0, 3)} to {fmt_tick(v1, 3)} {unit}.")
 
 
-def mvw_limits(mvw: dict | None, scale: float = 1.0) -> tuple[tuple[float, float], tuple[float, float]] | None:
+def mvw_limits(
+    mvw: Mapping[str, Any] | None, scale: float = 1.0
+) -> tuple[tuple[float, float], tuple[float, float]] | None:
     """Axis limits (display units) framing an MVW box and the simulation's extremum."""
-    if not isinstance(mvw, dict):
+    if not isinstance(mvw, Mapping):
         return None
     mt, mv, ms = mvw.get("t") or {}, mvw.get("value") or {}, mvw.get("simulation") or {}
-    ts = [mt.get("lower"), mt.get("upper")]
-    vs = [mv.get("lower"), mv.get("upper")]
-    if not all(_finite(v) for v in ts + vs):
+    box_t = (mt.get("lower"), mt.get("upper"))
+    box_v = (mv.get("lower"), mv.get("upper"))
+    if not all(_finite(v) for v in box_t + box_v):
         return None
     acc = mvw.get("accepted") or {}
-    ts += [v for v in ((acc.get("t") or {}).get("lower"), (acc.get("t") or {}).get("upper")) if _finite(v)]
-    vs += [v for v in ((acc.get("value") or {}).get("lower"), (acc.get("value") or {}).get("upper"))
-           if _finite(v)]
-    ts = [float(v) for v in ts]
-    vs = [float(v) * scale for v in vs]
+    acc_t = ((acc.get("t") or {}).get("lower"), (acc.get("t") or {}).get("upper"))
+    acc_v = ((acc.get("value") or {}).get("lower"), (acc.get("value") or {}).get("upper"))
+    # the box's bounds are finite (checked above); the accepted window's only where given
+    ts = [float(v) for v in box_t + acc_t if _finite(v)]
+    vs = [float(v) * scale for v in box_v + acc_v if _finite(v)]
     if _finite(ms.get("t")) and _finite(ms.get("value")):
         ts.append(float(ms["t"]))
         vs.append(float(ms["value"]) * scale)

@@ -194,7 +194,7 @@ def find_extrema(t, y, noise: float | None = None, prominence: float = 10.0,
     idx, kind = idx[order], kind[order]
     keep_i: list[int] = []
     keep_k: list[int] = []
-    for i, k in zip(idx.tolist(), kind.tolist()):
+    for i, k in zip(idx.tolist(), kind.tolist(), strict=True):
         if keep_k and keep_k[-1] == k:  # same kind twice in a row: keep the more extreme
             if k * y[i] > k * y[keep_i[-1]]:
                 keep_i[-1] = i
@@ -207,7 +207,7 @@ def find_extrema(t, y, noise: float | None = None, prominence: float = 10.0,
     times = np.empty(idx.size)
     values = np.empty(idx.size)
     pos = np.searchsorted(every, idx)
-    for j, (i, k) in enumerate(zip(idx.tolist(), kind.tolist())):
+    for j, (i, k) in enumerate(zip(idx.tolist(), kind.tolist(), strict=True)):
         p = int(pos[j])
         lo = (i + int(every[p - 1]) + 1) // 2 if p > 0 else 0
         hi = (i + int(every[p + 1])) // 2 if p + 1 < every.size else n - 1

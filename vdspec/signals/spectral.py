@@ -328,7 +328,7 @@ def unwrapped_phase(H) -> np.ndarray:
     H = np.asarray(H, dtype=complex)
     out = np.full(H.shape, np.nan)
     flat_h, flat_o = H.reshape(-1, H.shape[-1]), out.reshape(-1, H.shape[-1])
-    for row_h, row_o in zip(flat_h, flat_o):
+    for row_h, row_o in zip(flat_h, flat_o, strict=True):
         ok = np.isfinite(row_h)
         row_o[ok] = np.degrees(np.unwrap(np.angle(row_h[ok])))
     return out
@@ -448,7 +448,7 @@ def coherence(t, u, y, nperseg: int | None = None, overlap: float = 0.5, window:
 def _bands(f: np.ndarray, ok: np.ndarray) -> list[tuple[int, int]]:
     """Index ranges [a, b] (inclusive) of the runs of True in ``ok``."""
     edges = np.diff(np.concatenate([[0], ok.astype(np.int8), [0]]))
-    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1))
+    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1, strict=True))
 
 
 def usable_band(f, coherence, threshold: float = 0.9,
@@ -474,10 +474,10 @@ def usable_band(f, coherence, threshold: float = 0.9,
     bands = _bands(f, ok)
     if not bands:
         pos = (f > 0) & np.isfinite(c)
-        best = (f"; its maximum is {np.max(c[pos]):.3g} at {f[pos][np.argmax(c[pos])]:.3g} Hz"
+        peak = (f"; its maximum is {np.max(c[pos]):.3g} at {f[pos][np.argmax(c[pos])]:.3g} Hz"
                 if pos.any() else "")
         raise AnalysisError(
-            f"the coherence stays below {threshold:g} at every frequency{best}: the output is "
+            f"the coherence stays below {threshold:g} at every frequency{peak}: the output is "
             "not explained by the input anywhere (noise, non-linearity, or no excitation)",
             hint="check that input and output belong to the same run and are synchronised, that "
             "the steering excites the vehicle, and the sensor noise; or lower the threshold")

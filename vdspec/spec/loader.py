@@ -952,7 +952,7 @@ def _convert_like(ctx: Context, path: str, value: Any, default: Any, loc: Locati
                             f"{_what(value)}", f"e.g. {path.rsplit('.', 1)[-1]}: {_flow(default)}")
             return _INVALID
         out = []
-        for i, (v, d) in enumerate(zip(value, default)):
+        for i, (v, d) in enumerate(zip(value, default, strict=True)):
             item_loc = value.item_loc(i) if isinstance(value, MarkedList) else loc
             c = _convert_like(ctx, f"{path}[{i}]", v, d, item_loc)
             if c is _INVALID:
@@ -997,6 +997,7 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, plugin, regis
     reg_def = registry.get(metric) if metric else None
 
     # compare
+    compare: tuple[str, ...]
     if reg_def is not None and getattr(reg_def, "kind", None) == "curve":
         compare = ("band",)
         if "compare" in view:
@@ -1004,7 +1005,7 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, plugin, regis
                                          "checked bin by bin over the declared frequency range)",
                       "remove compare:", key=True)
     elif metric == "edz":
-        compare: tuple[str, ...] = ("edz",)
+        compare = ("edz",)
         if "compare" in view:
             ctx.error(view.p("compare"), "compare does not apply to metric edz (the experimental "
                                          "data zone is checked sample by sample)",
@@ -1058,9 +1059,10 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, plugin, regis
         value = view.get("exclude")
         p = view.p("exclude")
         if isinstance(value, list) and len(value) == 2:
+            locs = [value.item_loc(i) if isinstance(value, MarkedList) else view.data.loc for i in (0, 1)]
             try:
-                a = parse_quantity(value[0], f"{p}[0]", value.item_loc(0), TIME).value_si
-                b = parse_quantity(value[1], f"{p}[1]", value.item_loc(1), TIME).value_si
+                a = parse_quantity(value[0], f"{p}[0]", locs[0], TIME).value_si
+                b = parse_quantity(value[1], f"{p}[1]", locs[1], TIME).value_si
                 exclude = (a, b)
             except SpecError as exc:
                 ctx.extend(exc.problems, p)
@@ -1175,7 +1177,7 @@ def _curve_allowance(ctx: Context, path: str, value: Any, loc: Location, metric:
             ctx.error(path, f"the reference frequency must be positive, got {match['f']!r}",
                       "e.g. allowance: 10 % at 1 Hz")
             return None
-        return Allowance("percent", pct.value, text, at=f)
+        return Allowance("percent", pct.value, match.string, at=f)
     single = _allowance(ctx, path, value, loc, metric_info, signals, input_signal)
     if single is not None and single.kind == "percent":
         return Allowance("percent", single.value, single.text, at=GAIN_REFERENCE_FREQUENCY)

@@ -97,7 +97,9 @@ def _over_indented(lines: list[str], index: int) -> str | None:
         stripped = above.strip()
         if not stripped or stripped.startswith("#"):
             continue
-        content = len(_ITEM_PREFIX.match(above).group(1))
+        match = _ITEM_PREFIX.match(above)
+        assert match is not None  # the pattern's groups are all optional: it matches every line
+        content = len(match.group(1))
         body = above[content:]
         if not body or body.endswith(":") or re.match(r"^[^#]*:\s+#", body):
             return None  # a key that opens a nested block: deeper indentation is right

@@ -14,6 +14,9 @@ from vdspec.plugins import Example, ManeuverPlugin, Setting
 HERE = Path(__file__).resolve().parent
 ALIGNMENTS = ("a", "b")
 PATHS = ("two-intervals", "one-interval", "averaged-input")
+PART_TITLES = {"half1": "first half", "half2": "second half", "extremum1": "first extremum",
+               "extremum2": "second extremum", "extremum3": "third extremum",
+               "extremum4": "fourth extremum"}
 
 
 def _lane_change_inputs(rng, run):
@@ -59,11 +62,7 @@ class LaneChange(ManeuverPlugin):
         Setting("steady_state.confidence", "confidence level of the steady-state t-test"),
     )
 
-    @property
-    def part_titles(self):
-        from vdspec.maneuvers.lane_change.metrics import PART_TITLES
-
-        return PART_TITLES
+    part_titles = PART_TITLES
 
     def metrics(self):
         from vdspec.maneuvers.lane_change.metrics import LANE_CHANGE_METRICS

@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 
+from vdspec.maneuvers.lane_change import PART_TITLES as PART_TITLES  # the report's import
 from vdspec.maneuvers.lane_change.signals import portions
 from vdspec.metrics import MetricDef, by_name, metric_def
 from vdspec.signals.correlation import check_levels, cross_correlation_lag, pair
@@ -128,7 +129,7 @@ def lane_change_metrics(t, u, y, split: float, refs: tuple[float, float] = (0.0,
     p1, p2, pr = peak_ratios(t, u, y, split, u0, y0, **options)
     out = {"lag": lag, "lag_1": lag1, "lag_2": lag2, "lag_ratio": ratio(lag2, lag1),
            "peak_ratio_1": p1, "peak_ratio_2": p2, "peak_ratio_ratio": pr}
-    for i, (tt, vv) in enumerate(zip(times, values), start=1):
+    for i, (tt, vv) in enumerate(zip(times, values, strict=True), start=1):
         out[f"extremum_time_{i}"] = tt
         out[f"extremum_value_{i}"] = vv
     return out
@@ -140,9 +141,6 @@ def _computed_together(*_args, **_kw) -> float:
 
 HALVES = ("half1", "half2")
 EXTREMA = ("extremum1", "extremum2", "extremum3", "extremum4")
-PART_TITLES = {"half1": "first half", "half2": "second half", "extremum1": "first extremum",
-               "extremum2": "second extremum", "extremum3": "third extremum",
-               "extremum4": "fourth extremum"}
 
 
 def _lc(name, unit, title, **kw) -> MetricDef:

@@ -23,7 +23,7 @@ For every run (fig. 4.26):
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -31,6 +31,8 @@ from vdspec import criteria as crit
 from vdspec.data import Run
 from vdspec.errors import AnalysisError
 from vdspec.maneuvers import (
+    SOURCES,
+    MetricValues,
     filtered_outputs,
     json_num,
     load_analysed_runs,
@@ -65,7 +67,6 @@ if TYPE_CHECKING:  # pragma: no cover
     from vdspec.execution import Simulator
 
 STEERING = "steering_wheel_angle"
-SOURCES = ("experiment", "simulation")
 
 
 @dataclass(frozen=True)
@@ -110,7 +111,8 @@ def _prepared(maneuver: Maneuver,
     """`prepare_run` of every run and the direction check: the runs that could be prepared and
     the problems of all the others."""
     analysis = dict(maneuver.analysis)
-    preps, problems = [], []
+    preps: list[RunPrep] = []
+    problems: list[tuple[Run | None, AnalysisError]] = []
     for r in runs:
         try:
             preps.append(prepare_run(r, analysis))
@@ -169,7 +171,7 @@ class Averages:
 
 def _aligned(records: list[tuple[np.ndarray, dict]], refs: list[float], grid: np.ndarray) -> dict:
     names = list(records[0][1])
-    return {name: np.vstack([align(t, sig[name], r, grid) for (t, sig), r in zip(records, refs)])
+    return {name: np.vstack([align(t, sig[name], r, grid) for (t, sig), r in zip(records, refs, strict=True)])
             for name in names}
 
 
@@ -182,14 +184,14 @@ def averages(preps: list[RunPrep], signals_of_run: list[dict], frame: list[tuple
     averaged input, figs. 4.28/4.29: the midpoint is defined after averaging) the whole runs are
     aligned at the first reference point and the average is split at the mean split."""
     if cut_each_run:
-        runs = [(p.run.t, sig, p.points.split, f) for p, sig, f in zip(preps, signals_of_run, frame)]
+        runs = [(p.run.t, sig, p.points.split, f) for p, sig, f in zip(preps, signals_of_run, frame, strict=True)]
         halves = align_two_intervals(runs, dt)
     out = []
     for h in (0, 1):
         refs = [f[h] for f in frame]
-        full_grid = common_grid([(p.run.t, r) for p, r in zip(preps, refs)], dt)
-        full = _aligned([(p.run.t, sig) for p, sig in zip(preps, signals_of_run)], refs, full_grid)
-        split = float(np.mean([p.points.split - r for p, r in zip(preps, refs)]))
+        full_grid = common_grid([(p.run.t, r) for p, r in zip(preps, refs, strict=True)], dt)
+        full = _aligned([(p.run.t, sig) for p, sig in zip(preps, signals_of_run, strict=True)], refs, full_grid)
+        split = float(np.mean([p.points.split - r for p, r in zip(preps, refs, strict=True)]))
         if cut_each_run:
             grid, part = halves[h].grid, halves[h].signals
         else:
@@ -198,7 +200,7 @@ def averages(preps: list[RunPrep], signals_of_run: list[dict], frame: list[tuple
             grid, part = full_grid[sel], {k: v[:, sel] for k, v in full.items()}
         out.append(Averages(
             full_grid=full_grid, full=full, grid=grid, part=part,
-            reference=float(np.mean([p.refs[h] - r for p, r in zip(preps, refs)])), split=split))
+            reference=float(np.mean([p.refs[h] - r for p, r in zip(preps, refs, strict=True)])), split=split))
     return out[0], out[1]
 
 
@@ -237,7 +239,7 @@ def _simulate_average(simulator: Simulator, spec: Spec, maneuver: Maneuver, prep
     """Averaged-input path (fig. 4.28): the model inputs of every run aligned at the first
     reference point and averaged; one simulation on that grid. Returns (grid, outputs)."""
     refs = [f[0] for f in frame]
-    grid = common_grid([(p.run.t, r) for p, r in zip(preps, refs)], dt)
+    grid = common_grid([(p.run.t, r) for p, r in zip(preps, refs, strict=True)], dt)
     inputs = {}
     for var in spec.model.inputs:
         missing = [p.run.name for p in preps if var.signal not in p.run.signals]
@@ -269,22 +271,21 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     if path == "averaged-input":
         sim_grid, sim_single = _simulate_average(simulator, spec, maneuver, preps, frame, dt)
         sim_single = filtered_outputs(sim_single, signals, dt, lowpass)
-        sims = [None] * len(preps)
+        sims: list[dict | None] = [None] * len(preps)
     else:
         sims = [filtered_outputs(sim, signals, dt, lowpass) for sim in simulator.simulate_runs([p.run for p in preps])]
 
     # per-run metrics, measurement and simulation alike
-    per_run = []
-    for p, out, sim in zip(preps, outputs, sims):
+    per_run: list[MetricValues] = []
+    for p, out, sim in zip(preps, outputs, sims, strict=True):
         u = p.run.signals[STEERING]
-        doc = {"experiment": {s: _run_metrics(p, u, out[s], max_lag) for s in signals},
-               "simulation": {s: (_run_metrics(p, u, np.asarray(sim[s], float), max_lag)
-                                  if sim is not None else {}) for s in signals}}
-        per_run.append(doc)
+        per_run.append({"experiment": {s: _run_metrics(p, u, out[s], max_lag) for s in signals},
+                        "simulation": {s: (_run_metrics(p, u, np.asarray(sim[s], float), max_lag)
+                                           if sim is not None else {}) for s in signals}})
 
     # aligned and averaged signals per half
     rows = []
-    for p, out, sim in zip(preps, outputs, sims):
+    for p, out, sim in zip(preps, outputs, sims, strict=True):
         sig = {("experiment", STEERING): p.run.signals[STEERING]}
         for s in signals:
             sig[("experiment", s)] = out[s]
@@ -302,16 +303,16 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
                                                       right=np.nan)[None, :]
     u0 = float(np.mean([p.level for p in preps]))
     u_key = ("experiment", STEERING)
-    average = {src: {} for src in SOURCES}
+    average: MetricValues = {src: {} for src in SOURCES}
     for s in signals:
         for src in SOURCES:
             if path == "averaged-input" and src == "simulation":
                 y0 = span_mean(sim_grid, np.asarray(sim_single[s], float),
-                                (float(np.mean([p.entry[0] - f[0] for p, f in zip(preps, frame)])),
-                                 float(np.mean([p.entry[1] - f[0] for p, f in zip(preps, frame)]))))
+                                (float(np.mean([p.entry[0] - f[0] for p, f in zip(preps, frame, strict=True)])),
+                                 float(np.mean([p.entry[1] - f[0] for p, f in zip(preps, frame, strict=True)]))))
             else:
                 y0 = float(np.mean([span_mean(p.run.t, r[(src, s)], p.entry)
-                                    for p, r in zip(preps, rows)]))
+                                    for p, r in zip(preps, rows, strict=True)]))
             average[src][s] = average_metrics(h1, h2, u_key, (src, s), u0, y0, max_lag)
 
     halves = (h1, h2)
@@ -400,15 +401,15 @@ def _mvw(preps, per_run, frame, halves, average, signal: str, confidence: float,
     """Metric validity window of every extremum (seed 4.5.1, "Validity Criteria"): the CI box of
     the runs' extremum times (on the half's EDZ axis) and values, with the extremum of the
     averaged simulation; None where fewer than two runs have the extremum."""
-    boxes = []
+    boxes: list[dict | None] = []
     for k in range(1, 5):
         h = (k - 1) // 2
         # on the plot's axis: from the half's mean reference point in the frame (with one
         # interval the runs' second reference points scatter around it)
-        shift = [p.refs[h] - f[h] - halves[h].reference for p, f in zip(preps, frame)]
+        shift = [p.refs[h] - f[h] - halves[h].reference for p, f in zip(preps, frame, strict=True)]
         found = np.array([(m["experiment"][signal][f"extremum_time_{k}"] + d,
                            m["experiment"][signal][f"extremum_value_{k}"])
-                          for m, d in zip(per_run, shift)], float)
+                          for m, d in zip(per_run, shift, strict=True)], float)
         ok = np.isfinite(found).all(axis=1)
         if ok.sum() < 2:
             boxes.append(None)
@@ -500,7 +501,8 @@ def validity_range(checks: list[dict], signals: list[str]) -> dict:
         by_part: dict[str, list[dict]] = {}
         for c in mine:
             by_part.setdefault(c["part"], []).append(c)
-        passed, failed = [], []
+        passed: list[dict[str, Any]] = []
+        failed: list[dict[str, Any]] = []
         for part in EXTREMA:
             cs = sorted(by_part.get(part, []), key=lambda c: c["comparison"] != "metrics_of_average")
             if not cs:
@@ -552,7 +554,7 @@ def _check_directions(maneuver: Maneuver, preps: list[RunPrep]) -> None:
     cancel the responses."""
     signs = [float(np.sign(p.points.extrema_value[0] - p.level)) for p in preps]
     majority = 1.0 if signs.count(1.0) >= signs.count(-1.0) else -1.0
-    odd = [p for p, sign in zip(preps, signs) if sign != majority]
+    odd = [p for p, sign in zip(preps, signs, strict=True) if sign != majority]
     if odd:
         turn = {1.0: "positive", -1.0: "negative"}
         which = ", ".join(f"{p.run.name} ({p.run.path}; E1 {np.degrees(p.points.extrema_value[0]):+.1f} deg "

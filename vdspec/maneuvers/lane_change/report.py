@@ -7,7 +7,7 @@ the runs with their points, metric tables with one column per half or extremum (
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +18,7 @@ from vdspec.report import svg
 from vdspec.report.html import (
     COMPARISON_TITLES,
     DASH,
+    JSONObject,
     _d,
     _edz_plot_args,
     _finite,
@@ -34,7 +35,8 @@ from vdspec.report.html import (
 )
 
 TEMPLATE = Path(__file__).resolve().with_name("report.html.j2")
-_TITLES = {**{k: v[:1].upper() + v[1:] for k, v in PART_TITLES.items()}, None: "Whole maneuver"}
+_TITLES: dict[str | None, str] = {**{k: v[:1].upper() + v[1:] for k, v in PART_TITLES.items()},
+                                  None: "Whole maneuver"}
 _PART_ORDER = {p: i for i, p in enumerate((*HALVES, *EXTREMA, None))}
 
 
@@ -80,7 +82,7 @@ def _validity(view, m: Mapping, signals: Mapping) -> list[dict]:
                     "passed": ", ".join(passed) or "none"})
     return out
 
-def _runs_table(view, runs: list[dict], signals: Mapping) -> dict:
+def _runs_table(view, runs: Sequence[JSONObject], signals: Mapping) -> dict:
     k, unit = _sig_scale(signals, "steering_wheel_angle", "rad")
     rows = []
     for i, r in enumerate(runs, 1):
@@ -101,8 +103,8 @@ def _runs_table(view, runs: list[dict], signals: Mapping) -> dict:
         })
     return {"rows": rows, "unit": unit}
 
-def _tables(view, m: Mapping, checks: list[dict], signals: Mapping, conf: Any) -> list[dict]:
-    groups: dict[tuple[str, str, str], list[dict]] = {}
+def _tables(view, m: Mapping, checks: Sequence[JSONObject], signals: Mapping, conf: Any) -> list[dict]:
+    groups: dict[tuple[str, str, str], list[JSONObject]] = {}
     for c in checks:
         comp = _s(c.get("comparison"))
         if comp in ("edz", "band"):
@@ -135,7 +137,7 @@ def _tables(view, m: Mapping, checks: list[dict], signals: Mapping, conf: Any) -
         })
     return tables
 
-def _figures(view, m: Mapping, checks: list[dict], signals: Mapping, runs: list[dict],
+def _figures(view, m: Mapping, checks: Sequence[JSONObject], signals: Mapping, runs: Sequence[JSONObject],
                 conf: Any) -> list[dict]:
     halves = [_d(h) for h in _l(_d(m.get("series")).get("halves"))]
     names: list[str] = []
@@ -250,8 +252,9 @@ def _intervals(view, m: Mapping, signals: Mapping) -> dict | None:
         lines.append(svg.Line("average", [v * k if _finite(v) else None for v in _l(d.get("mean"))],
                               svg.OKABE_ITO["black"], 2.0))
         ex = [_d(d.get(f"extremum_{e}")) for e in (3, 4)]
+        values = [e.get("value") for e in ex]
         pts = [svg.Points("extrema 3 and 4 of the average", [e.get("t") for e in ex],
-                          [e.get("value") * k if _finite(e.get("value")) else None for e in ex],
+                          [v * k if _finite(v) else None for v in values],
                           color=svg.OKABE_ITO["vermillion"], shape="diamond", size=4.0)]
         view.figure_no += 1
         pid = view.a("plot", f"{m.get('id')}-intervals-{key}")
@@ -272,7 +275,7 @@ def _intervals(view, m: Mapping, signals: Mapping) -> dict | None:
         grid = _l(_d(iv[keys[-1]]).get("t"))  # the two-interval grid; the other interpolated onto it
         series = [_on_grid(grid, _l(_d(iv[key]).get("t")), _l(_d(iv[key]).get("mean"))) for key in keys]
         lines = [svg.Line(f"average, {titles[key].lower()}", [v * k if _finite(v) else None for v in ys],
-                          styles[key][0], 2.0, styles[key][1]) for key, ys in zip(keys, series)]
+                          styles[key][0], 2.0, styles[key][1]) for key, ys in zip(keys, series, strict=True)]
         view.figure_no += 1
         pid = view.a("plot", f"{m.get('id')}-intervals-average")
         plot = svg.Plot(
@@ -305,7 +308,8 @@ def _ordinal_extremum(no: int | None) -> str:
 
 def _on_grid(grid: list, t: list, y: list) -> list[float | None]:
     """`y` over `t` linearly interpolated onto `grid` (None outside `t` or next to a gap)."""
-    pts = [(float(a), float(b)) for a, b in zip(t, y) if _finite(a) and _finite(b)]
+    # tolerant of a malformed document (t and y of unequal length): the complete pairs
+    pts = [(float(a), float(b)) for a, b in zip(t, y, strict=False) if _finite(a) and _finite(b)]
     out: list[float | None] = []
     j = 0
     for g in grid:

@@ -38,6 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
@@ -116,7 +117,7 @@ class AlignedPortion:
     """Runs aligned on one grid relative to their reference points."""
 
     grid: np.ndarray  # time relative to the reference point (s)
-    signals: dict[str, np.ndarray]  # signal name -> (runs x grid) matrix
+    signals: dict[Any, np.ndarray]  # the runs' keys (a signal, or (source, signal)) -> runs x grid
 
 
 def _opts(window: float, increment: float, confidence: float) -> str:
@@ -274,10 +275,10 @@ def lane_change_points(t, u, window: float = 1.0, increment: float = 0.1,
         raise AnalysisError(f"fewer than four extrema in the steering-wheel angle: no second "
                             f"lane change after B at {ext.t[wave[jb]]:.2f} s; {found}",
                             hint=hint4)
-    e = [int(wave[0]), int(wave[jb]), int(wave[jc]), int(wave[jc + 1])]
-    ti = tuple(float(ext.t[i]) for i in e)
-    vi = tuple(float(ext.value[i]) for i in e)
-    ii = tuple(int(ext.index[i]) for i in e)
+    e = (int(wave[0]), int(wave[jb]), int(wave[jc]), int(wave[jc + 1]))
+    ti = (float(ext.t[e[0]]), float(ext.t[e[1]]), float(ext.t[e[2]]), float(ext.t[e[3]]))
+    vi = (float(ext.value[e[0]]), float(ext.value[e[1]]), float(ext.value[e[2]]), float(ext.value[e[3]]))
+    ii = (int(ext.index[e[0]]), int(ext.index[e[1]]), int(ext.index[e[2]]), int(ext.index[e[3]]))
     iB, iC, iE4 = ii[1], ii[2], ii[3]
     # exit: the second wave must come back half-way to A after E4
     t_exit = _crossing(t, u, 0.5 * (A + vi[3]), iE4, u.size - 1)
@@ -344,7 +345,7 @@ def reference_points(t, u, points: LaneChangePoints, method: str = "a") -> tuple
         r1 = _crossing(t, u, 0.5 * (v1 + v2), i1, i2)
         r2 = _crossing(t, u, 0.5 * (v3 + v4), i3, i4)
         what = ("the mean of E1 and E2", "the mean of E3 and E4")
-    for r, w in zip((r1, r2), what):
+    for r, w in zip((r1, r2), what, strict=True):
         if math.isnan(r):
             raise AnalysisError(
                 f"alignment method {method!r}: the steering-wheel angle does not cross {w}; "

@@ -61,7 +61,7 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     needed = [source, *signals] + ([SPEED] if edz_criteria and SPEED not in signals else [])
     runs = load_analysed_runs(maneuver, dt, needed, prefetch=simulator.submit_run)
     cuts = []
-    for r, sim in zip(runs, simulator.simulate_runs(runs)):
+    for r, sim in zip(runs, simulator.simulate_runs(runs), strict=True):
         cuts.append(Cut(r, (float(r.t[0]), float(r.t[-1])), r.t, r.signals[source],
                         {s: r.signals[s] for s in signals},
                         {s: np.asarray(sim[s], float) for s in signals}))
@@ -91,7 +91,7 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     if edz_criteria:
         step = float(analysis["distance_step"])
         grid, rows = distance_aligned(cuts, sorted({s for c in edz_criteria for s in c.signals}), step)
-        for r, cu in zip(doc["runs"], cuts):
+        for r, cu in zip(doc["runs"], cuts, strict=True):
             r["length"] = float(distance(cu.t, cu.run.signals[SPEED])[-1])
         series: dict = {"x": grid}
         edz_checks = {}
@@ -142,8 +142,9 @@ def distance_aligned(cuts: list[Cut], signals: list[str], step: float):
     grid = np.arange(0.0, length + 1e-9, step)
     rows = {}
     for s in signals:
-        rows[("experiment", s)] = np.vstack([np.interp(grid, d, cu.outputs[s]) for d, cu in zip(dist, cuts)])
-        rows[("simulation", s)] = np.vstack([np.interp(grid, d, cu.simulated[s]) for d, cu in zip(dist, cuts)])
+        pairs = list(zip(dist, cuts, strict=True))
+        rows[("experiment", s)] = np.vstack([np.interp(grid, d, cu.outputs[s]) for d, cu in pairs])
+        rows[("simulation", s)] = np.vstack([np.interp(grid, d, cu.simulated[s]) for d, cu in pairs])
     return grid, rows
 
 

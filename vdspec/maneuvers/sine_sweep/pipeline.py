@@ -34,7 +34,16 @@ import numpy as np
 from vdspec import criteria as crit
 from vdspec.data import Run
 from vdspec.errors import AnalysisError
-from vdspec.maneuvers import check_head, json_num, load_analysed_runs, metric_key, run_failure, signal_doc
+from vdspec.maneuvers import (
+    SOURCES,
+    check_head,
+    json_num,
+    load_analysed_runs,
+    metric_key,
+    metric_values,
+    run_failure,
+    signal_doc,
+)
 from vdspec.metrics.frequency import validity_limit
 from vdspec.signals.spectral import (
     average_transfer,
@@ -55,7 +64,6 @@ if TYPE_CHECKING:  # pragma: no cover
 
 STEERING = "steering_wheel_angle"
 CURVES = ("gain", "phase")
-SOURCES = ("experiment", "simulation")
 
 
 @dataclass(frozen=True)
@@ -80,7 +88,7 @@ def cut(run: Run, sim: dict, signals: list[str], analysis: dict) -> Cut:
     except AnalysisError as exc:
         raise run_failure(run, exc) from None
     n = len(signals)
-    return Cut(run, span, tc, uc, dict(zip(signals, yc[:n])), dict(zip(signals, yc[n:])))
+    return Cut(run, span, tc, uc, dict(zip(signals, yc[:n], strict=True)), dict(zip(signals, yc[n:], strict=True)))
 
 
 def _window(analysis: dict, c: Cut):
@@ -122,9 +130,9 @@ def run_band(fc: np.ndarray, C: np.ndarray, threshold: float, f_range: tuple[flo
     return float(lo), float(hi)
 
 
-def _deg(allowance: Allowance | None) -> Allowance | None:
+def _deg(allowance: Allowance) -> Allowance:
     """An angle allowance (SI rad) in deg, the unit of the phases."""
-    if allowance is None or allowance.kind == "percent":
+    if allowance.kind == "percent":
         return allowance
     if allowance.kind == "any_of":
         return replace(allowance, parts=tuple(_deg(p) for p in allowance.parts))
@@ -142,7 +150,7 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     threshold = float(analysis["coherence_threshold"])
     signals = sorted({s for c in maneuver.criteria for s in c.signals})
     runs = load_analysed_runs(maneuver, dt, signals, prefetch=simulator.submit_run)
-    cuts = [cut(r, sim, signals, analysis) for r, sim in zip(runs, simulator.simulate_runs(runs))]
+    cuts = [cut(r, sim, signals, analysis) for r, sim in zip(runs, simulator.simulate_runs(runs), strict=True)]
     try:
         n_fft, _ = common_length([c.t for c in cuts])
     except AnalysisError as exc:
@@ -167,9 +175,9 @@ def spectra(cuts, signals, transfer, threshold: float, f_range):
     bands: dict[str, list[tuple[float, float]]] = {}
     f = None
     for s in signals:
-        rows = {src: [] for src in SOURCES}
-        cs, fc = [], None
-        for c in cuts:
+        rows: dict[str, list[np.ndarray]] = {src: [] for src in SOURCES}
+        cs: list[np.ndarray] = []
+        for c in cuts:  # at least two (load_analysed_runs)
             f, He, fc, C = transfer(c, c.outputs[s])
             _, Hm, _, _ = transfer(c, c.simulated[s])
             rows["experiment"].append(He)
@@ -180,7 +188,7 @@ def spectra(cuts, signals, transfer, threshold: float, f_range):
         C = np.vstack(cs)
         coh[s] = (fc, C)
         per_run = []
-        for c, Ci in zip(cuts, C):
+        for c, Ci in zip(cuts, C, strict=True):
             try:
                 per_run.append(run_band(fc, Ci, threshold, f_range))
             except AnalysisError as exc:
@@ -201,7 +209,7 @@ def frequency_results(maneuver: Maneuver, confidence: float, registry, cuts, sig
         lo = max(b[0] for b in bands[s])
         hi = min(b[1] for b in bands[s])
         if not lo < hi:
-            desc = ", ".join(f"{c.run.name} {b[0]:.3g}-{b[1]:.3g} Hz" for c, b in zip(cuts, bands[s]))
+            desc = ", ".join(f"{c.run.name} {b[0]:.3g}-{b[1]:.3g} Hz" for c, b in zip(cuts, bands[s], strict=True))
             raise AnalysisError(f"maneuver {maneuver.id}: the usable bands of {s} (coherence >= "
                                 f"{threshold:g}) of the runs do not overlap: {desc}",
                                 hint="check the runs with the narrowest band, or lower "
@@ -235,8 +243,8 @@ def frequency_results(maneuver: Maneuver, confidence: float, registry, cuts, sig
 
     # characteristic values per run and of the averaged transfer functions, on the judged band
     used: dict[str, dict] = {}
-    per_run = [{src: {s: {} for s in signals} for src in SOURCES} for _ in cuts]
-    average = {src: {s: {} for s in signals} for src in SOURCES}
+    per_run = [metric_values(signals) for _ in cuts]
+    average = metric_values(signals)
     values: dict[tuple[str, str], dict] = {}
     for c in maneuver.criteria:
         if c.metric in CURVES or c.metric not in registry:
@@ -245,7 +253,7 @@ def frequency_results(maneuver: Maneuver, confidence: float, registry, cuts, sig
         func = registry[c.metric].func
         for s in c.signals:
             b = (f >= judged[s][0] - 1e-9) & (f <= judged[s][1] + 1e-9) & (f > 0)
-            v = {src: [] for src in SOURCES}
+            v: dict[str, list[float | None]] = {src: [] for src in SOURCES}
             avg = {}
             if registry[c.metric].kind == "time":
                 # a time-domain metric of each run's whole record, output against the input;
@@ -318,9 +326,9 @@ def _check(c: Criterion, signal: str, comparison: str, values, registry, f, inte
     head = check_head(c, signal, comparison, registry)
     allowance = c.allowance.get(comparison)
     if c.metric in CURVES:
-        return {**head, **band_check(c.metric, f, *intervals[signal][c.metric], allowance,
-                                     judged[signal], f_range)}
-    if registry[c.metric].unit == "deg":
+        mean, lower, upper, sim = intervals[signal][c.metric]
+        return {**head, **band_check(c.metric, f, mean, lower, upper, sim, allowance, judged[signal], f_range)}
+    if allowance is not None and registry[c.metric].unit == "deg":
         allowance = _deg(allowance)
     if registry[c.metric].kind == "time" and comparison == "metrics_of_average":
         part = crit.error_comparison(
@@ -358,7 +366,7 @@ def band_check(quantity: str, f, mean, lower, upper, sim, allowance: Allowance |
     allowance_doc = None if allowance is None else {"text": allowance.text, "width": width,
                                                    "reference_frequency": reference}
     sel = (f >= judged[0] - 1e-9) & (f <= judged[1] + 1e-9)
-    if not math.isfinite(width):
+    if allowance is not None and not math.isfinite(width):  # a percent of a gain outside the data
         part = crit.error_comparison(
             f"the allowance {allowance.text} refers to the experimental gain at {reference:g} Hz, "
             f"outside the analysed range {f_range[0]:g}-{f_range[1]:g} Hz").as_dict()

@@ -24,8 +24,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vdspec import criteria as crit
+from vdspec.data import Run
 from vdspec.errors import AnalysisError, VdspecError
-from vdspec.maneuvers import check_head, json_num, load_analysed_runs, message_display, run_failure, signal_doc
+from vdspec.maneuvers import (
+    SOURCES,
+    check_head,
+    json_num,
+    load_analysed_runs,
+    message_display,
+    metric_values,
+    run_failure,
+    signal_doc,
+)
 from vdspec.maneuvers.sine_with_dwell.metrics import METRICS, RATIOS, SIGNAL_OF
 from vdspec.maneuvers.sine_with_dwell.signals import (
     Events,
@@ -40,7 +50,6 @@ from vdspec.maneuvers.sine_with_dwell.signals import (
 
 STEERING = "steering_wheel_angle"
 OUTPUTS = ("yaw_rate", "lateral_acceleration")
-SOURCES = ("experiment", "simulation")
 #: the regulation's limits per metric: (analysis.limits key, "max" or "min", section)
 LIMITS = {"yaw_rate_ratio_1s": ("ratio_1s", "max", "S5.2.1"),
           "yaw_rate_ratio_175s": ("ratio_175s", "max", "S5.2.2"),
@@ -51,7 +60,7 @@ LIMITS = {"yaw_rate_ratio_1s": ("ratio_1s", "max", "S5.2.1"),
 class Prepared:
     """One run after S7.11: its zeroing range, events and processed signals (not yet signed)."""
 
-    run: object
+    run: Run
     zeroing: Zeroing
     events: Events
     swa: np.ndarray
@@ -108,8 +117,9 @@ def prepare(run, p: Processing, a, outputs) -> Prepared:
         raise run_failure(run, exc) from None
     need = []
     if "yaw_rate" in outputs:
-        need += [(ev.cos + a["times"]["ratio_1s"], "the yaw rate at COS + {:g} s (S5.2.1)".format(a["times"]["ratio_1s"])),
-                 (ev.cos + a["times"]["ratio_175s"], "the yaw rate at COS + {:g} s (S5.2.2)".format(a["times"]["ratio_175s"]))]
+        t1, t175 = a["times"]["ratio_1s"], a["times"]["ratio_175s"]
+        need += [(ev.cos + t1, f"the yaw rate at COS + {t1:g} s (S5.2.1)"),
+                 (ev.cos + t175, f"the yaw rate at COS + {t175:g} s (S5.2.2)")]
     if "lateral_acceleration" in outputs:
         need.append((ev.bos + a["times"]["displacement"],
                      "the lateral displacement at BOS + {:g} s (S5.2.3)".format(a["times"]["displacement"])))
@@ -253,7 +263,7 @@ def _message(subs: list[dict], verdict: str) -> str:
     return "; ".join(parts)
 
 
-def judge(c, signal: str, comparison: str, groups: list[Group], values: dict, registry, confidence: float,
+def judge(c, signal: str, comparison: str, groups: list[Group], values: list[dict], registry, confidence: float,
           head: dict) -> dict:
     """One check: ``criteria.compare`` per judged amplitude, the worst verdict (ERROR > FAIL > PASS)
     for the check, the numbers of the deciding amplitude (the lowest one with that verdict; for a
@@ -277,8 +287,8 @@ def judge(c, signal: str, comparison: str, groups: list[Group], values: dict, re
                      "direction": "cw" if g.direction > 0 else "ccw", **res.as_dict()})
     verdict = _combine(subs)
     deciding = (next(s for s in subs if s["verdict"] == verdict) if verdict != crit.PASS else subs[-1])
-    top = {k: deciding[k] for k in ("experiment", "allowance", "bounds", "simulation", "error")}
-    return {**head, **top, "verdict": verdict, "message": _message(subs, verdict), "edz": None, **extra,
+    summary = {k: deciding[k] for k in ("experiment", "allowance", "bounds", "simulation", "error")}
+    return {**head, **summary, "verdict": verdict, "message": _message(subs, verdict), "edz": None, **extra,
             "amplitude": deciding["label"], "amplitudes": subs}
 
 
@@ -336,7 +346,7 @@ def analyse(spec, maneuver, simulator) -> dict:
     sims = simulator.simulate_runs(runs)
     # an output no criterion needs is analysed only when the model gives it too
     outputs = [s for s in outputs if s in wanted or all(s in sim for sim in sims)]
-    for prep, sim in zip(preps, sims):
+    for prep, sim in zip(preps, sims, strict=True):
         prep.simulation = process_simulation(prep, sim, p, outputs)
     groups = group_runs(preps, A, float(a["amplitude"]["step"]), float(a["amplitude"]["tolerance"]))
     check_scalars(maneuver, groups, A)
@@ -345,7 +355,7 @@ def analyse(spec, maneuver, simulator) -> dict:
     # per run
     per_run = []
     for prep in preps:
-        vals = {src: {s: {} for s in outputs} for src in SOURCES}
+        vals = metric_values(outputs)
         for m in metrics:
             s = SIGNAL_OF[m]
             for src in SOURCES:
@@ -400,9 +410,9 @@ def analyse(spec, maneuver, simulator) -> dict:
                 res = crit.error_comparison(f"{c.metric} is a metric of {SIGNAL_OF.get(c.metric, '?')}, not of {s}")
                 checks.append({**head, **res.as_dict(), "amplitude": None, "amplitudes": []})
                 continue
-            vals = [{"runs": values_of[gi][c.metric]["runs"], "average": values_of[gi][c.metric]["average"]}
-                    for gi in range(len(groups))]
-            checks.append(judge(c, s, comparison, groups, vals, registry, confidence, head))
+            per_group = [{"runs": values_of[gi][c.metric]["runs"], "average": values_of[gi][c.metric]["average"]}
+                         for gi in range(len(groups))]
+            checks.append(judge(c, s, comparison, groups, per_group, registry, confidence, head))
 
     limits = a["limits"]
     runs_doc = []
@@ -446,7 +456,7 @@ def _clean(obj):
             _clean(v)
 
 
-def run_problems(maneuver, loaded) -> list[tuple[object, VdspecError]]:
+def run_problems(maneuver, loaded: list[Run]) -> list[tuple[Run, VdspecError]]:
     """Each loaded run's S7.11 problem (for ``vdspec check``), before anything is simulated."""
     a = maneuver.analysis
     p = Processing.of(a)

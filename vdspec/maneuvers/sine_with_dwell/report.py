@@ -7,7 +7,7 @@ averaged yaw rate per amplitude. ``section(view, m)`` is ``ManeuverPlugin.report
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +17,7 @@ from vdspec.report import svg
 from vdspec.report.html import (
     COMPARISON_TITLES,
     DASH,
+    JSONObject,
     _d,
     _finite,
     _l,
@@ -76,7 +77,7 @@ def _validity(m: Mapping) -> dict | None:
 
 def _runs(m: Mapping, signals: Mapping) -> dict:
     ky, uy = _sig_scale(signals, "yaw_rate")
-    rows = []
+    rows: list[dict[str, Any]] = []
     for i, r in enumerate((_d(x) for x in _l(m.get("runs"))), 1):
         ev, z = _d(r.get("events")), _d(r.get("zeroing"))
         x, s = _d(_d(r.get("metrics")).get("experiment")), _d(_d(r.get("metrics")).get("simulation"))
@@ -115,7 +116,7 @@ def _col(view, c: Mapping, sub: Mapping, signals: Mapping) -> dict:
     return col
 
 
-def _tables(view, m: Mapping, checks: list[dict], signals: Mapping, conf: Any) -> list[dict]:
+def _tables(view, m: Mapping, checks: Sequence[JSONObject], signals: Mapping, conf: Any) -> list[dict]:
     conf_txt = f"{float(conf) * 100:g} % " if _finite(conf) else ""
     tables = []
     for c in checks:
@@ -143,6 +144,13 @@ def _tables(view, m: Mapping, checks: list[dict], signals: Mapping, conf: Any) -
     return tables
 
 
+def _amplitude_x(a: JSONObject) -> float | None:
+    """Where an amplitude is drawn in the figures: its nominal multiple of A, else the measured
+    scalar; None when neither is a number (nothing to draw it at)."""
+    x = a.get("nominal") if _finite(a.get("nominal")) else a.get("scalar")
+    return float(x) if _finite(x) else None
+
+
 def _figures(view, m: Mapping, signals: Mapping, conf: Any) -> list[dict]:
     amps = [_d(a) for a in _l(m.get("amplitudes"))]
     if not amps:
@@ -156,8 +164,15 @@ def _figures(view, m: Mapping, signals: Mapping, conf: Any) -> list[dict]:
             if name not in names:
                 names.append(name)
     for direction in sorted({_s(a.get("direction")) for a in amps}, reverse=True):
-        group = [a for a in amps if _s(a.get("direction")) == direction]
-        x = [float(a.get("nominal") if _finite(a.get("nominal")) else a.get("scalar")) for a in group]
+        group: list[JSONObject] = []
+        x: list[float] = []
+        for a in amps:
+            xa = _amplitude_x(a)
+            if _s(a.get("direction")) == direction and xa is not None:
+                group.append(a)
+                x.append(xa)
+        if not group:
+            continue
         for name in names:
             rows = [_d(_d(a.get("metrics")).get(name)) for a in group]
             if not any(rows):
@@ -177,7 +192,8 @@ def _figures(view, m: Mapping, signals: Mapping, conf: Any) -> list[dict]:
             lo, hi = col("experiment", "lower"), col("experiment", "upper")
             if any(v is not None for v in lo):
                 bands.append(svg.Band(f"measured {conf_txt} interval of the runs", lo, hi))
-            points = [svg.Points("measured mean of the runs", x, col("experiment", "mean"), color=svg.OKABE_ITO["blue"]),
+            points = [svg.Points("measured mean of the runs", x, col("experiment", "mean"),
+                                 color=svg.OKABE_ITO["blue"]),
                       svg.Points("simulated mean of the runs", x, col("simulation", "mean"),
                                  color=svg.OKABE_ITO["vermillion"], shape="diamond", size=4.0),
                       svg.Points("metric of the averaged simulation", x, col("simulation", "average"),

@@ -11,6 +11,7 @@ conditional validity range); ``report`` draws the type's own report section. Doc
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 from vdspec.plugins import Example, ManeuverPlugin, Setting
@@ -58,7 +59,7 @@ def _example_inputs(rng, run):
     swa = swa0 * (0.5 - 0.5 * np.cos(np.pi * u))
     v = np.full(t.size, speeds[0])
     t0 = straight + steer_in + hold
-    for v_from, v_to in zip(speeds[:-1], speeds[1:]):
+    for v_from, v_to in itertools.pairwise(speeds):
         s = np.clip((t - t0) / change, 0.0, 1.0)
         v = np.where(t >= t0, v_from + (v_to - v_from) * (0.5 - 0.5 * np.cos(np.pi * s)), v)
         t0 += change + hold

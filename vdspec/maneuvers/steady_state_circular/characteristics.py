@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 from scipy import stats as _stats
@@ -137,10 +138,10 @@ def quasi_steady_mask(t, signals: dict[str, np.ndarray], procedure: str, window:
     of accepted ones, the steady runs (index ranges of overlapping accepted intervals) and per
     rate-limited signal the intervals faster than the limit and the fastest rate (continuous:
     ``max_ay_rate``, ``max_speed_rate``; discrete: the speed's ``hold_speed_rate``)."""
-    tested = {s: np.asarray(signals[s], float) for s in tested if s in signals}
+    present = {s: np.asarray(signals[s], float) for s in tested if s in signals}
     detrend = procedure == "continuous"
     rates = {AY: max_ay_rate, SPEED: max_speed_rate} if detrend else None
-    starts, ok, w, slopes = test_intervals(np.asarray(t, float), tested, window, increment, confidence,
+    starts, ok, w, slopes = test_intervals(np.asarray(t, float), present, window, increment, confidence,
                                            detrend, rates)
     too_fast = slopes.pop("too_fast")
     acc = starts[ok]
@@ -157,7 +158,7 @@ def quasi_steady_mask(t, signals: dict[str, np.ndarray], procedure: str, window:
         new = np.concatenate(([True], acc[1:] >= acc[:-1] + w))
         first = np.flatnonzero(new)
         last = np.concatenate((first[1:] - 1, [acc.size - 1]))
-        runs = [(int(acc[a]), int(acc[b] + w)) for a, b in zip(first, last)]
+        runs = [(int(acc[a]), int(acc[b] + w)) for a, b in zip(first, last, strict=True)]
     info = {"intervals": int(starts.size), "accepted": int(ok.sum()), "runs": runs,
             # continuous: per rate-limited signal, the intervals too fast and the fastest rate
             "too_fast": {s: int(v.sum()) for s, v in too_fast.items()},
@@ -183,7 +184,7 @@ def stretches(mask: np.ndarray) -> list[tuple[int, int]]:
     """True runs of a mask as half-open index ranges."""
     m = np.concatenate(([False], np.asarray(mask, bool), [False]))
     d = np.flatnonzero(np.diff(m.astype(np.int8)))
-    return [(int(a), int(b)) for a, b in zip(d[::2], d[1::2])]
+    return [(int(a), int(b)) for a, b in zip(d[::2], d[1::2], strict=True)]
 
 
 def holds(pieces: list[tuple[int, int]], v, speed_tolerance: float) -> list[tuple[int, int]]:
@@ -276,7 +277,8 @@ def common_curve(curves: list[Points], bin_width: float) -> Points:
         keys = np.round(c.ay / bin_width).astype(int)
         for k in np.unique(keys):
             sel = keys == k
-            per_bin.setdefault(int(k), []).append({n: float(np.mean(c.get(n)[sel])) for n in names})
+            per_bin.setdefault(int(k), []).append(
+                {n: float(np.mean(cast(np.ndarray, c.get(n))[sel])) for n in names})  # names: all have it
     kept = sorted(k for k, rows in per_bin.items() if len(rows) >= need)
     out = {n: np.array([np.mean([row[n] for row in per_bin[k]]) for k in kept]) for n in names}
     empty = np.zeros(0)

@@ -24,17 +24,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
 from vdspec import criteria as crit
 from vdspec.data import Run
 from vdspec.errors import AnalysisError
-from vdspec.maneuvers import check_head, json_num, load_analysed_runs, run_failure, signal_doc
+from vdspec.maneuvers import SOURCES, check_head, json_num, load_analysed_runs, metric_values, run_failure, signal_doc
 from vdspec.maneuvers.steady_state_circular import characteristics as ch
 from vdspec.maneuvers.steady_state_circular.characteristics import AY, BETA, SPEED, STEER, YAW
 
-SOURCES = ("experiment", "simulation")
 ZEROED = (STEER, YAW, AY, BETA)
 G = 9.80665
 DEG = 180.0 / math.pi
@@ -329,7 +329,7 @@ def analyse(spec, maneuver, simulator, registry) -> dict:
                                       for s, v in p.run.signals.items()}) for p in preps]
     sims_raw = simulator.simulate_runs(driven)
     sims = []
-    for p, sim in zip(preps, sims_raw):
+    for p, sim in zip(preps, sims_raw, strict=True):
         # the same chain as the measurement: mirrored, zeros over the window
         mirrored = _mirror({s: np.asarray(v, float) for s, v in sim.items()}, p.direction)
         out = dict(zeroed(replace(p.run, signals=mirrored), tuple(a["zero_window"]), check=False)[0].signals)
@@ -342,7 +342,7 @@ def analyse(spec, maneuver, simulator, registry) -> dict:
         sims.append(out)
     use_r = all(YAW in p.run.signals for p in preps) and all(YAW in s for s in sims)
     veh = vehicle(a)
-    pts = [run_points(p, sim, use_r) for p, sim in zip(preps, sims)]
+    pts = [run_points(p, sim, use_r) for p, sim in zip(preps, sims, strict=True)]
     bw = float(a["bin_width"])
     common = {src: ch.common_curve([q[src] for q in pts], bw) for src in SOURCES}
     for src in SOURCES:
@@ -351,8 +351,8 @@ def analyse(spec, maneuver, simulator, registry) -> dict:
                                 f"bin(s) of {bw:g} m/s^2 that at least two runs reach",
                                 hint="the runs cover different lateral accelerations; widen analysis.bin_width")
 
-    checks, per_run, average = [], [{src: {s: {} for s in signals} for src in SOURCES} for _ in preps], \
-        {src: {s: {} for s in signals} for src in SOURCES}
+    checks: list[dict] = []
+    per_run, average = [metric_values(signals) for _ in preps], metric_values(signals)
     plots = {}
     for c in maneuver.criteria:
         for s in c.signals:
@@ -362,10 +362,10 @@ def analyse(spec, maneuver, simulator, registry) -> dict:
                     checks.append(check)
                     plots[check["node"]] = plot
                     continue
-                values = {"runs": {src: [metric_value(c.metric, q[src], veh, s, c.options) for q in pts]
-                                   for src in SOURCES},
-                          "average": {src: metric_value(c.metric, common[src], veh, s, c.options)
-                                      for src in SOURCES}}
+                values: dict[str, dict[str, Any]] = {
+                    "runs": {src: [metric_value(c.metric, q[src], veh, s, c.options) for q in pts]
+                             for src in SOURCES},
+                    "average": {src: metric_value(c.metric, common[src], veh, s, c.options) for src in SOURCES}}
                 problem = option_problem(c, [q["experiment"] for q in pts], common["experiment"], comparison)
                 for i in range(len(preps)):
                     for src in SOURCES:

@@ -9,12 +9,12 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 from markupsafe import Markup
 
 from vdspec.report import svg
-from vdspec.report.html import _d, _finite, _l, _verdict, fmt_num
+from vdspec.report.html import JSONObject, _d, _finite, _l, _verdict, fmt_num
 
 TEMPLATE = Path(__file__).resolve().with_name("report.html.j2")
 G = 9.80665
@@ -97,15 +97,25 @@ def _runs(m: Mapping) -> dict:
     return {"rows": rows}
 
 
+class _CvColumn(TypedDict):
+    """A column of the characteristic values table: one run or the common curve of one source."""
+
+    title: str
+    src: str  # "experiment" | "simulation"
+    row: JSONObject  # key of CV_ROWS -> SI value
+    common: bool
+
+
 def _values(view, m: Mapping) -> dict | None:
     cv = _d(m.get("characteristic_values"))
     if not cv:
         return None
-    cols = []
+    cols: list[_CvColumn] = []
     names = [_s(_d(r).get("name")) for r in _l(m.get("runs"))]
     for src in ("experiment", "simulation"):
         d = _d(cv.get(src))
-        for name, row in zip(names, _l(d.get("runs"))):
+        # one entry per run; tolerant of a document listing fewer (or more) than its runs
+        for name, row in zip(names, _l(d.get("runs")), strict=False):
             cols.append({"title": name, "src": src, "row": _d(row), "common": False})
         cols.append({"title": "common curve", "src": src, "row": _d(d.get("common")), "common": True})
     rows = [{"title": title, "unit": unit,
@@ -119,6 +129,11 @@ def _values(view, m: Mapping) -> dict | None:
             "curvature": cv.get("curvature")}
 
 
+def _num(value: Any) -> float:
+    """A number of the document (JSON null for NaN) as a float: NaN where there is none (a gap)."""
+    return float(value) if _finite(value) else math.nan
+
+
 def _figures(view, m: Mapping) -> list[dict]:
     figs = []
     checks = {_s(_d(c).get("node")): _d(c) for c in _l(m.get("checks"))}
@@ -127,9 +142,9 @@ def _figures(view, m: Mapping) -> list[dict]:
         plot, c = _d(plot), checks.get(node, {})
         sim, meas = _d(plot.get("simulation")), _d(plot.get("measured"))
         y_name = _s(plot.get("y"))
-        xc = [float(x) for x in _l(sim.get("lateral_acceleration"))]
-        yc = [float(y) * DEG for y in _l(sim.get("value"))]
-        hw = [float(h) * DEG for h in _l(sim.get("half_width"))]
+        xc = [_num(x) for x in _l(sim.get("lateral_acceleration"))]
+        yc = [_num(y) * DEG for y in _l(sim.get("value"))]
+        hw = [_num(h) * DEG for h in _l(sim.get("half_width"))]
         xm, ym = _l(meas.get("lateral_acceleration")), _l(meas.get("value"))
         names, inside = _l(meas.get("run")), _l(meas.get("inside"))
         points = []
@@ -154,7 +169,9 @@ def _figures(view, m: Mapping) -> list[dict]:
                   "diamonds outside the band)"),
             x_label="lateral acceleration in m/s²", y_label=f"{ytitle} in deg",
             lines=[svg.Line("simulation (common curve)", yc, svg.OKABE_ITO["black"], 1.8)],
-            bands=[svg.Band("tolerance band", [y - h for y, h in zip(yc, hw)], [y + h for y, h in zip(yc, hw)],
+            # zip(strict=False): tolerant of a malformed document (value and half_width of unequal length)
+            bands=[svg.Band("tolerance band", [y - h for y, h in zip(yc, hw, strict=False)],
+                            [y + h for y, h in zip(yc, hw, strict=False)],
                             color=svg.OKABE_ITO["sky_blue"], opacity=0.3)],
             points=points,
             vmarks=[(float(up), "not invalid up to")] if _finite(up) else [],

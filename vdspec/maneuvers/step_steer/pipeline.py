@@ -32,6 +32,7 @@ from vdspec.maneuvers import (
     message_display,
     metric_key,
     metric_unit,
+    metric_values,
     signal_doc,
     span_mean,
 )
@@ -120,7 +121,7 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
 
     def aligned(source: str, signal: str) -> np.ndarray:
         rows = []
-        for p, out, sim in zip(preps, outputs, sims):
+        for p, out, sim in zip(preps, outputs, sims, strict=True):
             if signal == STEERING:
                 values = p.run.signals[signal]
             else:
@@ -139,15 +140,15 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
 
     # per-run and averaged metrics, one value per (criterion, signal)
     used: dict[str, dict] = {}
-    per_run = [{"experiment": {s: {} for s in signals}, "simulation": {s: {} for s in signals}} for _ in preps]
-    average = {"experiment": {s: {} for s in signals}, "simulation": {s: {} for s in signals}}
+    per_run = [metric_values(signals) for _ in preps]
+    average = metric_values(signals)
     values: dict[tuple[str, str], dict] = {}
     for c in maneuver.criteria:
         if c.metric == "edz":
             continue
         key = metric_key(c, used)
         for s in c.signals:
-            v = {"experiment": [], "simulation": []}
+            v: dict[str, list[float | None]] = {"experiment": [], "simulation": []}
             for i, p in enumerate(preps):
                 for src in ("experiment", "simulation"):
                     val = _metric_value(c.metric, _options(c, until), grid, rows[(src, s)][i], u_rows[i],
@@ -241,7 +242,7 @@ def _check_directions(maneuver: Maneuver, preps: list[RunPrep]) -> None:
     would cancel the responses."""
     signs = [np.sign(p.final_level - p.initial_level) for p in preps]
     majority = 1.0 if signs.count(1.0) >= signs.count(-1.0) else -1.0
-    odd = [p.run.name for p, sign in zip(preps, signs) if sign != majority]
+    odd = [p.run.name for p, sign in zip(preps, signs, strict=True) if sign != majority]
     if odd:
         turn = {1.0: "positive", -1.0: "negative"}
         raise AnalysisError(

@@ -28,7 +28,7 @@ class StepLevels:
 
 
 def _describe(t: np.ndarray, runs: np.ndarray, means: list[float], limit: int = 6) -> str:
-    parts = [f"{t[a]:.2f}-{t[b - 1]:.2f} s (mean {m:.4g})" for (a, b), m in zip(runs, means)]
+    parts = [f"{t[a]:.2f}-{t[b - 1]:.2f} s (mean {m:.4g})" for (a, b), m in zip(runs, means, strict=True)]
     if len(parts) > limit:
         parts = parts[:limit] + [f"... {len(parts) - limit} more"]
     return ", ".join(parts)
@@ -58,7 +58,7 @@ def step_levels(t, u, window: float = 1.0, increment: float = 0.1, confidence: f
             "determined", hint=hint_len)
     means = [float(u[a:b].mean()) for a, b in runs]
     dof = int(sum(b - a - 1 for a, b in runs))
-    ss = float(sum(np.sum((u[a:b] - m) ** 2) for (a, b), m in zip(runs, means)))
+    ss = float(sum(np.sum((u[a:b] - m) ** 2) for (a, b), m in zip(runs, means, strict=True)))
     noise = float(np.sqrt(ss / dof)) if dof > 0 else 0.0
     if min_step is None:
         threshold = max(10.0 * noise, 1e-9 * float(np.max(np.abs(u))))
