@@ -27,7 +27,7 @@ def test_one_version_for_the_package_the_command_and_the_results(capsys, tmp_pat
     assert capsys.readouterr().out.strip() == f"vdspec {vdspec.__version__}"
     spec = synthetic.make_project(tmp_path)
     assert main(["run", str(spec), "--json", str(tmp_path / "r.json"), "--html", str(tmp_path / "r.html"),
-                 "--executor", "serial"]) in (0, 1)
+                 "--executor", "serial"]) in (0, 1, 4)
     doc = json.loads((tmp_path / "r.json").read_text())
     assert doc["vdspec_version"] == doc["provenance"]["vdspec_version"] == vdspec.__version__
 

@@ -52,7 +52,7 @@ def test_python_model_fault_is_an_error_of_its_runs(tmp_path, capsys, fault):
     start = time.monotonic()
     status, doc, html = _run(spec, tmp_path, "--workers", "2")
     elapsed = time.monotonic() - start
-    assert status == 2
+    assert status == 3  # checks not evaluated
     err = capsys.readouterr().err
     expected = EXPECTED_PY[fault]
     assert expected in err
@@ -81,7 +81,7 @@ def test_a_fault_stops_only_its_maneuver_and_names_only_its_run(tmp_path, capsys
     spec.write_text(text + block.replace("id: STEP", "id: STEP-B", 1).replace("runs/run*", "runs_b/run*")
                     .replace("id: C-", "id: B-"))
     status, doc, _ = _run(spec, tmp_path)
-    assert status == 2
+    assert status == 3  # checks not evaluated
     step, other = doc["maneuvers"]
     assert step["error"] and "run run03 (" in step["error"] and "run run01" not in step["error"]
     assert "SIGSEGV" in step["error"]
@@ -95,7 +95,7 @@ def test_python_model_load_failure_is_reported_once_for_all_runs(tmp_path, capsy
     model = tmp_path / "p" / "model.py"
     model.write_text("import numpy as np\nraise RuntimeError('no licence for the tyre model')\n" + model.read_text())
     status, doc, _ = _run(spec, tmp_path, "--executor", executor)
-    assert status == 2
+    assert status == 3  # checks not evaluated
     message = doc["maneuvers"][0]["error"]
     assert message.count("importing the model file") == 1
     assert "raised RuntimeError: no licence for the tyre model at line 2" in message
@@ -105,7 +105,7 @@ def test_python_model_load_failure_is_reported_once_for_all_runs(tmp_path, capsy
 def test_serial_executor_bounds_a_python_model_that_hangs(tmp_path, capsys):
     spec = python_project(tmp_path / "p", "hang", n_runs=2, timeout="1 s")
     status, doc, _ = _run(spec, tmp_path, "--executor", "serial")
-    assert status == 2
+    assert status == 3  # checks not evaluated
     assert "did not finish the run within 1 s (model.timeout)" in doc["maneuvers"][0]["error"]
 
 
@@ -120,7 +120,7 @@ def test_c_fmu_fault_is_an_error_of_its_runs(tmp_path, capsys, c_fmus, fault):
     spec = fmu_project(tmp_path / "p", c_fmus[fault])
     before = children()
     status, doc, html = _run(spec, tmp_path, "--workers", "2")
-    assert status == 2
+    assert status == 3  # checks not evaluated
     err = capsys.readouterr().err
     expected, output = EXPECTED_C[fault]
     assert expected in err

@@ -41,7 +41,7 @@ def test_init_writes_a_project_that_checks_and_runs(tmp_path, capsys, monkeypatc
     assert main(["check", str(spec)]) == 0
     status = main(["run", str(spec), "--json", "r.json", "--html", "r.html", "--executor", "serial"])
     doc = json.loads((folder / "r.json").read_text())
-    assert status in (0, 1) and doc["summary"]["errors"] == 0, \
+    assert status in (0, 1, 4) and doc["summary"]["errors"] == 0, \
         [c["message"] for m in doc["maneuvers"] for c in m["checks"] if c["verdict"] == "ERROR"]
     assert doc["summary"]["checks"] >= 2
     (run,) = {len(m["runs"]) for m in doc["maneuvers"]}
@@ -112,7 +112,7 @@ def test_the_wheel_installed_into_a_new_venv_runs_init_and_run_outside_the_repo(
         proc = run("check", spec)
         assert proc.returncode == 0, proc.stdout + proc.stderr
         proc = run("run", spec, "--json", f"{t}.json", "--html", f"{t}.html")
-        assert proc.returncode in (0, 1), proc.stdout + proc.stderr
+        assert proc.returncode in (0, 1, 4), proc.stdout + proc.stderr
         assert json.loads((work / f"{t}.json").read_text())["summary"]["errors"] == 0
         html = (work / f"{t}.html").read_text()
         assert t in html and "<svg" in html

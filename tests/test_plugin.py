@@ -181,3 +181,13 @@ def test_sweep_phase_failure_shows_the_validity_limit(pytester):
         "*Result*FAIL (invalid)*",
         "*leaves the experimental interval + allowance at*validity limit: phase not invalid up to 0.8*",
     ])
+
+
+def test_a_passing_check_with_warnings_passes_and_shows_them(pytester):
+    synthetic.make_project(pytester.path, n_runs=3)
+    result = pytester.runpytest("--vd-spec", "spec.yaml", "-k", "C-GAIN and yaw_rate and average_of_metrics")
+    result.assert_outcomes(passed=1, warnings=1)
+    result.stdout.fnmatch_lines(["*VdspecCheckWarning*C-GAIN::yaw_rate::average_of_metrics: few-runs: 3 runs*"])
+    strict = pytester.runpytest("--vd-spec", "spec.yaml", "-k", "C-GAIN and yaw_rate and average_of_metrics",
+                                "-W", "error::vdspec.pytest_plugin.VdspecCheckWarning")
+    strict.assert_outcomes(failed=1)

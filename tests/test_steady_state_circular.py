@@ -435,7 +435,7 @@ def test_the_bundled_spec_checks_and_runs(tmp_path):
     status = main(["run", str(spec), "--json", str(tmp_path / "r.json"), "--html", str(tmp_path / "r.html"),
                    "--executor", "serial"])
     doc = json.loads((tmp_path / "r.json").read_text())
-    assert status in (0, 1) and doc["summary"]["errors"] == 0
+    assert status in (0, 1, 4) and doc["summary"]["errors"] == 0
     circular = [m for m in doc["maneuvers"] if m["type"] == "iso4138-steady-state-circular"]
     assert len(circular) == 2
     for m in circular:

@@ -1,11 +1,15 @@
 """Command line: the same library calls as the pytest plugin.
 
     vdspec check SPEC [SPEC ...]            every problem as file:line:col, exit 2 on errors
-    vdspec run SPEC [--json P] [--html P]   validate; exit 0 all not invalid, 1 any invalid,
+    vdspec run SPEC [--json P] [--html P]   validate; exit status (the first that applies):
         [--executor serial|processes|dask[=ADDRESS]] [--workers N] [--[no-]cache] [--cache-dir D]
-                                            2 input errors, checks that could not be evaluated
-                                            or requirements no criterion verifies; 130 / 143
-                                            on Ctrl-C / SIGTERM (nothing written)
+                                            2 the document or its inputs are wrong (nothing
+                                              validated) or a requirement no criterion verifies
+                                            3 a check could not be evaluated (ERROR)
+                                            1 a check is invalid (FAIL)
+                                            4 all not invalid, but with warnings
+                                            0 all not invalid
+                                            130 / 143 on Ctrl-C / SIGTERM (nothing written)
     vdspec build-fmu SOURCE_DIR OUT.fmu     build a C-source FMU with the system C compiler
     vdspec init DIR [--maneuver TYPE]       a small project that checks and runs, to start from
     vdspec maneuvers [--markdown]           the maneuver catalog: implemented (a plug-in) or planned
@@ -42,6 +46,46 @@ def _check(args) -> int:
     return status
 
 
+#: Exit statuses of `vdspec run` (README "Exit status"); the first that applies wins.
+EXIT_INPUT, EXIT_NOT_EVALUATED, EXIT_INVALID, EXIT_WARNINGS, EXIT_OK = 2, 3, 1, 4, 0
+
+
+def run_status(doc: dict, spec_errors: bool = False) -> int:
+    """The exit status of a results document (precedence: input > not evaluated > invalid >
+    warnings > not invalid)."""
+    s = doc["summary"]
+    if spec_errors:
+        return EXIT_INPUT
+    if s["errors"]:
+        return EXIT_NOT_EVALUATED
+    if s["failed"]:
+        return EXIT_INVALID
+    if s.get("with_warnings"):
+        return EXIT_WARNINGS
+    return EXIT_OK
+
+
+def _first_line(text) -> str:
+    return str(text or "").strip().splitlines()[0] if str(text or "").strip() else ""
+
+
+def _print_requirements(doc: dict) -> None:
+    """Each requirement with its status, and under it the reason of each ERROR and FAIL check and
+    each warning (first line; the full text is in the JSON and the report)."""
+    checks = {c["node"]: c for m in doc["maneuvers"] for c in m["checks"]}
+    width = max((len(r["id"]) for r in doc["requirements"]), default=4)
+    for r in doc["requirements"]:
+        status = r["status"] + (f" ({len(r['warnings'])} warning{'s' * (len(r['warnings']) > 1)})"
+                                if r.get("warnings") else "")
+        print(f"{status:<12} {r['id']:<{width}}  {r['title']}")
+        for node in r["checks"]:
+            c = checks.get(node, {})
+            if c.get("verdict") in ("ERROR", "FAIL") and c.get("message"):
+                print(f"    {c['verdict']:<5} {node}: {_first_line(c['message'])}")
+        for w in r.get("warnings") or ():
+            print(f"    warn  {w['check']}: {w['code']}: {_first_line(w['message'])}")
+
+
 def _run(args) -> int:
     from vdspec.execution import ExecutionSettings
     from vdspec.execution.progress import progress_for
@@ -64,17 +108,14 @@ def _run(args) -> int:
     for m in doc["maneuvers"]:
         if m["error"]:
             print(f"maneuver {m['id']}: not evaluated\n{m['error']}", file=sys.stderr)
-    width = max((len(r["id"]) for r in doc["requirements"]), default=4)
-    for r in doc["requirements"]:
-        print(f"{r['status']:<12} {r['id']:<{width}}  {r['title']}")
+    _print_requirements(doc)
     s = doc["summary"]
     print(f"{s['checks']} checks: {s['passed']} not invalid (PASS), {s['failed']} invalid (FAIL), "
-          f"{s['errors']} not evaluated (ERROR) in {time.perf_counter() - start:.1f} s")
+          f"{s['errors']} not evaluated (ERROR), {s['with_warnings']} with warnings, "
+          f"in {time.perf_counter() - start:.1f} s")
     print(f"results JSON: {json_path.resolve()}")
     print(f"HTML report:  {html_path.resolve()}")
-    if s["errors"] or any(w.severity == "error" for w in spec.warnings):
-        return 2  # checks not evaluated, or requirements not covered
-    return 1 if s["failed"] else 0
+    return run_status(doc, any(w.severity == "error" for w in spec.warnings))
 
 
 def _build_fmu(args) -> int:

@@ -11,6 +11,9 @@ experimental 95 % confidence interval widened by a declared allowance.
   transitional zone that the criterion excludes (figs. 4.9, 4.10).
 
 Verdicts: PASS = not invalid, FAIL = invalid, ERROR = could not be evaluated (with the reason).
+A check may carry warnings beside its verdict (``check["warnings"]``, codes in ``WARNING_CODES``):
+the input fits the method only partly (few runs, a borderline margin; the plug-ins add their own,
+e.g. partial coverage, an unsettled window). ``annotate`` adds the core's to every check.
 """
 
 from __future__ import annotations
@@ -26,6 +29,93 @@ from vdspec.stats import edz, t_interval
 
 PASS, FAIL, ERROR = "PASS", "FAIL", "ERROR"
 VERDICT_MEANING = {PASS: "not invalid", FAIL: "invalid", ERROR: "not evaluated"}
+
+#: Bounds are compared with this relative tolerance (of the largest magnitude among the value and
+#: its bounds): a verdict never hangs on rounding (1.66 - 0.1 = 1.5599999999999998).
+REL_TOL = 1e-9
+#: A check is borderline when its margin to the nearest bound is below this share of the accepted
+#: width (upper - lower), inside or outside.
+BORDERLINE_SHARE = 0.05
+#: Few runs: the Student-t quantile of the interval is at least this many times the normal one
+#: (at 95 %: n <= 3, t(0.975, 2) = 4.30 = 2.2 x 1.96); the interval is then mostly the quantile.
+FEW_RUNS_FACTOR = 2.0
+#: What each warning code of a check means (docs/results-schema.md).
+WARNING_CODES = {
+    "few-runs": "so few runs that the t-quantile dominates the interval",
+    "borderline": "the simulated value lies within a small share of the accepted width of a bound",
+    "partial-coverage": "a curve judged on less than its declared range",
+    "unsettled": "a steady-state value taken from a window that is not steady",
+}
+
+
+def inside(value: float, lower: float, upper: float) -> bool:
+    """``lower <= value <= upper`` with the tolerance ``REL_TOL``."""
+    tol = REL_TOL * max(abs(value), abs(lower), abs(upper), 1e-300)
+    return lower - tol <= value <= upper + tol
+
+
+def margin(value: float | None, lower: float | None, upper: float | None) -> dict | None:
+    """Signed distance of ``value`` to the nearest bound (positive inside, negative outside; in
+    the check's unit) and as a share of the accepted width; ``borderline`` when its magnitude is
+    below ``BORDERLINE_SHARE`` of the width (or the width is 0). None without numbers."""
+    if value is None or lower is None or upper is None:
+        return None
+    if not all(math.isfinite(v) for v in (value, lower, upper)):
+        return None
+    m = min(value - lower, upper - value)
+    width = upper - lower
+    share = m / width if width > 0 else None
+    borderline = share is None or abs(share) < BORDERLINE_SHARE
+    return {"value": m, "share": share, "borderline": borderline}
+
+
+def t_widening(n: int, confidence: float) -> float:
+    """How many times the Student-t quantile of ``n`` runs is the normal quantile."""
+    from scipy.special import ndtri, stdtrit
+
+    p = 0.5 * (1.0 + confidence)
+    return float(stdtrit(n - 1, p) / ndtri(p))
+
+
+def annotate(check: dict, confidence: float) -> dict:
+    """Add the core's numbers and warnings to a check of any maneuver type (in place): its
+    ``margin`` (average/metrics of average: the simulated value to the bounds; EDZ: the closest
+    judged sample) and the warnings ``few-runs`` and ``borderline``; keeps a plug-in's warnings."""
+    warnings = list(check.get("warnings") or [])
+    check["warnings"] = warnings
+    codes = {w.get("code") for w in warnings}
+    edz_doc = check.get("edz")
+    if isinstance(edz_doc, dict) and "margin" in edz_doc:
+        m = edz_doc["margin"]
+    else:
+        bounds, sim = check.get("bounds") or {}, check.get("simulation") or {}
+        m = margin(sim.get("value"), bounds.get("lower"), bounds.get("upper"))
+    check["margin"] = m
+    if check.get("verdict") == ERROR:
+        return check
+    exp = check.get("experiment") or {}
+    n = exp.get("n")
+    if isinstance(n, int) and n >= 2 and "few-runs" not in codes:
+        factor = t_widening(n, confidence)
+        if factor >= FEW_RUNS_FACTOR:
+            warnings.append({"code": "few-runs", "message": (
+                f"{n} runs: the {100 * confidence:g} % interval is {factor:.2g} times as wide as it would be "
+                f"with many runs (t-quantile {factor * _normal_quantile(confidence):.3g}); add runs, or "
+                f"read the verdict as weak")})
+    if m is not None and m.get("borderline") and "borderline" not in codes:
+        share = m.get("share")
+        where = "inside" if m["value"] >= 0 else "outside"
+        amount = f"{100 * abs(share):.2g} % of the accepted width" if share is not None else "a zero-width band"
+        warnings.append({"code": "borderline", "message": (
+            f"{check.get('verdict', '')} by a small margin: the simulation lies {amount} {where} the "
+            f"nearest bound (borderline below {100 * BORDERLINE_SHARE:g} %)")})
+    return check
+
+
+def _normal_quantile(confidence: float) -> float:
+    from scipy.special import ndtri
+
+    return float(ndtri(0.5 * (1.0 + confidence)))
 
 
 def _finite(values) -> np.ndarray:
@@ -77,6 +167,8 @@ def _outside_message(sim: float, lower: float, upper: float, display: tuple[floa
     """Where the simulation lies, in the display unit ``display = (scale, unit)`` of the tables."""
     k, unit = display
     u = f" {unit}" if unit else ""
+    if inside(sim, lower, upper):
+        return ""
     if sim > upper:
         return f"simulation {sim * k:.6g}{u} is above the upper bound {upper * k:.6g}{u}"
     if sim < lower:
@@ -160,7 +252,7 @@ def average_of_metrics(exp_values, sim_values, allowance: Allowance | None, metr
         return Comparison(experiment, _allowance_doc(allowance, max(widths), widths), bounds, sim_doc, errors, FAIL,
                           f"the simulation has no {metric} in {missing} of the {exp.size} runs whose "
                           f"experiment has one{note}")
-    ok = lower <= sim_mean <= upper
+    ok = inside(sim_mean, lower, upper)
     return Comparison(experiment, _allowance_doc(allowance, max(widths), widths), bounds, sim_doc, errors,
                       PASS if ok else FAIL, (_outside_message(sim_mean, lower, upper, display) + note).strip())
 
@@ -178,7 +270,7 @@ def metrics_of_average(exp_value: float, sim_value: float, allowance: Allowance 
     if sim_value is None or not math.isfinite(sim_value):
         return Comparison(experiment, _allowance_doc(allowance, width), bounds, {"value": None, "n": None},
                           None, FAIL, f"{metric} is undefined for the averaged simulation")
-    ok = lower <= sim_value <= upper
+    ok = inside(sim_value, lower, upper)
     return Comparison(experiment, _allowance_doc(allowance, width), bounds, {"value": sim_value, "n": None},
                       _errors(sim_value, exp_value), PASS if ok else FAIL,
                       _outside_message(sim_value, lower, upper, display))
@@ -200,6 +292,17 @@ def _num(v):
     return None if v is None or not math.isfinite(v) else float(v)
 
 
+def _edz_margin(excess: np.ndarray, lo: np.ndarray, hi: np.ndarray, judged: np.ndarray) -> dict | None:
+    """The EDZ's margin: at the judged sample closest to (or furthest beyond) a bound, the signed
+    distance (positive inside) and its share of the EDZ's width there."""
+    if not judged.any():
+        return None
+    k = int(np.argmax(np.where(judged, excess, -np.inf)))
+    m, width = -float(excess[k]), float(hi[k] - lo[k])
+    share = m / width if width > 0 else None
+    return {"value": m, "share": share, "borderline": share is None or abs(share) < BORDERLINE_SHARE}
+
+
 def edz_check(t: np.ndarray, exp_matrix: np.ndarray, sim_mean: np.ndarray, allowance: Allowance | None,
               exclude: tuple[float, float] | None, confidence: float,
               x_name: str = "t", x_unit: str = "s") -> tuple[dict, dict]:
@@ -219,8 +322,10 @@ def edz_check(t: np.ndarray, exp_matrix: np.ndarray, sim_mean: np.ndarray, allow
     if exclude is not None:
         judged &= ~((t >= exclude[0]) & (t <= exclude[1]))
     lo, hi = lower - width, upper + width
-    excess = np.where(judged, np.maximum(lo - sim_mean, sim_mean - hi), -np.inf)
-    outside = judged & (excess > 0)
+    with np.errstate(invalid="ignore"):
+        excess = np.where(judged, np.maximum(lo - sim_mean, sim_mean - hi), -np.inf)
+        tol = REL_TOL * np.maximum(np.maximum(np.abs(lo), np.abs(hi)), np.abs(sim_mean))
+        outside = judged & (excess > np.where(judged, tol, 0.0))
     n_judged = int(judged.sum())
     n_out = int(outside.sum())
     first_exit = float(t[np.argmax(outside)]) if n_out else None
@@ -233,6 +338,7 @@ def edz_check(t: np.ndarray, exp_matrix: np.ndarray, sim_mean: np.ndarray, allow
         "fraction_outside": n_out / n_judged if n_judged else None,
         "first_exit": first_exit,
         "max_excess": float(np.max(excess[judged])) if n_out else 0.0,
+        "margin": _edz_margin(excess, lo, hi, judged),
     }
     if n_judged == 0:
         part = {**error_comparison("no sample is left to judge: the exclusion window covers the "

@@ -13,6 +13,7 @@ with its location, never a traceback.
 from __future__ import annotations
 
 import re
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -252,6 +253,11 @@ class CoverageItem(pytest.Item):
         return self.path, None, f"coverage of {self.name}"
 
 
+class VdspecCheckWarning(UserWarning):
+    """A warning on a passing check (criteria.WARNING_CODES): the PASS holds, but the input fits
+    the method only partly. ``-W error::vdspec.pytest_plugin.VdspecCheckWarning`` fails them."""
+
+
 class CheckFailed(Exception):
     """A check whose verdict is FAIL or ERROR; carries the check's part of the results."""
 
@@ -292,8 +298,12 @@ class CheckItem(pytest.Item):
     def runtest(self):
         check = self.spec_file.check(self.node)
         self.user_properties.append(("verdict", check["verdict"]))
+        for w in check.get("warnings") or ():
+            self.user_properties.append(("warning", f"{w['code']}: {w['message']}"))
         if check["verdict"] != "PASS":
             raise CheckFailed(check)
+        for w in check.get("warnings") or ():  # shown in pytest's warnings summary, per item
+            warnings.warn(VdspecCheckWarning(f"{self.node}: {w['code']}: {w['message']}"), stacklevel=1)
 
     def _repr_failure_py(self, excinfo, style=None):
         # setup errors are rendered through here, not through repr_failure
@@ -380,12 +390,18 @@ def format_check(check: dict, doc: dict) -> str:
                  (sim_label, _fmt((check.get("simulation") or {}).get("value"))),
                  ("Error percentage", "—" if pct is None else f"{pct:.2f} %"),
                  ("Absolute error", _fmt(err.get("absolute")))]
+    m = check.get("margin") or {}
+    if m.get("value") is not None and own_rows is None:
+        share = m.get("share")
+        rows.append(("Margin to the nearest bound", _fmt(m["value"], scale) + ("" if share is None else
+                                                                      f" ({100 * share:.3g} % of the accepted width)")))
     rows.append(("Result", f"{verdict} ({VERDICT_MEANING[verdict]})"))
     width = max(len(r[0]) for r in rows)
     lines.append(f"  {'':{width}}  in {unit}" if unit else "")
     lines += [f"  {k:{width}}  {v}" for k, v in rows]
     if check["message"]:
         lines.append(f"  {check['message']}")
+    lines += [f"  warning ({w['code']}): {w['message']}" for w in check.get("warnings") or ()]
     return "\n".join(line for line in lines if line != "")
 
 
@@ -537,10 +553,13 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
         doc = f._doc
         terminalreporter.section(f"vdspec: {doc['project']['name']} ({f.path.name})")
         for r in doc["requirements"]:
-            terminalreporter.write_line(f"{r['status']:<12} {r['id']:<10} {r['title']}")
+            n = len(r.get("warnings") or ())
+            terminalreporter.write_line(f"{r['status']:<12} {r['id']:<10} {r['title']}"
+                                        + (f" ({n} warning{'s' * (n > 1)})" if n else ""))
         s = doc["summary"]
         terminalreporter.write_line(f"all {s['checks']} checks of the document: {s['passed']} not invalid, "
-                                    f"{s['failed']} invalid, {s['errors']} not evaluated")
+                                    f"{s['failed']} invalid, {s['errors']} not evaluated, "
+                                    f"{s.get('with_warnings', 0)} with warnings")
     for opt, label in (("vd_json", "results JSON"), ("vd_report", "report")):
         for _, path in _targets(config.getoption(opt), state.files,
                                 ".json" if opt == "vd_json" else ".html"):

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 import vdspec
-from vdspec import trace
+from vdspec import criteria, trace
 from vdspec.catalog import catalog_entry
 from vdspec.errors import VdspecError
 from vdspec.files import write_atomic
@@ -108,12 +108,19 @@ def analyse_maneuver(spec: Spec, maneuver: Maneuver, simulator=None) -> dict:
     except UsageError:
         raise  # an executor that cannot be used: the whole run stops, nothing is written
     except VdspecError as exc:
-        return _error_part(head, maneuver, str(exc))
+        return _annotated(_error_part(head, maneuver, str(exc)), spec)
     except Exception as exc:  # a bug in a plug-in: this maneuver ERRORs, the others go on
-        return _error_part(head, maneuver, _plugin_bug(maneuver.type, exc))
+        return _annotated(_error_part(head, maneuver, _plugin_bug(maneuver.type, exc)), spec)
     for run in part["runs"]:
         run["path"] = rel(run["path"], spec)
-    return {**head, **part}
+    return _annotated({**head, **part}, spec)
+
+
+def _annotated(part: dict, spec: Spec) -> dict:
+    """The core's margins and warnings on every check of a maneuver (``criteria.annotate``)."""
+    for check in part["checks"]:
+        criteria.annotate(check, spec.project.confidence)
+    return part
 
 
 def validate(spec: Spec, settings=None, progress=None) -> dict:
@@ -130,18 +137,19 @@ def validate(spec: Spec, settings=None, progress=None) -> dict:
     requirements = trace.requirement_status(spec, checks)
     real_events = trace.real_event_status(spec, requirements)
     counts = {v: sum(c["verdict"] == v for c in checks) for v in ("PASS", "FAIL", "ERROR")}
+    warned = sum(bool(c["warnings"]) for c in checks)
     req_counts = {s: sum(r["status"] == s for r in requirements)
                   for s in ("PASS", "FAIL", "ERROR", "NOT COVERED", "WAIVED")}
     model_path = spec.model.path
     doc = {
         "schema": SCHEMA,
         "vdspec_version": vdspec.__version__,
-        "spec": {"path": spec.display_path, "sha256": spec.sha256, "version": spec.version},
+        "spec": {"path": rel(spec.path, spec), "sha256": spec.sha256, "version": spec.version},
         "project": {"name": spec.project.name, "purpose": spec.project.purpose,
                     "confidence": spec.project.confidence},
         "provenance": {
             "vdspec_version": vdspec.__version__,
-            "spec": {"path": spec.display_path, "sha256": spec.sha256},
+            "spec": {"path": rel(spec.path, spec), "sha256": spec.sha256},
             "data": [{"path": rel(p, spec), "sha256": sha256_file(p)}
                      for m in spec.maneuvers for p in m.runs],
             "model": {"kind": spec.model.kind, "path": rel(model_path, spec),
@@ -157,7 +165,7 @@ def validate(spec: Spec, settings=None, progress=None) -> dict:
         "requirements": requirements,
         "maneuvers": maneuvers,
         "summary": {"checks": len(checks), "passed": counts["PASS"], "failed": counts["FAIL"],
-                    "errors": counts["ERROR"], "requirements": req_counts},
+                    "errors": counts["ERROR"], "with_warnings": warned, "requirements": req_counts},
     }
     return _plain(doc)
 

@@ -41,6 +41,8 @@ def requirement_status(spec: Spec, checks: list[dict]) -> list[dict]:
             "criteria": sorted({c["criterion"] for c in mine}),
             "checks": [c["node"] for c in mine],
             "status": status,
+            # what the verdicts of its checks come with (criteria.annotate, the plug-ins' own)
+            "warnings": [{"check": c["node"], **w} for c in mine for w in c.get("warnings") or ()],
         })
     return out
 

@@ -275,9 +275,27 @@ class _Anchors:
         return self._ids.get((kind, str(key)))
 
 
-def _verdict(status: Any) -> dict:
+def _verdict(status: Any, warnings: Any = None) -> dict:
     s = str(status) if status else "UNKNOWN"
-    return {"word": s, "meaning": MEANING.get(s, "unknown status"), "cls": status_class(s)}
+    return {"word": s, "meaning": MEANING.get(s, "unknown status"), "cls": status_class(s),
+            "warnings": [_warning_text(w) for w in _l(warnings)]}
+
+
+def _warning_text(w: Any) -> str:
+    w = _d(w)
+    return f"{_s(w.get('code')) or 'warning'}: {_s(w.get('message'))}"
+
+
+def _check_verdict(c: Mapping) -> dict:
+    """A check's verdict with its warnings (criteria.annotate and the plug-ins')."""
+    return _verdict(c.get("verdict"), c.get("warnings"))
+
+
+def _with_warnings(message: Any, c: Mapping) -> str:
+    """A check's message followed by one line per warning."""
+    lines = [str(message)] if message else []
+    lines += [f"warning ({t})" for t in (_warning_text(w) for w in _l(c.get("warnings")))]
+    return "\n".join(lines)
 
 
 # --------------------------------------------------------------------------- view model
@@ -425,7 +443,7 @@ class _View:
             e = _d(c.get("edz"))
             out.append({
                 "link": self.check_link(_s(c.get("node"))),
-                "verdict": _verdict(c.get("verdict")),
+                "verdict": _check_verdict(c),
                 "text": (f"{fmt_num(e.get('outside'))} of {fmt_num(e.get('samples'))} evaluated samples "
                          f"outside the band ({fmt_percent(_scale_pct(e.get('fraction_outside')))}), "
                          f"first exit {at(e.get('first_exit'))}"),
@@ -442,6 +460,8 @@ class _View:
             "passed": summary.get("passed", verdicts.count("PASS")),
             "failed": summary.get("failed", verdicts.count("FAIL")),
             "errors": summary.get("errors", verdicts.count("ERROR")),
+            "with_warnings": summary.get("with_warnings",
+                                         sum(bool(_l(_d(c).get("warnings"))) for _, c in self.checks.values())),
         }
         statuses = [self.req_status(r) for r in self.reqs]
         req_counts = _d(summary.get("requirements"))
@@ -496,6 +516,12 @@ class _View:
             "libraries": sorted(_d(p.get("libraries")).items()),
         }
 
+    def warnings(self) -> list[dict]:
+        """Every check with warnings, in document order: its link, verdict and the warnings."""
+        return [{"link": self.check_link(node), "verdict": _check_verdict(c),
+                 "texts": [_warning_text(w) for w in _l(c.get("warnings"))]}
+                for node, (_, c) in self.checks.items() if _l(c.get("warnings"))]
+
     # -- requirements and trace ------------------------------------------------------------
     def requirements(self) -> list[dict]:
         out = []
@@ -513,10 +539,10 @@ class _View:
                     for x in _l(r.get("derived_from"))
                 ],
                 "criteria": [str(c) for c in _l(r.get("criteria"))],
-                "checks": [dict(self.check_link(n), verdict=_verdict(self.checks[n][1].get("verdict")))
+                "checks": [dict(self.check_link(n), verdict=_check_verdict(self.checks[n][1]))
                            for n in nodes],
                 "counts": {"PASS": vs.count("PASS"), "FAIL": vs.count("FAIL"), "ERROR": vs.count("ERROR")},
-                "status": _verdict(self.req_status(r)),
+                "status": _verdict(self.req_status(r), r.get("warnings")),
                 "waived": r.get("waived"),
             })
         return out
@@ -584,7 +610,7 @@ class _View:
                             "criterion": c.get("criterion"),
                             "what": _what(c, m.get("type")),
                             "numbers": self._check_numbers(m, c),
-                            "verdict": _verdict(c.get("verdict")),
+                            "verdict": _check_verdict(c),
                             "message": ("the maneuver could not be analysed (see its section)"
                                         if m.get("error") and c.get("message") == m.get("error")
                                         else c.get("message") or ""),
@@ -756,8 +782,8 @@ class _View:
             "err_pct": fmt_percent(err.get("percent")),
             "err_abs": fmt_num(err.get("absolute"), k),
             "n": f"{fmt_num(e.get('n'))} / {fmt_num(s.get('n'))}",
-            "verdict": _verdict(c.get("verdict")),
-            "message": c.get("message") or "",
+            "verdict": _check_verdict(c),
+            "message": _with_warnings(c.get("message"), c),
             "verifies": [self.req_link(v) for v in _l(c.get("verifies"))],
         }
 
@@ -801,7 +827,7 @@ class _View:
             "signal": signal_title(c.get("signal")),
             "comparison": COMPARISON_TITLES.get(_s(c.get("comparison")), _s(c.get("comparison"))),
             "verifies": [self.req_link(v) for v in _l(c.get("verifies"))],
-            "verdict": _verdict(c.get("verdict")),
+            "verdict": _check_verdict(c),
             "message": "" if c.get("message") == m.get("error") else (c.get("message") or ""),
         } for c in checks]
 
@@ -912,7 +938,7 @@ class _View:
                                     color=svg.OKABE_ITO["vermillion"], dash="6 4")],
                     bands=bands, spans=list(spans), vlines=vlines, xlog=True,
                     xlim=(float(f_range[0]), float(f_range[1])) if len(f_range) == 2 else None)
-                summaries = [{"link": self.check_link(_s(c.get("node"))), "verdict": _verdict(c.get("verdict")),
+                summaries = [{"link": self.check_link(_s(c.get("node"))), "verdict": _check_verdict(c),
                               "text": _text(c.get("message"))} for c in cs]
                 per = signal_title(_s(_d(m.get("analysis")).get("input") or "steering_wheel_angle")).lower()
                 figs.append({
@@ -977,8 +1003,8 @@ class _View:
                 "max_excess": f"{fmt_num(e.get('max_excess'), k)} {unit}".strip(),
                 "rms": (f"{fmt_num(_d(c.get('error')).get('absolute'), k)} {unit}".strip()
                         if _finite(_d(c.get("error")).get("absolute")) else DASH),
-                "verdict": _verdict(c.get("verdict")),
-                "message": c.get("message") or "",
+                "verdict": _check_verdict(c),
+                "message": _with_warnings(c.get("message"), c),
                 "verifies": [self.req_link(v) for v in _l(c.get("verifies"))],
             })
         return rows
@@ -1135,6 +1161,7 @@ def render_html(doc: Mapping) -> str:
         "trace": v.trace(),
         "maneuvers": [v.maneuver(m) for m in v.maneuvers],
         "problems": v.problems,
+        "warnings": v.warnings(),
         "meaning": [{"verdict": _verdict(s), "text": EXPLANATION[s]} for s in STATUSES],
         "dash": DASH,
         "plugin_css": _plugin_css(v.maneuvers),
