@@ -29,6 +29,7 @@ defaults:
   input: steering_wheel_angle          # the input the transfer functions are taken per
   f_range: [0.1 Hz, 4 Hz]              # declared range; judged where every run is coherent
   coherence_threshold: 0.9
+  coverage: partial-ok                 # a curve judged on part of f_range: partial-ok = verdict + warning | full = ERROR
   segment: 20.48 s                     # Welch segment length (resolution 1 / segment)
   overlap: 50 %                        # Welch segment overlap
   distance_step: 1 m                   # grid step of the distance-aligned EDZ (metric edz)

@@ -25,6 +25,7 @@ defaults:
   sample_time: 0.01 s                  # common resampling grid (one frequency grid needs one rate)
   f_range: [0.2 Hz, 2 Hz]              # declared range: the actively steered frequencies
   coherence_threshold: 0.9             # bins below it are not judged (seed eq. 4.4)
+  coverage: partial-ok                 # a curve judged on part of f_range: partial-ok = verdict + warning | full = ERROR
   estimator: fft                       # fft: ratio of spectra per run (eq. 4.5) | h1: Pxy/Pxx (Welch)
   margin: 1 s                          # kept on both sides of the effective span (the output's decay)
   min_lobe: 20 %                       # a lobe counts as steering above this share of the largest

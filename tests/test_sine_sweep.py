@@ -151,15 +151,18 @@ def _edit_run(folder: Path, name: str, fn) -> None:
     fn(pd.read_csv(path)).to_csv(path, index=False, float_format="%.6f")
 
 
-def test_a_run_without_zero_crossing_is_an_error_naming_the_run(tmp_path, runs):
+def test_a_run_without_zero_crossing_is_left_out_naming_the_run(tmp_path, runs):
+    """Issue 12: a run's failure takes out only that run (named on every check it leaves)."""
     spec = synthetic_sweep.make_project(tmp_path / "p", runs_from=runs)
     _edit_run(tmp_path, "run03.csv", lambda f: f.assign(SWA=f.SWA.abs() + 5.0))
     doc = validate(load_spec(spec))
     m = doc["maneuvers"][0]
-    assert "run run03" in m["error"] and "never crosses zero" in m["error"]
-    assert {c["verdict"] for c in m["checks"]} == {"ERROR"}
-    assert all(c["band"] is None for c in m["checks"] if c["comparison"] == "band")
-    # the failed sweep still makes a valid document and report
+    assert m["error"] is None
+    assert {c["verdict"] for c in m["checks"]} == {"PASS"}
+    for c in m["checks"]:
+        left = [w for w in c["warnings"] if w["code"] == "run-excluded"]
+        assert left and left[0]["message"].startswith("run run03 left out: the steering-wheel angle never crosses zero")
+    # the document and its report stay valid and say why
     from vdspec.report import write_html
     from vdspec.report.html import validate_results
 
@@ -168,13 +171,17 @@ def test_a_run_without_zero_crossing_is_an_error_naming_the_run(tmp_path, runs):
     assert "never crosses zero" in (tmp_path / "report.html").read_text()
 
 
-def test_output_unrelated_to_the_input_is_an_error_naming_the_run(tmp_path, runs):
+def test_output_unrelated_to_the_input_leaves_the_run_out_of_that_signal(tmp_path, runs):
     spec = synthetic_sweep.make_project(tmp_path / "p", runs_from=runs)
     noise = np.random.default_rng(1)
     _edit_run(tmp_path, "run02.csv", lambda f: f.assign(YawRate=noise.normal(0, 5.0, len(f))))
     m = validate(load_spec(spec))["maneuvers"][0]
-    assert "run run02" in m["error"] and "coherence of yaw_rate" in m["error"]
-    assert "stays below 0.9" in m["error"] or "lies outside the excited band" in m["error"]
+    assert m["error"] is None
+    yaw = [c for c in m["checks"] if c["signal"] == "yaw_rate"]
+    assert yaw and all(any(w["code"] == "run-excluded" and "run run02 left out" in w["message"]
+                           and "coherence of yaw_rate" in w["message"] for w in c["warnings"]) for c in yaw)
+    run02 = next(r for r in m["runs"] if r["name"] == "run02")
+    assert run02["usable_band"]["yaw_rate"] is None
 
 
 def test_declared_range_outside_the_excited_band_is_an_error(tmp_path, runs):

@@ -45,6 +45,7 @@ WARNING_CODES = {
     "borderline": "the simulated value lies within a small share of the accepted width of a bound",
     "partial-coverage": "a curve judged on less than its declared range",
     "unsettled": "a steady-state value taken from a window that is not steady",
+    "run-excluded": "a run left out of this check (its failure named); the interval is from the other runs",
 }
 
 

@@ -40,6 +40,7 @@ __all__ = [
     "cut_run",
     "effective_span",
     "gain_phase_intervals",
+    "grid_step",
     "h1_estimate",
     "sweep_window",
     "transfer_function",
@@ -443,6 +444,17 @@ def coherence(t, u, y, nperseg: int | None = None, overlap: float = 0.5, window:
     f, pxx, pyy, pxy = _welch(t, u, y, nperseg, overlap, window)
     with np.errstate(divide="ignore", invalid="ignore"):
         return f, np.abs(pxy) ** 2 / (pxx * pyy)
+
+
+def grid_step(f) -> float:
+    """The bin width of a uniform frequency grid (its largest step), 0 for None or fewer than 2
+    bins: the resolution a band edge found on that grid is quantised to."""
+    if f is None:
+        return 0.0
+    f = np.asarray(f, dtype=float)
+    if f.ndim != 1 or f.size < 2:
+        return 0.0
+    return float(np.max(np.diff(f)))
 
 
 def _bands(f: np.ndarray, ok: np.ndarray) -> list[tuple[int, int]]:

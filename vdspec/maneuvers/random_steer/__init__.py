@@ -8,6 +8,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
+from vdspec.maneuvers.sine_sweep import COVERAGE, COVERAGE_DOC
 from vdspec.plugins import Example, ManeuverPlugin, Setting
 
 HERE = Path(__file__).resolve().parent
@@ -39,6 +40,7 @@ class RandomSteer(ManeuverPlugin):
         Setting("input", "the input the transfer functions are taken per", INPUT_SIGNALS),
         Setting("f_range", "declared frequency range [low, high]; judged where every run is coherent"),
         Setting("coherence_threshold", "bins where the measured coherence is below it are not judged"),
+        Setting("coverage", COVERAGE_DOC, COVERAGE),
         Setting("segment", "Welch segment length (resolution 1 / segment)"),
         Setting("overlap", "Welch segment overlap"),
         Setting("distance_step", "grid step of the distance-aligned EDZ (metric edz)"),

@@ -35,8 +35,8 @@ import numpy as np
 
 from vdspec import criteria as crit
 from vdspec.errors import AnalysisError
-from vdspec.maneuvers import load_analysed_runs, metric_unit, run_failure, signal_doc
-from vdspec.maneuvers.sine_sweep.pipeline import Cut, frequency_results, spectra
+from vdspec.maneuvers import load_analysed_runs, metric_unit, signal_doc
+from vdspec.maneuvers.sine_sweep.pipeline import COVERAGE, EXCLUDED, Cut, frequency_results, spectra
 from vdspec.signals.spectral import h1_estimate
 from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
 
@@ -60,49 +60,62 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     edz_criteria = [c for c in maneuver.criteria if c.metric == "edz"]
     needed = [source, *signals] + ([SPEED] if edz_criteria and SPEED not in signals else [])
     runs = load_analysed_runs(maneuver, dt, needed, prefetch=simulator.submit_run)
-    cuts = []
+    cuts: list[Cut] = []  # a random-steer run is analysed whole: every run has its "cut"
     for r, sim in zip(runs, simulator.simulate_runs(runs), strict=True):
         cuts.append(Cut(r, (float(r.t[0]), float(r.t[-1])), r.t, r.signals[source],
                         {s: r.signals[s] for s in signals},
                         {s: np.asarray(sim[s], float) for s in signals}))
     nperseg = max(int(round(float(analysis["segment"]) / dt)), 8)
-    short = [c.run.name for c in cuts if c.t.size < nperseg]
-    if short:
-        raise AnalysisError(
-            f"maneuver {maneuver.id}: runs {', '.join(short)} are shorter than one H1 segment "
-            f"({analysis['segment']:g} s)", hint="shorten analysis.segment")
     overlap = float(analysis["overlap"])
 
     def transfer(c: Cut, y):
-        try:
-            f, H, C = h1_estimate(c.t, c.u, y, nperseg, overlap)
-        except AnalysisError as exc:
-            raise run_failure(c.run, exc) from None
+        if c.t.size < nperseg:  # this run's frequency response only: the others go on
+            raise AnalysisError(f"the run ({c.t.size * dt:g} s) is shorter than one H1 segment "
+                                f"({analysis['segment']:g} s)", hint="shorten analysis.segment")
+        f, H, C = h1_estimate(c.t, c.u, y, nperseg, overlap)
         return f, H, f, C
 
     # transfer functions of the frequency criteria's signals (of all signals if there are only
     # EDZ criteria: the frequency-response part of the document is always there)
     frequency = replace(maneuver, criteria=tuple(c for c in maneuver.criteria if c.metric != "edz"))
     f_signals = sorted({s for c in frequency.criteria for s in c.signals}) or signals
-    f, H, coh, bands = spectra(cuts, f_signals, transfer, threshold, f_range)
-    doc = frequency_results(frequency, spec.project.confidence, registry, cuts, f_signals, source,
-                            f, H, coh, bands, f_range, threshold,
-                            run_extra=lambda cu: {"span": list(cu.span)})
+    f, responses = spectra(cuts, f_signals, transfer, threshold, f_range)
+    doc = frequency_results(frequency, spec.project.confidence, registry, runs, cuts, f_signals, source,
+                            f, responses, f_range, threshold, str(analysis.get("coverage", COVERAGE[0])),
+                            run_extra=lambda cu: {"span": list(cu.span)}, others=bool(edz_criteria))
     if edz_criteria:
         step = float(analysis["distance_step"])
-        grid, rows = distance_aligned(cuts, sorted({s for c in edz_criteria for s in c.signals}), step)
+        members: list[Cut] = []
+        gone: dict[str, AnalysisError] = {}
+        for cu in cuts:  # a run that does not move cannot be aligned by distance: left out
+            try:
+                _distance_of(cu)
+                members.append(cu)
+            except AnalysisError as exc:
+                gone[cu.run.name] = exc
         for r, cu in zip(doc["runs"], cuts, strict=True):
             r["length"] = float(distance(cu.t, cu.run.signals[SPEED])[-1])
-        series: dict = {"x": grid}
+        edz_signals = sorted({s for c in edz_criteria for s in c.signals})
+        grid, rows = None, {}
+        if len(members) >= 2:
+            grid, rows = distance_aligned(members, edz_signals, step)
+        series: dict = {"x": grid} if grid is not None else {}
         edz_checks = {}
         for c in edz_criteria:
             for s in c.signals:
+                doc["signals"].setdefault(s, signal_doc(s))
+                if grid is None:
+                    edz_checks[(c.id, s)] = _edz_error(c, s, members, gone, len(runs))
+                    continue
                 sim_mean = np.mean(rows[("simulation", s)], axis=0)
                 part, ser = crit.edz_check(grid, rows[("experiment", s)], sim_mean, c.allowance.get("edz"),
                                            None, spec.project.confidence, x_name="s", x_unit="m")
                 series.setdefault(s, {**ser, "simulation_mean": sim_mean})
-                doc["signals"].setdefault(s, signal_doc(s))
-                edz_checks[(c.id, s)] = {**_edz_head(c, s), **part}
+                warnings = [] if part["verdict"] == crit.ERROR else [
+                    {"code": EXCLUDED, "message": f"run {name} left out of the EDZ over distance: {exc.message}; "
+                                                  f"the EDZ is from the other {len(members)} of {len(runs)} runs"}
+                    for name, exc in gone.items()]
+                edz_checks[(c.id, s)] = {**_edz_head(c, s), **part, "warnings": warnings}
         doc["series"] = series
         # the checks in the criteria's order, as declared
         ordered = []
@@ -115,6 +128,25 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
                                    if ch["criterion"] == c.id and ch["signal"] == s)
         doc["checks"] = ordered
     return doc
+
+
+def _edz_error(c: Criterion, s: str, members, gone: dict, n_runs: int) -> dict:
+    """An EDZ check without two runs that can be aligned by distance: ERROR naming them."""
+    reasons = "; ".join(f"run {name}: {exc.message}" for name, exc in gone.items())
+    hint = next(iter(gone.values())).hint if gone else None
+    text = (f"the EDZ over distance needs at least 2 runs; {len(members)} of {n_runs} can be aligned by "
+            f"distance ({reasons})" + (f"\n    hint: {hint}" if hint else ""))
+    return {**_edz_head(c, s), **crit.error_comparison(text).as_dict(), "warnings": []}
+
+
+def _distance_of(cu: Cut) -> np.ndarray:
+    """The run's distance travelled; an `AnalysisError` when it does not increase strictly."""
+    d = distance(cu.t, cu.run.signals[SPEED])
+    if not np.all(np.diff(d) > 0):
+        raise AnalysisError("the measured speed is not positive throughout, the distance travelled does "
+                            "not increase strictly", hint="the EDZ over distance needs a moving vehicle; "
+                            "trim standstill")
+    return d
 
 
 def distance(t: np.ndarray, vx: np.ndarray) -> np.ndarray:
@@ -132,12 +164,10 @@ def distance_aligned(cuts: list[Cut], signals: list[str], step: float):
                             hint="e.g. distance_step: 1 m")
     dist = []
     for cu in cuts:
-        d = distance(cu.t, cu.run.signals[SPEED])
-        if not np.all(np.diff(d) > 0):
-            raise AnalysisError(f"run {cu.run.name} ({cu.run.path}): the measured speed is not positive "
-                                "throughout, the distance travelled does not increase strictly",
-                                hint="the EDZ over distance needs a moving vehicle; trim standstill")
-        dist.append(d)
+        try:
+            dist.append(_distance_of(cu))
+        except AnalysisError as exc:
+            raise AnalysisError(f"run {cu.run.name} ({cu.run.path}): {exc.message}", hint=exc.hint) from None
     length = min(float(d[-1]) for d in dist)
     grid = np.arange(0.0, length + 1e-9, step)
     rows = {}

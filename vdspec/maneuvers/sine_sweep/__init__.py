@@ -14,6 +14,10 @@ from vdspec.plugins import Example, ManeuverPlugin, Setting
 HERE = Path(__file__).resolve().parent
 ESTIMATORS = ("fft", "h1")
 WINDOWS = ("sweep", "none")
+COVERAGE = ("partial-ok", "full")  # as sine_sweep.pipeline.COVERAGE (not imported: numpy)
+COVERAGE_DOC = ("a curve judged on less than the declared range (coherence): partial-ok = its verdict with a "
+                "partial-coverage warning; full = ERROR unless the judged part is invalid (one bin at each "
+                "end counts as full)")
 
 
 def check_band(ctx, path: str, a, example: str) -> None:
@@ -31,6 +35,12 @@ def check_band(ctx, path: str, a, example: str) -> None:
     if not 0.0 < thr < 1.0:
         ctx.error(join(path, "coherence_threshold"), f"the coherence threshold must lie between 0 and "
                   f"1, got {thr:g}", "e.g. coherence_threshold: 0.9")
+    if a.get("coverage") not in COVERAGE:
+        from vdspec.spec.checks import did_you_mean
+
+        ctx.error(join(path, "coverage"), f"unknown coverage {a.get('coverage')!r}",
+                  did_you_mean(str(a.get("coverage")), COVERAGE, "coverages")
+                  + " (full: a curve judged on part of the declared range is ERROR)")
 
 
 def _sweep_inputs(rng, run):
@@ -60,6 +70,7 @@ class SineSweep(ManeuverPlugin):
         Setting("f_range", "declared frequency range [low, high]: the actively steered frequencies"),
         Setting("coherence_threshold", "bins where the measured coherence (seed eq. 4.4) is below it are "
                                        "not judged"),
+        Setting("coverage", COVERAGE_DOC, COVERAGE),
         Setting("estimator", "fft: ratio of the spectra per run (seed eq. 4.5); h1: Pxy/Pxx (Welch)",
                 ESTIMATORS),
         Setting("margin", "kept on both sides of the effective span (the output's decay)"),

@@ -17,8 +17,15 @@ Then the experimental transfer functions are averaged (real and imaginary parts,
 with Student-t gain and phase intervals (eq. 4.8-4.9); the simulation is averaged alike.
 Curve criteria (`gain`, `phase`, comparison `band`) judge the averaged simulation against the
 interval plus allowance bin by bin over the judged band and report the validity limit (the
-highest frequency up to which the simulation stays inside); characteristic values (steady-state
-gain, peak frequency, ...) go through `vdspec.criteria` like the step's metrics.
+highest frequency up to which the simulation stays inside) and the coverage of the declared
+range; characteristic values (steady-state gain, peak frequency, ...) go through
+`vdspec.criteria` like the step's metrics.
+
+Errors stay where they belong: a run whose measurement cannot be analysed (no effective span)
+is left out of every check, a run whose output is not coherent with the input only out of that
+signal's frequency response, each named in a ``run-excluded`` warning of the checks it would
+have counted in; a signal left with fewer than two runs ERRORs its own checks only. Only when
+fewer than two runs can be cut at all is the whole maneuver an error.
 
 Phases are in deg everywhere here (results included); angle allowances are converted to deg.
 """
@@ -26,7 +33,8 @@ Phases are in deg everywhere here (results included); angle allowances are conve
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -41,7 +49,6 @@ from vdspec.maneuvers import (
     load_analysed_runs,
     metric_key,
     metric_values,
-    run_failure,
     signal_doc,
 )
 from vdspec.metrics.frequency import validity_limit
@@ -52,6 +59,7 @@ from vdspec.signals.spectral import (
     cut_run,
     effective_span,
     gain_phase_intervals,
+    grid_step,
     h1_estimate,
     sweep_window,
     transfer_function,
@@ -64,6 +72,12 @@ if TYPE_CHECKING:  # pragma: no cover
 
 STEERING = "steering_wheel_angle"
 CURVES = ("gain", "phase")
+#: analysis.coverage: partial-ok = a curve judged on part of the declared range keeps its verdict
+#: with a partial-coverage warning; full = such a curve is ERROR unless the judged part FAILs.
+COVERAGE = ("partial-ok", "full")
+#: Warning codes the frequency-response checks add (``check["warnings"]``).
+PARTIAL = "partial-coverage"
+EXCLUDED = "run-excluded"
 
 
 @dataclass(frozen=True)
@@ -78,15 +92,43 @@ class Cut:
     simulated: dict[str, np.ndarray]    # simulated, per signal
 
 
+@dataclass(frozen=True)
+class Reason:
+    """Why something could not be analysed: the message and how to fix it."""
+
+    message: str
+    hint: str | None = None
+
+    @classmethod
+    def of(cls, exc: AnalysisError, prefix: str = "") -> Reason:
+        return cls(prefix + exc.message, exc.hint)
+
+    def text(self) -> str:
+        """The message of an ERROR check: the reason first, the hint on its own line."""
+        return self.message + (f"\n    hint: {self.hint}" if self.hint else "")
+
+
+@dataclass
+class Response:
+    """One signal's frequency response over the runs it is estimated from (`spectra`)."""
+
+    members: list[int] = field(default_factory=list)        # indices into the maneuver's runs
+    H: dict[str, np.ndarray] = field(default_factory=dict)  # source -> one row per member
+    fc: np.ndarray | None = None                            # coherence grid
+    C: np.ndarray | None = None                             # measured coherence, a row per member
+    bands: list[tuple[float, float]] = field(default_factory=list)  # usable band per member
+    left_out: dict[int, Reason] = field(default_factory=dict)      # run index -> why not a member
+    judged: tuple[float, float] | None = None               # intersection of the members' bands
+    error: Reason | None = None                             # why there is no response to judge
+
+
 def cut(run: Run, sim: dict, signals: list[str], analysis: dict) -> Cut:
-    """Steps 1 and 3 for one run: effective span and the cut of measurement and simulation."""
+    """Steps 1 and 3 for one run: effective span and the cut of measurement and simulation.
+    An `AnalysisError` (no effective span) is the run's: the caller leaves the run out."""
     t, u = run.t, run.signals[STEERING]
-    try:
-        span = effective_span(t, u, float(analysis["min_lobe"]))
-        ys = [run.signals[s] for s in signals] + [np.asarray(sim[s], float) for s in signals]
-        tc, (uc, *yc) = cut_run(t, span, u, *ys, margin=float(analysis["margin"]))
-    except AnalysisError as exc:
-        raise run_failure(run, exc) from None
+    span = effective_span(t, u, float(analysis["min_lobe"]))
+    ys = [run.signals[s] for s in signals] + [np.asarray(sim[s], float) for s in signals]
+    tc, (uc, *yc) = cut_run(t, span, u, *ys, margin=float(analysis["margin"]))
     n = len(signals)
     return Cut(run, span, tc, uc, dict(zip(signals, yc[:n], strict=True)), dict(zip(signals, yc[n:], strict=True)))
 
@@ -101,18 +143,15 @@ def _window(analysis: dict, c: Cut):
 def _transfer(analysis: dict, c: Cut, y: np.ndarray, n_fft: int, nperseg: int):
     """(f, H, f_coh, coherence) of one run and signal; `nperseg` is the coherence's segment
     length, common to all runs so that their coherences share one grid."""
-    try:
-        if analysis["estimator"] == "h1":
-            dt = float(c.t[1] - c.t[0])
-            nperseg = max(int(round(float(analysis["h1"]["segment"]) / dt)), 8)
-            nperseg = min(nperseg, c.t.size)
-            f, H, C = h1_estimate(c.t, c.u, y, nperseg, float(analysis["h1"]["overlap"]))
-            return f, H, f, C
-        f, H = transfer_function(c.t, c.u, y, n_fft, _window(analysis, c))
-        fc, C = coherence(c.t, c.u, y, nperseg)
-        return f, H, fc, C
-    except AnalysisError as exc:
-        raise run_failure(c.run, exc) from None
+    if analysis["estimator"] == "h1":
+        dt = float(c.t[1] - c.t[0])
+        nperseg = max(int(round(float(analysis["h1"]["segment"]) / dt)), 8)
+        nperseg = min(nperseg, c.t.size)
+        f, H, C = h1_estimate(c.t, c.u, y, nperseg, float(analysis["h1"]["overlap"]))
+        return f, H, f, C
+    f, H = transfer_function(c.t, c.u, y, n_fft, _window(analysis, c))
+    fc, C = coherence(c.t, c.u, y, nperseg)
+    return f, H, fc, C
 
 
 def run_band(fc: np.ndarray, C: np.ndarray, threshold: float, f_range: tuple[float, float]) -> tuple[float, float]:
@@ -139,6 +178,27 @@ def _deg(allowance: Allowance) -> Allowance:
     return replace(allowance, value=math.degrees(allowance.value))
 
 
+def cut_runs(maneuver: Maneuver, runs: Sequence[Run], make_cut: Callable[[int], Cut]):
+    """Every run's cut, None where the run cannot be analysed (its reason in the second
+    result); an `AnalysisError` naming them all when fewer than two runs remain."""
+    cuts: list[Cut | None] = []
+    left_out: dict[int, Reason] = {}
+    for i in range(len(runs)):
+        try:
+            cuts.append(make_cut(i))
+        except AnalysisError as exc:
+            cuts.append(None)
+            left_out[i] = Reason.of(exc)
+    if len(runs) - len(left_out) < 2:
+        first = left_out[min(left_out)]
+        raise AnalysisError(
+            f"maneuver {maneuver.id}: {len(left_out)} of {len(runs)} runs cannot be analysed and an "
+            "interval needs at least 2: " + "; ".join(
+                f"run {runs[i].name} ({runs[i].path}): {r.message}" for i, r in sorted(left_out.items())),
+            hint=first.hint)
+    return cuts, left_out
+
+
 def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     """Run the whole sine-sweep analysis of one maneuver; returns its results-document part."""
     analysis = dict(maneuver.analysis)
@@ -150,100 +210,167 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     threshold = float(analysis["coherence_threshold"])
     signals = sorted({s for c in maneuver.criteria for s in c.signals})
     runs = load_analysed_runs(maneuver, dt, signals, prefetch=simulator.submit_run)
-    cuts = [cut(r, sim, signals, analysis) for r, sim in zip(runs, simulator.simulate_runs(runs), strict=True)]
+    sims = simulator.simulate_runs(runs)
+    cuts, left_out = cut_runs(maneuver, runs, lambda i: cut(runs[i], sims[i], signals, analysis))
+    kept = [c for c in cuts if c is not None]
     try:
-        n_fft, _ = common_length([c.t for c in cuts])
+        n_fft, _ = common_length([c.t for c in kept])
     except AnalysisError as exc:
-        raise AnalysisError(f"maneuver {maneuver.id} (runs {', '.join(r.name for r in runs)}): "
+        raise AnalysisError(f"maneuver {maneuver.id} (runs {', '.join(c.run.name for c in kept)}): "
                             f"{exc.message}", hint=exc.hint) from None
 
     # MATLAB's default segmentation (8 segments at 50 % overlap) of the shortest cut run, for all
-    nperseg = max(int(min(c.t.size for c in cuts) / 4.5), 8)
-    f, H, coh, bands = spectra(cuts, signals, lambda c, y: _transfer(analysis, c, y, n_fft, nperseg),
-                               threshold, f_range)
-    return frequency_results(maneuver, spec.project.confidence, registry, cuts, signals, STEERING,
-                             f, H, coh, bands, f_range, threshold,
-                             run_extra=lambda cu: {"span": list(cu.span)})
+    nperseg = max(int(min(c.t.size for c in kept) / 4.5), 8)
+    f, responses = spectra(cuts, signals, lambda c, y: _transfer(analysis, c, y, n_fft, nperseg),
+                           threshold, f_range, left_out)
+    return frequency_results(maneuver, spec.project.confidence, registry, runs, cuts, signals, STEERING,
+                             f, responses, f_range, threshold, str(analysis.get("coverage", COVERAGE[0])),
+                             left_out, run_extra=lambda cu: {"span": list(cu.span)})
 
 
-def spectra(cuts, signals, transfer, threshold: float, f_range):
-    """Per signal the transfer functions of every run (measured and simulated, rows of one
-    array), the measured coherence and the run's usable band. `transfer(cut, y) -> (f, H, f_coh,
-    C)` is the estimator (FFT ratio or H1), the same for measurement and simulation."""
-    H: dict[tuple[str, str], np.ndarray] = {}
-    coh: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-    bands: dict[str, list[tuple[float, float]]] = {}
+def spectra(cuts: Sequence[Cut | None], signals, transfer, threshold: float, f_range,
+            left_out: dict[int, Reason] | None = None):
+    """Per signal its `Response`: the transfer functions (measured and simulated, one row per
+    member run), the measured coherence and usable band of each member, and the judged band.
+    `transfer(cut, y) -> (f, H, f_coh, C)` is the estimator (FFT ratio or H1), the same for
+    measurement and simulation. A run is left out of a signal (`Response.left_out`) when it has
+    no cut (`left_out`, every signal), when its measured transfer function fails or when its
+    coherence is below the threshold in the whole declared range; a signal with fewer than two
+    member runs, non-overlapping usable bands or a failing simulated transfer function gets
+    `Response.error` (its checks ERROR). Returns the frequency grid (None if no run gave one)
+    and the responses."""
+    left_out = left_out or {}
     f = None
+    out: dict[str, Response] = {}
     for s in signals:
+        resp = Response()
         rows: dict[str, list[np.ndarray]] = {src: [] for src in SOURCES}
         cs: list[np.ndarray] = []
-        for c in cuts:  # at least two (load_analysed_runs)
-            f, He, fc, C = transfer(c, c.outputs[s])
-            _, Hm, _, _ = transfer(c, c.simulated[s])
+        for i, c in enumerate(cuts):
+            if c is None:
+                resp.left_out[i] = left_out.get(i, Reason("the run could not be analysed"))
+                continue
+            try:
+                fi, He, fc, Ci = transfer(c, c.outputs[s])
+            except AnalysisError as exc:
+                resp.left_out[i] = Reason.of(exc, f"the measured {s}: ")
+                continue
+            try:
+                band = run_band(fc, Ci, threshold, f_range)
+            except AnalysisError as exc:
+                resp.left_out[i] = Reason.of(exc, f"coherence of {s}: ")
+                continue
+            try:
+                _, Hm, _, _ = transfer(c, c.simulated[s])
+            except AnalysisError as exc:  # the model's, not the run's: no dropping it
+                resp.error = Reason.of(exc, f"the simulated {s} of run {c.run.name}: ")
+                break
+            f, resp.fc = fi, fc
             rows["experiment"].append(He)
             rows["simulation"].append(Hm)
-            cs.append(C)
-        for src in SOURCES:
-            H[(src, s)] = np.vstack(rows[src])
-        C = np.vstack(cs)
-        coh[s] = (fc, C)
-        per_run = []
-        for c, Ci in zip(cuts, C, strict=True):
-            try:
-                per_run.append(run_band(fc, Ci, threshold, f_range))
-            except AnalysisError as exc:
-                raise run_failure(c.run, exc, f"coherence of {s}: ") from None
-        bands[s] = per_run
-    return f, H, coh, bands
+            cs.append(Ci)
+            resp.bands.append(band)
+            resp.members.append(i)
+        if resp.error is None and len(resp.members) < 2:
+            resp.error = _too_few(s, cuts, resp)
+        if resp.error is None:
+            resp.H = {src: np.vstack(rows[src]) for src in SOURCES}
+            resp.C = np.vstack(cs)
+            lo, hi = max(b[0] for b in resp.bands), min(b[1] for b in resp.bands)
+            if lo < hi:
+                resp.judged = (lo, hi)
+            else:
+                desc = ", ".join(f"{_name(cuts, i)} {b[0]:.3g}-{b[1]:.3g} Hz"
+                                 for i, b in zip(resp.members, resp.bands, strict=True))
+                resp.error = Reason(f"the usable bands of {s} (coherence >= {threshold:g}) of the runs do "
+                                    f"not overlap: {desc}", "check the runs with the narrowest band, or "
+                                    "lower analysis.coherence_threshold")
+        out[s] = resp
+    return f, out
 
 
-def frequency_results(maneuver: Maneuver, confidence: float, registry, cuts, signals,
-                      input_signal: str, f, H, coh, bands, f_range, threshold,
-                      run_extra=None) -> dict:
+def _too_few(s: str, cuts: Sequence[Cut | None], resp: Response) -> Reason:
+    """The error of a signal left with fewer than two runs: how many, and the first reasons."""
+    items = sorted(resp.left_out.items())
+    return Reason(f"{s} has no frequency response to judge: {len(items)} of {len(cuts)} runs are left out "
+                  f"and an interval needs at least 2 runs ({_reasons(items, lambda i: _name(cuts, i))})",
+                  items[0][1].hint if items else None)
+
+
+def _reasons(items: list[tuple[int, Reason]], name) -> str:
+    """The reasons of runs left out, one per run (the first three), or one for all if they agree."""
+    if len(items) > 1 and len({r.message for _, r in items}) == 1:
+        return f"every one of them: {items[0][1].message}"
+    shown = "; ".join(f"run {name(i)}: {r.message}" for i, r in items[:3])
+    return shown + (f"; and {len(items) - 3} more" if len(items) > 3 else "")
+
+
+def _name(cuts: Sequence[Cut | None], i: int, runs: Sequence[Run] | None = None) -> str:
+    c = cuts[i]
+    if c is not None:
+        return c.run.name
+    return runs[i].name if runs is not None else f"#{i + 1}"
+
+
+def frequency_results(maneuver: Maneuver, confidence: float, registry, runs: Sequence[Run],
+                      cuts: Sequence[Cut | None], signals, input_signal: str, f,
+                      responses: dict[str, Response], f_range, threshold, coverage: str = COVERAGE[0],
+                      left_out: dict[int, Reason] | None = None, run_extra=None,
+                      others: bool = False) -> dict:
     """The shared second half of the frequency-response pipelines (sine sweep, random steer):
-    judged bands, averaged curves with intervals, characteristic values (frequency metrics on
-    the judged band; time-domain metrics, `kind == "time"`, per run on the whole cut record),
-    curve and value checks with validity limits, and the results-document part."""
-    judged = {}
-    for s in signals:
-        lo = max(b[0] for b in bands[s])
-        hi = min(b[1] for b in bands[s])
-        if not lo < hi:
-            desc = ", ".join(f"{c.run.name} {b[0]:.3g}-{b[1]:.3g} Hz" for c, b in zip(cuts, bands[s], strict=True))
-            raise AnalysisError(f"maneuver {maneuver.id}: the usable bands of {s} (coherence >= "
-                                f"{threshold:g}) of the runs do not overlap: {desc}",
-                                hint="check the runs with the narrowest band, or lower "
-                                "analysis.coherence_threshold")
-        judged[s] = (lo, hi)
+    averaged curves with intervals over each signal's member runs, characteristic values
+    (frequency metrics on the judged band; time-domain metrics, `kind == "time"`, per run on the
+    whole cut record), curve and value checks with validity limits, coverage and the warnings of
+    the runs left out, and the results-document part. `runs` are all the maneuver's runs, `cuts`
+    theirs (None: left out of everything for `left_out`'s reason). When no signal has a response
+    and nothing else is judged (no time-domain metric; `others`: the caller judges more, e.g. an
+    EDZ), the maneuver is the error: an `AnalysisError` with every signal's reason."""
+    left_out = left_out or {}
+    n_runs = len(runs)
+    failed = [responses[s].error for s in signals if responses[s].error is not None]
+    timed = any(registry[c.metric].kind == "time" for c in maneuver.criteria if c.metric in registry)
+    if signals and len(failed) == len(signals) and not timed and not others:
+        raise AnalysisError(f"maneuver {maneuver.id}: no signal has a frequency response to judge: "
+                            + "; ".join(r.message for r in failed if r is not None),
+                            hint=next((r.hint for r in failed if r is not None and r.hint), None))
+    fc_any = next((r.fc for r in responses.values() if r.fc is not None), None)
+    tol = max(grid_step(f), grid_step(fc_any))  # one bin of the coarser grid (coverage, reference)
 
     # curves on the declared range; phases unwrapped from its first bin
+    if f is None:
+        f = np.zeros(0)
     sel = (f >= f_range[0] - 1e-9) & (f <= f_range[1] + 1e-9)
     fr = f[sel]
     curves: dict = {"f": fr, "f_range": list(f_range), "threshold": threshold}
     intervals = {}
     for s in signals:
-        He, Hm = H[("experiment", s)][:, sel], H[("simulation", s)][:, sel]
+        resp = responses[s]
+        if resp.error is not None:
+            continue
+        He, Hm = resp.H["experiment"][:, sel], resp.H["simulation"][:, sel]
         g, g_lo, g_hi, p, p_lo, p_hi = gain_phase_intervals(He, confidence)
         Hm_avg = average_transfer(Hm)
         pm = unwrapped_phase(Hm_avg)
         # the simulation's phase on the branch of the experiment's (both start at low f)
         k = int(np.flatnonzero(np.isfinite(p) & np.isfinite(pm))[0]) if np.any(np.isfinite(p) & np.isfinite(pm)) else 0
         pm = pm - 360.0 * np.round((pm[k] - p[k]) / 360.0) if np.isfinite(pm[k]) and np.isfinite(p[k]) else pm
-        intervals[s] = {"gain": (g, g_lo, g_hi, np.abs(Hm_avg)), "phase": (p, p_lo, p_hi, pm)}
-        fc, C = coh[s]
+        intervals[s] = {"gain": (g, g_lo, g_hi, np.abs(Hm_avg)), "phase": (p, p_lo, p_hi, pm),
+                        "reference": (f, np.abs(average_transfer(resp.H["experiment"])))}
+        fc, C = resp.fc, resp.C
+        assert fc is not None and C is not None and resp.judged is not None
         csel = (fc > 0) & (fc <= 2.0 * f_range[1])
         curves[s] = {
             "experiment_gain_mean": g, "experiment_gain_lower": g_lo, "experiment_gain_upper": g_hi,
             "experiment_phase_mean": p, "experiment_phase_lower": p_lo, "experiment_phase_upper": p_hi,
             "simulation_gain": np.abs(Hm_avg), "simulation_phase": pm,
             "coherence": {"f": fc[csel], "min": np.nanmin(C[:, csel], axis=0)},
-            "usable_band": list(judged[s]),
+            "usable_band": list(resp.judged),
             "validity_limit": {"gain": None, "phase": None},
         }
 
     # characteristic values per run and of the averaged transfer functions, on the judged band
     used: dict[str, dict] = {}
-    per_run = [metric_values(signals) for _ in cuts]
+    per_run = [metric_values(signals) for _ in runs]
     average = metric_values(signals)
     values: dict[tuple[str, str], dict] = {}
     for c in maneuver.criteria:
@@ -252,49 +379,84 @@ def frequency_results(maneuver: Maneuver, confidence: float, registry, cuts, sig
         key = metric_key(c, used)
         func = registry[c.metric].func
         for s in c.signals:
-            b = (f >= judged[s][0] - 1e-9) & (f <= judged[s][1] + 1e-9) & (f > 0)
-            v: dict[str, list[float | None]] = {src: [] for src in SOURCES}
-            avg = {}
             if registry[c.metric].kind == "time":
                 # a time-domain metric of each run's whole record, output against the input;
                 # averaged signals do not exist where the runs are not aligned (free driving)
+                members = [i for i, cu in enumerate(cuts) if cu is not None]
+                gone = {i: left_out.get(i, Reason("the run could not be analysed")) for i, cu in enumerate(cuts)
+                        if cu is None}
+
+                def time_value(i, src, s=s, func=func, c=c):
+                    cu = cuts[i]
+                    assert cu is not None
+                    y = (cu.outputs if src == "experiment" else cu.simulated)[s]
+                    return float(func(cu.t, cu.u, y, **dict(c.options)))
+
+                entry = _run_values(members, gone, time_value, lambda i: _name(cuts, i, runs), n_runs, c.metric)
+                entry["average"] = {src: float("nan") for src in SOURCES}
+            else:
+                resp = responses[s]
+                if resp.error is not None:
+                    values[(c.id, s)] = {"error": resp.error}
+                    continue
+                judged = resp.judged
+                assert judged is not None
+                b = (f >= judged[0] - 1e-9) & (f <= judged[1] + 1e-9) & (f > 0)
+                row = {i: k for k, i in enumerate(resp.members)}
+
+                def freq_value(i, src, func=func, c=c, b=b, row=row, resp=resp):
+                    return _value(func, f[b], resp.H[src][row[i], b], c.options)
+
+                entry = _run_values(resp.members, dict(resp.left_out), freq_value, lambda i: _name(cuts, i, runs),
+                                    n_runs, c.metric)
+                entry["average"], entry["average_error"] = {}, None
                 for src in SOURCES:
-                    for i, cu in enumerate(cuts):
-                        y = (cu.outputs if src == "experiment" else cu.simulated)[s]
-                        val = _time_value(func, cu, y, c.options)
-                        v[src].append(val)
-                        per_run[i][src][s][key] = json_num(val)
-                    avg[src] = float("nan")
-                values[(c.id, s)] = {"runs": v, "average": avg}
-                continue
-            for src in SOURCES:
-                for i, cu in enumerate(cuts):
-                    val = _value(func, f[b], H[(src, s)][i, b], c.options, cu.run)
-                    v[src].append(val)
-                    per_run[i][src][s][key] = json_num(val)
-                avg[src] = _value(func, f[b], average_transfer(H[(src, s)])[b], c.options, None)
-                average[src][s][key] = json_num(avg[src])
-            values[(c.id, s)] = {"runs": v, "average": avg}
+                    try:
+                        entry["average"][src] = _value(func, f[b], average_transfer(resp.H[src])[b], c.options)
+                    except AnalysisError as exc:
+                        entry["average"][src] = float("nan")
+                        entry["average_error"] = Reason.of(exc, f"the averaged {src} transfer function: ")
+                    average[src][s][key] = json_num(entry["average"][src])
+            for i, vals in entry.pop("per_run").items():
+                for src in SOURCES:
+                    per_run[i][src][s][key] = json_num(vals[src])
+            values[(c.id, s)] = entry
 
     checks = []
     for c in maneuver.criteria:
         for s in c.signals:
             for comparison in c.compare:
-                check = _check(c, s, comparison, values, registry, fr, intervals, judged, f_range,
-                               confidence)
+                check = _check(c, s, comparison, values, registry, fr, intervals, responses, f_range,
+                               confidence, threshold, tol, coverage, lambda i: _name(cuts, i, runs), n_runs,
+                               set(left_out))
                 checks.append(check)
                 band = check.get("band")
-                if band and curves[s]["validity_limit"][c.metric] is None:
+                if band and s in curves and curves[s]["validity_limit"][c.metric] is None:
                     curves[s]["validity_limit"][c.metric] = band["validity_limit"]
 
-    return {
-        "runs": [{
-            "name": cu.run.name,
-            "path": cu.run.path,
-            **(run_extra(cu) if run_extra else {}),
-            "usable_band": {s: list(bands[s][i]) for s in signals},
+    docs = []
+    for i, run in enumerate(runs):
+        cu = cuts[i]
+        bands: dict[str, list[float] | None] = {}
+        reasons: dict[str, str] = {}
+        for s in signals:
+            resp = responses[s]
+            if i in resp.members and resp.error is None:
+                bands[s] = list(resp.bands[resp.members.index(i)])
+            else:
+                bands[s] = None
+                if i in resp.left_out:
+                    reasons[s] = resp.left_out[i].message
+        docs.append({
+            "name": run.name,
+            "path": run.path,
+            **(({"span": None} if cu is None else run_extra(cu)) if run_extra else {}),
+            "usable_band": bands,
+            "left_out": reasons,
             "metrics": per_run[i],
-        } for i, cu in enumerate(cuts)],
+        })
+    return {
+        "runs": docs,
         "average": average,
         "signals": {s: signal_doc(s) for s in [input_signal, *signals]},
         "series": {},
@@ -304,39 +466,93 @@ def frequency_results(maneuver: Maneuver, confidence: float, registry, cuts, sig
     }
 
 
-def _time_value(func, cu: Cut, y, options) -> float:
-    try:
-        return float(func(cu.t, cu.u, y, **dict(options)))
-    except AnalysisError as exc:
-        raise run_failure(cu.run, exc) from None
+def _run_values(members: list[int], gone: dict[int, Reason], value, name, n_runs: int, metric: str) -> dict:
+    """A metric per member run and source: ``value(i, src)``. A run whose measurement gives an
+    `AnalysisError` is left out of this check (`gone`); one whose simulation does makes the
+    check's ``error`` (the model's failure is not dropped)."""
+    out: dict[str, list[float]] = {src: [] for src in SOURCES}
+    per_run: dict[int, dict[str, float]] = {}
+    error = None
+    kept = []
+    for i in members:
+        try:
+            exp = value(i, "experiment")
+        except AnalysisError as exc:
+            gone[i] = Reason.of(exc)
+            continue
+        try:
+            sim = value(i, "simulation")
+        except AnalysisError as exc:
+            error = error or Reason.of(exc, f"the simulation of run {name(i)}: ")
+            sim = float("nan")
+        out["experiment"].append(exp)
+        out["simulation"].append(sim)
+        per_run[i] = {"experiment": exp, "simulation": sim}
+        kept.append(i)
+    if error is None and len(kept) < 2:
+        items = sorted(gone.items())
+        error = Reason(f"{metric} is computed in {len(kept)} of {n_runs} runs and an interval needs at least 2 "
+                       f"({_reasons(items, name)})", items[0][1].hint if items else None)
+    return {"runs": out, "per_run": per_run, "members": kept, "left_out": gone, "error": error}
 
 
-def _value(func, f, H, options, run: Run | None) -> float:
+def _value(func, f, H, options) -> float:
     ok = np.isfinite(H)
-    try:
-        return float(func(f[ok], H[ok], **dict(options)))
-    except AnalysisError as exc:
-        if run is None:
-            raise AnalysisError(f"averaged transfer function: {exc.message}", hint=exc.hint) from None
-        raise run_failure(run, exc) from None
+    return float(func(f[ok], H[ok], **dict(options)))
 
 
-def _check(c: Criterion, signal: str, comparison: str, values, registry, f, intervals, judged,
-           f_range, confidence) -> dict:
+def _left_out_warnings(gone: dict[int, Reason], n_used: int, n_runs: int, name, what: str = "",
+                       everywhere=()) -> list[dict]:
+    """One run-excluded warning per run left out of a check (`what`: of which part, unless the run
+    is left out of everything, `everywhere`)."""
+    return [{"code": EXCLUDED, "message": f"run {name(i)} left out{'' if i in everywhere else what}: "
+                                          f"{r.message}; the interval is from the other {n_used} of {n_runs} runs"}
+            for i, r in sorted(gone.items())]
+
+
+def _error_check(head: dict, reason: Reason) -> dict:
+    return {**head, **crit.error_comparison(reason.text()).as_dict(), "band": None, "warnings": []}
+
+
+def _check(c: Criterion, signal: str, comparison: str, values, registry, f, intervals, responses,
+           f_range, confidence, threshold, tol, coverage, name, n_runs, everywhere) -> dict:
     head = check_head(c, signal, comparison, registry)
     allowance = c.allowance.get(comparison)
     if c.metric in CURVES:
+        resp = responses[signal]
+        if resp.error is not None:
+            return _error_check(head, resp.error)
         mean, lower, upper, sim = intervals[signal][c.metric]
-        return {**head, **band_check(c.metric, f, mean, lower, upper, sim, allowance, judged[signal], f_range)}
+        cov, partial = band_coverage(resp.judged, f_range, tol, resp.bands, [name(i) for i in resp.members],
+                                     threshold)
+        part = band_check(c.metric, f, mean, lower, upper, sim, allowance, resp.judged, f_range,
+                          coverage=cov, partial=partial, mode=coverage, reference=intervals[signal]["reference"],
+                          tol=tol)
+        if part["band"] is not None:
+            part["experiment"]["n"] = len(resp.members)  # the runs the interval is from
+        if part["verdict"] != crit.ERROR:
+            part["warnings"] += _left_out_warnings(resp.left_out, len(resp.members), n_runs, name,
+                                                   f" of the {signal} frequency response", everywhere)
+        return {**head, **part}
+    entry = values[(c.id, signal)]
+    if entry.get("error") is not None:
+        return _error_check(head, entry["error"])
     if allowance is not None and registry[c.metric].unit == "deg":
         allowance = _deg(allowance)
     if registry[c.metric].kind == "time" and comparison == "metrics_of_average":
         part = crit.error_comparison(
             f"{c.metric} has no metrics_of_average here: the runs are free driving, not aligned "
             "in time, so there is no averaged signal; use compare: [average_of_metrics]").as_dict()
-        return {**head, **part, "band": None}
-    result = crit.compare(comparison, values[(c.id, signal)], allowance, c.metric, confidence)
-    return {**head, **result.as_dict(), "band": None}
+        return {**head, **part, "band": None, "warnings": []}
+    if comparison == "metrics_of_average" and entry.get("average_error") is not None:
+        return _error_check(head, entry["average_error"])
+    result = crit.compare(comparison, entry, allowance, c.metric, confidence).as_dict()
+    warnings = []
+    if result["verdict"] != crit.ERROR:
+        # a run left out of the signal's response or of this metric; its interval is the others'
+        gone = entry["left_out"]
+        warnings = _left_out_warnings(gone, len(entry["members"]), n_runs, name)
+    return {**head, **result, "band": None, "warnings": warnings}
 
 
 def _interp(f: np.ndarray, y: np.ndarray, x: float) -> float:
@@ -346,35 +562,117 @@ def _interp(f: np.ndarray, y: np.ndarray, x: float) -> float:
     return float(np.interp(x, f[ok], y[ok]))
 
 
+def _fmt_band(lo: float, hi: float) -> str:
+    return f"{lo:.3g}-{hi:.3g} Hz"
+
+
+def band_coverage(judged: tuple[float, float], f_range: tuple[float, float], tol: float,
+                  bands: Sequence[tuple[float, float]], names: Sequence[str],
+                  threshold: float) -> tuple[dict, str | None]:
+    """The coverage of the declared range by the judged band: ``{declared, judged, share, full,
+    tolerance}`` and, when partial, the message (what is judged and why: the coherence, with the
+    runs whose band ends there; None when full). ``share`` is the judged width over the declared width; the
+    coverage is ``full`` when each end of the judged band lies within ``tol`` (one bin of the
+    coarser of the transfer-function and coherence grids: the band's edges are quantised to
+    it) of the declared end."""
+    lo, hi = (float(v) for v in judged)
+    f0, f1 = (float(v) for v in f_range)
+    share = min(max((hi - lo) / (f1 - f0), 0.0), 1.0)
+    causes = []
+
+    def where(limiting):
+        if len(limiting) == len(names) > 1:
+            return " in every run"
+        if len(limiting) <= 3:
+            return " in " + ", ".join(limiting)
+        return f" in {len(limiting)} of {len(names)} runs"
+
+    if lo > f0 + tol:
+        causes.append(f"below {lo:.3g} Hz" + where([n for n, b in zip(names, bands, strict=True)
+                                                    if b[0] >= lo - 1e-9]))
+    if hi < f1 - tol:
+        causes.append(f"above {hi:.3g} Hz" + where([n for n, b in zip(names, bands, strict=True)
+                                                    if b[1] <= hi + 1e-9]))
+    doc = {"declared": [f0, f1], "judged": [lo, hi], "share": share, "full": not causes, "tolerance": tol}
+    if not causes:
+        return doc, None
+    return doc, (f"judged {_fmt_band(lo, hi)} of the declared {f0:g}-{f1:g} Hz (coherence < {threshold:g} "
+                 f"{' and '.join(causes)})")
+
+
+def _reference_error(allowance: Allowance, reference: float, judged, f_range, tol) -> Reason | None:
+    """Why a percentage allowance's reference frequency cannot be used, or None."""
+    lo, hi = judged
+    f0, f1 = f_range
+    if lo - tol <= reference <= hi + tol:
+        return None
+    where = "below" if reference < lo else "above"
+    if not f0 <= reference <= f1:
+        return Reason(f"the allowance {allowance.text} is a share of the experimental gain at {reference:g} Hz, "
+                      f"which lies outside the declared range {f0:g}-{f1:g} Hz (analysis.f_range); the gain is "
+                      f"judged on {_fmt_band(lo, hi)}",
+                      f"give the percentage at a frequency inside {_fmt_band(lo, hi)} (e.g. "
+                      f"allowance: {allowance.value * 100:g} % at {_suggest(lo, hi):g} Hz), or widen analysis.f_range")
+    return Reason(f"the allowance {allowance.text} is a share of the experimental gain at {reference:g} Hz, "
+                  f"but the coherence there is below the threshold: the judged band is {_fmt_band(lo, hi)} of "
+                  f"the declared {f0:g}-{f1:g} Hz, {reference:g} Hz lies {where} it",
+                  f"give the percentage at a frequency inside {_fmt_band(lo, hi)} (e.g. allowance: "
+                  f"{allowance.value * 100:g} % at {_suggest(lo, hi):g} Hz), or an absolute gain, or "
+                  "improve the coherence there (more excitation, less noise)")
+
+
+def _suggest(lo: float, hi: float) -> float:
+    """A round reference frequency inside the judged band: 1 Hz if inside, else its middle."""
+    if lo <= 1.0 <= hi:
+        return 1.0
+    return float(f"{0.5 * (lo + hi):.2g}")
+
+
 def band_check(quantity: str, f, mean, lower, upper, sim, allowance: Allowance | None,
-               judged: tuple[float, float], f_range: tuple[float, float]) -> dict:
+               judged: tuple[float, float] | None, f_range: tuple[float, float], *,
+               coverage: dict | None = None, partial: str | None = None, mode: str = COVERAGE[0],
+               reference: tuple[np.ndarray, np.ndarray] | None = None, tol: float = 0.0) -> dict:
     """The curve check (seed 4.4.3): the averaged simulation's gain or phase (deg) inside the
     experimental interval +- allowance at every bin of the judged band (the declared range where
-    every run is coherent). Returns the check's part of the results document."""
+    every run is coherent). `coverage` (`band_coverage`) is recorded on the check; a partial one
+    (its message `partial`) adds a partial-coverage warning, or, with `mode` "full", makes a
+    not-invalid check ERROR.
+    `reference` = (grid, experimental mean gain) on the whole grid, for a percentage at a
+    frequency. Returns the check's part of the results document."""
     unit = "deg" if quantity == "phase" else ""
-    reference = None
+    judged = judged if judged is not None else (f_range[0], f_range[1])
+    ref_f = None
+    width = 0.0
+    error: Reason | None = None
     if allowance is None:
         width = 0.0
     elif quantity == "phase":
         width = _deg(allowance).width(0.0)
     elif allowance.kind == "percent":
-        reference = allowance.at if allowance.at is not None else 1.0
-        ref_gain = _interp(f, mean, reference)
-        width = abs(ref_gain) * allowance.value if math.isfinite(ref_gain) else float("nan")
+        ref_f = allowance.at if allowance.at is not None else 1.0
+        error = _reference_error(allowance, ref_f, judged, f_range, tol)
+        if error is None:
+            grid, gain = reference if reference is not None else (f, mean)
+            ref_gain = _interp(grid, gain, ref_f)
+            width = abs(ref_gain) * allowance.value if math.isfinite(ref_gain) else float("nan")
+            if not math.isfinite(width):
+                error = Reason(f"the allowance {allowance.text} is a share of the experimental gain at "
+                               f"{ref_f:g} Hz, which is undefined (no finite transfer function there: the "
+                               "steering has no power at that frequency)",
+                               f"give the percentage at another frequency inside {_fmt_band(*judged)}, "
+                               "or an absolute gain")
     else:
         width = allowance.width(0.0)
-    allowance_doc = None if allowance is None else {"text": allowance.text, "width": width,
-                                                   "reference_frequency": reference}
+    allowance_doc = None if allowance is None else {"text": allowance.text, "width": width if error is None else None,
+                                                   "reference_frequency": ref_f}
     sel = (f >= judged[0] - 1e-9) & (f <= judged[1] + 1e-9)
-    if allowance is not None and not math.isfinite(width):  # a percent of a gain outside the data
-        part = crit.error_comparison(
-            f"the allowance {allowance.text} refers to the experimental gain at {reference:g} Hz, "
-            f"outside the analysed range {f_range[0]:g}-{f_range[1]:g} Hz").as_dict()
-        return {**part, "allowance": allowance_doc, "band": None}
+    base: dict = {"allowance": allowance_doc, "band": None, "coverage": coverage, "warnings": []}
+    if error is not None:
+        return {**crit.error_comparison(error.text()).as_dict(), **base}
     if not sel.any():
         part = crit.error_comparison(f"no frequency bin lies in the judged band "
-                                      f"{judged[0]:.3g}-{judged[1]:.3g} Hz").as_dict()
-        return {**part, "allowance": allowance_doc, "band": None}
+                                     f"{judged[0]:.3g}-{judged[1]:.3g} Hz").as_dict()
+        return {**part, **base}
     lo, hi = lower - width, upper + width
     limit = validity_limit(f[sel], sim[sel], lo[sel], hi[sel], (judged[0], judged[1]))
     fs, ss, ls, hs = f[sel], sim[sel], lo[sel], hi[sel]
@@ -383,20 +681,35 @@ def band_check(quantity: str, f, mean, lower, upper, sim, allowance: Allowance |
     outside = excess > 0
     n, n_out = int(sel.sum()), int(outside.sum())
     first_exit = float(fs[np.argmax(outside)]) if n_out else None
-    truncated = (judged[0] > f_range[0] + 1e-9 or judged[1] < f_range[1] - 1e-9)
-    scope = (f"judged {judged[0]:.3g}-{judged[1]:.3g} Hz of the declared {f_range[0]:g}-{f_range[1]:g} Hz "
-             "(coherence below the threshold elsewhere)" if truncated else
-             f"judged over the declared {f_range[0]:g}-{f_range[1]:g} Hz")
+    if partial:
+        scope = partial
+    elif judged[0] > f_range[0] + 1e-9 or judged[1] < f_range[1] - 1e-9:
+        scope = (f"judged {_fmt_band(*judged)} of the declared {f_range[0]:g}-{f_range[1]:g} Hz, the whole "
+                 f"range within one frequency bin ({tol:.3g} Hz)")
+    else:
+        scope = f"judged over the declared {f_range[0]:g}-{f_range[1]:g} Hz"
     if not math.isfinite(limit):
         limit_text = f"{quantity} invalid from the first judged bin ({fs[0]:.3g} Hz)"
     else:
         limit_text = f"{quantity} not invalid up to {limit:.3g} Hz"
     if n_out == 0:
-        message = f"validity limit: {limit_text}; {scope}"
+        finding = f"validity limit: {limit_text}"
     else:
-        message = (f"the averaged simulation's {quantity} leaves the experimental interval + allowance "
+        finding = (f"the averaged simulation's {quantity} leaves the experimental interval + allowance "
                    f"at {first_exit:.3g} Hz; validity limit: {limit_text}; {n_out} of {n} judged bins "
-                   f"outside; {scope}")
+                   "outside")
+    message = f"{finding}; {scope}"
+    verdict = crit.PASS if n_out == 0 else crit.FAIL
+    warnings = []
+    if partial and verdict == crit.PASS and mode == "full":
+        # not invalid on the judged part says nothing of the rest, which the spec demands
+        verdict = crit.ERROR
+        message = (f"{partial}; analysis.coverage: full demands the whole declared range (on the "
+                   f"judged part: {finding})\n    hint: narrow analysis.f_range to the judged band, raise the "
+                   "coherence where it is below the threshold (steering amplitude, runs, sensor noise), or "
+                   "accept a partial verdict with analysis.coverage: partial-ok")
+    elif partial:
+        warnings.append({"code": PARTIAL, "message": partial})
     diff = ss - mean[sel]
     rms = float(np.sqrt(np.nanmean(diff ** 2))) if np.any(np.isfinite(diff)) else None
     ref = _interp(f, mean, 1.0)
@@ -409,7 +722,7 @@ def band_check(quantity: str, f, mean, lower, upper, sim, allowance: Allowance |
         "error": {"absolute": rms,
                   "percent": (100.0 * rms / abs(ref) if rms is not None and ref and quantity == "gain"
                               else None)},
-        "verdict": crit.PASS if n_out == 0 else crit.FAIL,
+        "verdict": verdict,
         "message": message,
         "edz": None,
         "band": {
@@ -424,4 +737,6 @@ def band_check(quantity: str, f, mean, lower, upper, sim, allowance: Allowance |
             "max_excess": float(np.max(excess[np.isfinite(excess)])) if n_out and np.isfinite(excess).any() else 0.0,
             "validity_limit": limit if math.isfinite(limit) else None,
         },
+        "coverage": coverage,
+        "warnings": warnings,
     }
