@@ -33,6 +33,13 @@ defaults:
     window: 1 s
     increment: 0.1 s
     confidence: 0.95
+  settle_tolerance: 2 %                # the final-value window (steady_after to the end) is
+                                       # unsettled where a test interval of steady_state fails the
+                                       # t-test and its halves' means differ by more than this
+                                       # share of the step
+  unsettled: error                     # an unsettled final-value window: error (the checks that
+                                       # use the steady value ERROR) or warn (they keep their
+                                       # verdict with an "unsettled" warning)
 metrics:
   steady_state_gain:
     title: Steady-state gain (steady response per steady steering-wheel angle)

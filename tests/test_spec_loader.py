@@ -130,6 +130,7 @@ def test_valid_spec_into_dataclasses():
         "steady_after": 1.0,
         "lowpass": {"cutoff": 0.0, "order": 2},
         "steady_state": {"window": 0.5, "increment": 0.1, "confidence": 0.9},
+        "settle_tolerance": 0.02, "unsettled": "error",
     }
 
     gain, rise, overshoot, edz = m.criteria
@@ -174,6 +175,7 @@ def test_defaults_without_options_and_analysis(tmp_path):
     assert spec.maneuvers[0].analysis == {
         "sample_time": 0.01, "window": (-1.0, 4.0), "steady_after": 1.0, "lowpass": {"cutoff": 0.0, "order": 2},
         "steady_state": {"window": 1.0, "increment": 0.1, "confidence": 0.95},
+        "settle_tolerance": 0.02, "unsettled": "error",
     }
 
 
@@ -545,7 +547,8 @@ def test_step_catalog_entry():
                                   "peak_time", "peak_value", "overshoot_ratio", "settling_time", "edz"]
     assert step.defaults == {"sample_time": 0.01, "window": (-1.0, 4.0), "steady_after": 1.0,
                              "lowpass": {"cutoff": 0.0, "order": 2},
-                             "steady_state": {"window": 1.0, "increment": 0.1, "confidence": 0.95}}
+                             "steady_state": {"window": 1.0, "increment": 0.1, "confidence": 0.95},
+                             "settle_tolerance": 0.02, "unsettled": "error"}
     assert step.metrics["rise_time"].options == {"low": pytest.approx(0.1), "high": pytest.approx(0.9)}
     assert step.metrics["response_time"].options == {"level": pytest.approx(0.9)}
     assert step.metrics["settling_time"].options == {"band": pytest.approx(0.05)}

@@ -159,8 +159,10 @@ def test_first_order_no_overshoot(dt):
     t = np.arange(-0.5, 5, dt) + 0.37 * dt
     z = np.where(t >= 0, 1 - np.exp(-t / tau), 0.0)
     y = -0.1 + 2.0 * z
-    for f in (peak_time, peak_value, overshoot_ratio):
-        assert math.isnan(f(t, y, -0.1, 1.9))
+    # no overshoot (seed 4.3.1): no peak time; the maximum is the steady value, ratio 1
+    assert math.isnan(peak_time(t, y, -0.1, 1.9))
+    assert overshoot_ratio(t, y, -0.1, 1.9) == 1.0
+    assert peak_value(t, y, -0.1, 1.9) == 1.9
     # crossing error bound: |z''| <= 1/tau^2 * exp(-t/tau), |z'| = exp(-t/tau)/tau near t
     def bound(tc):
         return dt**2 * (math.exp(-(tc - dt) / tau) / tau**2) / (8 * math.exp(-(tc + dt) / tau) / tau)

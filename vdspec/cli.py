@@ -80,7 +80,7 @@ def _print_requirements(doc: dict) -> None:
         print(f"{status:<12} {r['id']:<{width}}  {r['title']}")
         for node in r["checks"]:
             c = checks.get(node, {})
-            if c.get("verdict") in ("ERROR", "FAIL") and c.get("message"):
+            if c.get("verdict") in ("ERROR", "FAIL", "N/A") and c.get("message"):
                 print(f"    {c['verdict']:<5} {node}: {_first_line(c['message'])}")
         for w in r.get("warnings") or ():
             print(f"    warn  {w['check']}: {w['code']}: {_first_line(w['message'])}")
@@ -111,7 +111,8 @@ def _run(args) -> int:
     _print_requirements(doc)
     s = doc["summary"]
     print(f"{s['checks']} checks: {s['passed']} not invalid (PASS), {s['failed']} invalid (FAIL), "
-          f"{s['errors']} not evaluated (ERROR), {s['with_warnings']} with warnings, "
+          f"{s['errors']} not evaluated (ERROR), {s['not_applicable']} not applicable (N/A), "
+          f"{s['with_warnings']} with warnings, "
           f"in {time.perf_counter() - start:.1f} s")
     print(f"results JSON: {json_path.resolve()}")
     print(f"HTML report:  {html_path.resolve()}")

@@ -10,7 +10,9 @@ experimental 95 % confidence interval widened by a declared allowance.
 * EDZ: the averaged simulation must stay inside the per-sample interval (+ allowance) outside the
   transitional zone that the criterion excludes (figs. 4.9, 4.10).
 
-Verdicts: PASS = not invalid, FAIL = invalid, ERROR = could not be evaluated (with the reason).
+Verdicts: PASS = not invalid, FAIL = invalid, ERROR = could not be evaluated (with the reason),
+N/A = not applicable: the physics leaves the metric undefined on both sides (an aperiodic step
+response has no peak time, seed 4.3.1); it counts neither as PASS nor as ERROR.
 A check may carry warnings beside its verdict (``check["warnings"]``, codes in ``WARNING_CODES``):
 the input fits the method only partly (few runs, a borderline margin; the plug-ins add their own,
 e.g. partial coverage, an unsettled window). ``annotate`` adds the core's to every check.
@@ -27,8 +29,8 @@ from vdspec.errors import AnalysisError
 from vdspec.spec.model import Allowance
 from vdspec.stats import edz, t_interval
 
-PASS, FAIL, ERROR = "PASS", "FAIL", "ERROR"
-VERDICT_MEANING = {PASS: "not invalid", FAIL: "invalid", ERROR: "not evaluated"}
+PASS, FAIL, ERROR, NOT_APPLICABLE = "PASS", "FAIL", "ERROR", "N/A"
+VERDICT_MEANING = {PASS: "not invalid", FAIL: "invalid", ERROR: "not evaluated", NOT_APPLICABLE: "not applicable"}
 
 #: Bounds are compared with this relative tolerance (of the largest magnitude among the value and
 #: its bounds): a verdict never hangs on rounding (1.66 - 0.1 = 1.5599999999999998).
@@ -92,7 +94,7 @@ def annotate(check: dict, confidence: float) -> dict:
         bounds, sim = check.get("bounds") or {}, check.get("simulation") or {}
         m = margin(sim.get("value"), bounds.get("lower"), bounds.get("upper"))
     check["margin"] = m
-    if check.get("verdict") == ERROR:
+    if check.get("verdict") in (ERROR, NOT_APPLICABLE):
         return check
     exp = check.get("experiment") or {}
     n = exp.get("n")

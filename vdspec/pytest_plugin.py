@@ -300,6 +300,8 @@ class CheckItem(pytest.Item):
         self.user_properties.append(("verdict", check["verdict"]))
         for w in check.get("warnings") or ():
             self.user_properties.append(("warning", f"{w['code']}: {w['message']}"))
+        if check["verdict"] == "N/A":
+            pytest.skip(check["message"] or "not applicable")
         if check["verdict"] != "PASS":
             raise CheckFailed(check)
         for w in check.get("warnings") or ():  # shown in pytest's warnings summary, per item

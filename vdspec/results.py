@@ -136,10 +136,10 @@ def validate(spec: Spec, settings=None, progress=None) -> dict:
     checks = [c for m in maneuvers for c in m["checks"]]
     requirements = trace.requirement_status(spec, checks)
     real_events = trace.real_event_status(spec, requirements)
-    counts = {v: sum(c["verdict"] == v for c in checks) for v in ("PASS", "FAIL", "ERROR")}
+    counts = {v: sum(c["verdict"] == v for c in checks) for v in ("PASS", "FAIL", "ERROR", "N/A")}
     warned = sum(bool(c["warnings"]) for c in checks)
     req_counts = {s: sum(r["status"] == s for r in requirements)
-                  for s in ("PASS", "FAIL", "ERROR", "NOT COVERED", "WAIVED")}
+                  for s in ("PASS", "FAIL", "ERROR", "N/A", "NOT COVERED", "WAIVED")}
     model_path = spec.model.path
     doc = {
         "schema": SCHEMA,
@@ -165,7 +165,8 @@ def validate(spec: Spec, settings=None, progress=None) -> dict:
         "requirements": requirements,
         "maneuvers": maneuvers,
         "summary": {"checks": len(checks), "passed": counts["PASS"], "failed": counts["FAIL"],
-                    "errors": counts["ERROR"], "with_warnings": warned, "requirements": req_counts},
+                    "errors": counts["ERROR"], "not_applicable": counts["N/A"], "with_warnings": warned,
+                    "requirements": req_counts},
     }
     return _plain(doc)
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from vdspec.spec.model import Spec
 
-# worst first
-_ORDER = ("ERROR", "FAIL", "NOT COVERED", "PASS")
+# worst first; N/A (not applicable) only when nothing else is there
+_ORDER = ("ERROR", "FAIL", "NOT COVERED", "PASS", "N/A")
 
 
 def worst(verdicts) -> str:

@@ -36,8 +36,8 @@ SCHEMA = "vdspec-results/1"
 TEMPLATE_DIR = Path(__file__).resolve().parent / "templates"
 DASH = "—"
 
-VERDICTS = ("PASS", "FAIL", "ERROR")
-STATUSES = ("PASS", "FAIL", "ERROR", "NOT COVERED", "WAIVED")
+VERDICTS = ("PASS", "FAIL", "ERROR", "N/A")
+STATUSES = ("PASS", "FAIL", "ERROR", "N/A", "NOT COVERED", "WAIVED")
 COMPARISONS = ("average_of_metrics", "metrics_of_average", "edz", "band")
 
 #: the Popperian reading of every verdict / status word (docs/design.md section 2)
@@ -45,6 +45,7 @@ MEANING = {
     "PASS": "not invalid",
     "FAIL": "invalid",
     "ERROR": "not evaluated",
+    "N/A": "not applicable",
     "NOT COVERED": "no test verifies it",
     "WAIVED": "waived",
 }
@@ -55,6 +56,9 @@ EXPLANATION = {
     "ERROR": "The check could not be evaluated (e.g. too few runs with a value for an interval, "
     "or the maneuver could not be analysed); no statement about validity is possible. A metric "
     "the experiment has and the simulation lacks is a FAIL, not an ERROR.",
+    "N/A": "The metric is undefined by the physics on both sides (an aperiodic step response has no "
+    "peak time, seed 4.3.1): nothing to compare, and no error either. Another metric judges the "
+    "response (here the overshoot ratio, 1 without overshoot).",
     "NOT COVERED": "No test verifies the requirement: a gap in the V-model, reported as an error.",
     "WAIVED": "The requirement was deliberately not verified; the reason is stated.",
 }
@@ -215,16 +219,16 @@ def signal_title(name: Any) -> str:
 
 
 def rollup(verdicts: Iterable[str | None]) -> str:
-    """Worst verdict wins: ERROR > FAIL > PASS. An empty input gives "NOT COVERED"."""
+    """Worst verdict wins: ERROR > FAIL > PASS > N/A. An empty input gives "NOT COVERED"."""
     vs = set(verdicts)
-    for v in ("ERROR", "FAIL", "PASS"):
+    for v in ("ERROR", "FAIL", "PASS", "N/A"):
         if v in vs:
             return v
     return "NOT COVERED"
 
 
 def status_class(status: Any) -> str:
-    s = str(status or "").strip().lower().replace(" ", "-")
+    s = str(status or "").strip().lower().replace(" ", "-").replace("/", "")
     return f"v-{s}" if s else "v-unknown"
 
 
@@ -423,7 +427,7 @@ class _View:
         if e.get("status"):
             return str(e["status"])
         st = [self.req_status(r) for r in self.reqs if e.get("id") in _l(r.get("derived_from"))]
-        for s in ("ERROR", "FAIL", "NOT COVERED", "PASS"):
+        for s in ("ERROR", "FAIL", "NOT COVERED", "PASS", "N/A"):
             if s in st:
                 return s
         return "WAIVED" if st else "NOT COVERED"
@@ -469,7 +473,7 @@ class _View:
             {"verdict": _verdict(s), "count": req_counts.get(s, statuses.count(s))} for s in STATUSES
         ]
         overall = "WAIVED" if statuses else "NOT COVERED"
-        for s in ("ERROR", "FAIL", "NOT COVERED", "PASS"):
+        for s in ("ERROR", "FAIL", "NOT COVERED", "PASS", "N/A"):
             if s in statuses:
                 overall = s
                 break
@@ -484,6 +488,7 @@ class _View:
             "PASS": "Every requirement with a test passed: the model is not invalid for the declared "
             "purpose, within the tested range.",
             "WAIVED": "Every requirement is waived; nothing was verified.",
+            "N/A": "No requirement has an applicable test: nothing was verified.",
         }[overall]
         if overall == "ERROR" and "FAIL" in statuses:
             sentence += " Independently of that, at least one requirement failed: the model is invalid."

@@ -12,6 +12,11 @@ from vdspec.plugins import Example, ManeuverPlugin, Setting
 
 HERE = Path(__file__).resolve().parent
 
+#: What an unsettled final-value window gives (``analysis.unsettled``, settle.py): ``error`` = the
+#: checks that use the steady value ERROR; ``warn`` = they keep their verdict with an
+#: ``unsettled`` warning (``check["warnings"]``).
+UNSETTLED_MODES = ("error", "warn")
+
 
 def _step_inputs(rng, run):
     """A driver's step: 30 +- 2 deg in 0.1-0.15 s after 1.5-2 s straight, 80 +- 1 km/h, 7 s."""
@@ -37,6 +42,12 @@ class StepSteer(ManeuverPlugin):
         Setting("steady_state.window", "length of the sliding steady-state test interval (seed eq. 4.1-4.3)"),
         Setting("steady_state.increment", "step of the sliding test interval"),
         Setting("steady_state.confidence", "confidence level of the steady-state t-test"),
+        Setting("settle_tolerance", "the final-value window is unsettled where one of its steady-state test "
+                                    "intervals fails the t-test and the means of its halves differ by more "
+                                    "than this share of the step"),
+        Setting("unsettled", "an unsettled final-value window: error = the checks that use the steady value "
+                             "ERROR; warn = they keep their verdict with an 'unsettled' warning",
+                choices=UNSETTLED_MODES),
     )
 
     def metrics(self):
@@ -51,7 +62,7 @@ class StepSteer(ManeuverPlugin):
 
     def check_settings(self, ctx, path, a, channels, channels_path):
         from vdspec.maneuvers import check_lowpass
-        from vdspec.spec.checks import join
+        from vdspec.spec.checks import did_you_mean, join
 
         w0, w1 = a["window"]
         after, ss_window = a["steady_after"], a["steady_state"]["window"]
@@ -66,6 +77,14 @@ class StepSteer(ManeuverPlugin):
                       f"time and leave at least one steady-state window ({ss_window:g} s) before the end "
                       f"of the analysis window ({w1:g} s)", "e.g. steady_after: 1 s with window: [-1 s, 4 s]")
         check_lowpass(ctx, path, a)
+        if a["unsettled"] not in UNSETTLED_MODES:
+            ctx.error(join(path, "unsettled"), f"unknown value {a['unsettled']!r} of unsettled",
+                      did_you_mean(a["unsettled"], UNSETTLED_MODES, "values")
+                      + f" (unsettled: {' | '.join(UNSETTLED_MODES)})")
+        tol = a["settle_tolerance"]
+        if not 0.0 <= tol < 1.0:
+            ctx.error(join(path, "settle_tolerance"), f"settle_tolerance {100 * tol:g} % must be a share of the "
+                      "step from 0 % (the t-test alone) to below 100 %", "e.g. settle_tolerance: 2 %")
 
     def example(self):
         return Example(

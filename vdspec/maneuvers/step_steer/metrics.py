@@ -4,8 +4,10 @@ Convention: ``f(t, y, y0, yss, **options) -> float``. ``t`` is time relative to 
 time (0 at the 50 % steering point; arrays may start before 0), ``y`` the output, ``y0`` and
 ``yss`` its initial and final steady values. Every metric works on the normalised response
 ``z = (y - y0) / (yss - y0)`` (0 before, 1 after the step), so steps in either direction give the
-same times and ratios. A value that does not exist (no overshoot, never settles, level never
-reached) is NaN; so is every metric when ``yss == y0`` (the output does not respond).
+same times and ratios. A value that does not exist (never settles, level never reached, a
+peak at the record's edge) is NaN; so is every metric when ``yss == y0`` (the output does not
+respond). An aperiodic response (no overshoot) has overshoot ratio 1 and peak value ``yss``
+(its maximum is its steady value) and no peak time (NaN; seed 4.3.1): see `overshoot_ratio`.
 
 Level crossings are linearly interpolated between the bracketing samples (time error
 <= dt**2 * max|z''| / (8 |z'|)); the peak is refined with a parabola through the three samples
@@ -23,6 +25,7 @@ from vdspec.errors import AnalysisError
 from vdspec.metrics import MetricDef, by_name, metric_def
 
 __all__ = [
+    "aperiodic",
     "delay_time",
     "overshoot_ratio",
     "peak_time",
@@ -154,14 +157,20 @@ def _peak(t, y, y0, yss, hysteresis: float = 0.01, until: float = math.inf) -> t
     """(time, z) of the first maximum: the largest z of the first lobe above 1, parabola-refined.
 
     The lobe runs from the first exceedance of 1 to the first return below 1 - hysteresis; it
-    must start no later than ``until`` (the end of the transient)."""
+    must start no later than ``until``. An aperiodic response (no such lobe, or one whose
+    maximum stays below 1 + hysteresis) gives ``(NaN, 1.0)``: no peak time, the maximum is the
+    steady value (`overshoot_ratio`). ``(NaN, NaN)``: no response (``yss == y0``), a maximum at
+    the record's edge (not observed), or a response that never comes within ``hysteresis`` of
+    its steady value (the record ends before it gets there)."""
     tz = _normalise(t, y, y0, yss)
     if tz is None:
         return _NAN, _NAN
     t, z = tz
     above = np.flatnonzero((z > 1.0) & (t <= until))
     if above.size == 0:
-        return _NAN, _NAN  # overdamped: no overshoot, no peak (seed 4.3.1)
+        if not np.any(z >= 1.0 - hysteresis):
+            return _NAN, _NAN  # never comes to its steady value: neither a peak nor its absence is seen
+        return _NAN, 1.0  # aperiodic: no overshoot, no peak (seed 4.3.1)
     k1 = int(above[0])
     # the first overshoot lobe: from the first exceedance of 1 to the first return below
     # 1 - hysteresis (so noise at the crossing does not end it); later maxima (a wobbling hand
@@ -170,7 +179,7 @@ def _peak(t, y, y0, yss, hysteresis: float = 0.01, until: float = math.inf) -> t
     k2 = k1 + int(back[0]) if back.size else z.size
     k = k1 + int(np.argmax(z[k1:k2]))  # first maximum if ties
     if z[k] < 1.0 + hysteresis:
-        return _NAN, _NAN  # an overshoot below the hysteresis is not told apart from noise
+        return _NAN, 1.0  # an overshoot below the hysteresis is not told apart from noise: aperiodic
     if k == 0 or k == z.size - 1:
         return _NAN, _NAN  # maximum at the record's edge (e.g. still rising): not a seen peak
     # Parabola through (t[k-1], a), (t[k], b), (t[k+1], c); x measured from t[k].
@@ -184,6 +193,16 @@ def _peak(t, y, y0, yss, hysteresis: float = 0.01, until: float = math.inf) -> t
     return float(t[k] + x), float(b + slope * x + curv * x * x)
 
 
+def aperiodic(t, y, y0: float, yss: float, hysteresis: float = 0.01, until: float = math.inf) -> bool:
+    """True when the response has no overshoot lobe (see `peak_time`): it approaches its steady
+    value without exceeding it by ``hysteresis`` before ``until``. Then `peak_time` does not
+    apply (NaN), `overshoot_ratio` is 1 and `peak_value` the steady value. False when it has a
+    peak, and when the peak is undefined for another reason (no response, a maximum at the
+    record's edge, a record that ends before the response comes within ``hysteresis`` of 1)."""
+    zp = _peak(t, y, y0, yss, hysteresis, until)
+    return math.isnan(zp[0]) and zp[1] == 1.0
+
+
 def peak_time(t, y, y0: float, yss: float, hysteresis: float = 0.01,
               until: float = math.inf) -> float:
     """ISO 7401 peak response time t_p: time of the first maximum, the largest z in the first
@@ -193,23 +212,51 @@ def peak_time(t, y, y0: float, yss: float, hysteresis: float = 0.01,
     ``until`` — the end of the transient, in the pipeline ``analysis.steady_after`` — is not
     the first maximum "before it is settled", seed 4.3.1),
     refined by a parabola through the 3 samples around the discrete maximum (sub-sample
-    accuracy). NaN without overshoot (overdamped, seed 4.3.1) or if the maximum is the first
-    or last sample (the record ends while still rising: the peak is not observed)."""
+    accuracy).
+
+    NaN for an aperiodic response (no overshoot, `aperiodic`): the seed (4.3.1) defines the
+    peak time only "if the step response of the system possesses a maximum. Therefore
+    overdamped systems do not have peak time as a performance metric" — such a response
+    approaches its steady value as t grows, no finite time is its maximum's, and any number
+    (the end of the window, `until`) would be the window's, not the vehicle's. The pipeline
+    then judges the check not applicable when the simulation has no peak either, and FAIL
+    when it has one. Also NaN if the maximum is the first or last sample (the record ends while
+    still rising: the peak is not observed) or ``yss == y0``."""
     return _peak(t, y, y0, yss, hysteresis, until)[0]
 
 
 def peak_value(t, y, y0: float, yss: float, hysteresis: float = 0.01,
                until: float = math.inf) -> float:
     """Output value at the peak (same definition as `peak_time`), in the output's unit,
-    e.g. -0.445 g for a right turn (seed table 4.9); NaN without overshoot."""
-    zp = _peak(t, y, y0, yss, hysteresis, until)[1]
-    return _NAN if math.isnan(zp) else float(y0 + zp * (yss - y0))
+    e.g. -0.445 g for a right turn (seed table 4.9, "maximum response").
+
+    For an aperiodic response (no overshoot, `aperiodic`) it is the steady value ``yss``: the
+    response never exceeds it, so its maximum response is the value it settles at (the same
+    reading as `overshoot_ratio` = 1). NaN if the maximum is at the record's edge, the
+    response never comes within ``hysteresis`` of ``yss``, or ``yss == y0``."""
+    zp = _peak(t, y, y0, yss, hysteresis, until)
+    if math.isnan(zp[0]) and zp[1] == 1.0:
+        return float(yss)
+    return _NAN if math.isnan(zp[1]) else float(y0 + zp[1] * (yss - y0))
 
 
 def overshoot_ratio(t, y, y0: float, yss: float, hysteresis: float = 0.01,
                     until: float = math.inf) -> float:
     """Maximum overshoot ratio M_os = (y_peak - y0) / (yss - y0), e.g. 1.13 (seed 4.3.1,
-    table 4.9); NaN without overshoot."""
+    table 4.9).
+
+    1 for an aperiodic response (no overshoot beyond ``hysteresis``, `aperiodic`): M_os is "the
+    ratio of the maximum peak value of the response curve and the final steady state value"
+    (seed 4.3.1); a response that never exceeds its steady value has that value as its
+    maximum, so the ratio is 1 and the overshoot, "the amount larger than 1" that the seed's
+    criterion takes its percentage of (4.3.2), is 0 (as is an overshoot stated as (maximum -
+    steady-state value) / steady-state value, the form of ISO 7401's overshoot values). The
+    seed calls the ratio "only applicable if the system is not overdamped": it carries no
+    information about an overdamped system by itself, but a car that overshoots against a
+    model that does not (or the reverse) is exactly the damping error the metric is for, so it
+    stays a number and the check compares it. NaN if the maximum is at the record's edge (not
+    observed), if the response never comes within ``hysteresis`` of ``yss`` (neither a peak
+    nor its absence is observed) or ``yss == y0``."""
     return _peak(t, y, y0, yss, hysteresis, until)[1]
 
 

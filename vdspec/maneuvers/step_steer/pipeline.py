@@ -12,11 +12,16 @@ For every run:
    the end of `analysis.window` (a held steering wheel wobbles, so the seed's detection of a
    steady interval is used for the levels and the reference time, not to end the final span);
    the same spans serve measurement and simulation, so both go through one chain;
-5. metrics per run, and of the averaged signals; EDZ and MVW from the aligned runs.
+5. metrics per run, and of the averaged signals; EDZ and MVW from the aligned runs;
+6. before a check uses a final value, its window is tested for being steady (``settle.py``):
+   an unsettled one makes the check ERROR, or, with ``analysis.unsettled: warn``, gives it an
+   ``unsettled`` warning; the peak time of responses without overshoot is not applicable
+   (``NOT_APPLICABLE``) or FAIL (``_peak_time_outcome``; README, "Responses without overshoot").
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -26,6 +31,7 @@ from vdspec import criteria as crit
 from vdspec.data import Run
 from vdspec.errors import AnalysisError
 from vdspec.maneuvers import (
+    SOURCES,
     filtered_outputs,
     json_num,
     load_analysed_runs,
@@ -36,7 +42,8 @@ from vdspec.maneuvers import (
     signal_doc,
     span_mean,
 )
-from vdspec.maneuvers.step_steer.metrics import METRICS
+from vdspec.maneuvers.step_steer.metrics import METRICS, aperiodic
+from vdspec.maneuvers.step_steer.settle import Settledness, describe, settledness
 from vdspec.maneuvers.step_steer.signals import reference_time, step_levels
 from vdspec.signals.align import align, common_grid
 from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
@@ -46,6 +53,11 @@ if TYPE_CHECKING:  # pragma: no cover
     from vdspec.execution import Simulator
 
 STEERING = "steering_wheel_angle"
+
+#: Verdict of a check whose metric the physics defines neither for the measurement nor for the
+#: simulation: the peak time of responses that do not overshoot (seed 4.3.1, "overdamped
+#: systems do not have peak time as a performance metric"); it is neither PASS nor ERROR.
+NOT_APPLICABLE = crit.NOT_APPLICABLE
 
 
 @dataclass(frozen=True)
@@ -160,6 +172,13 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
             for src in avg:
                 average[src][s][key] = json_num(avg[src])
             values[(c.id, s)] = {"runs": v, "average": avg}
+            if c.metric == "peak_time":  # which responses have no peak at all (not applicable)
+                values[(c.id, s)]["aperiodic"] = {
+                    "runs": {src: [_aperiodic(_options(c, until), grid, rows[(src, s)][i], p.spans)
+                                   for i, p in enumerate(preps)] for src in SOURCES},
+                    "average": {src: _aperiodic(_options(c, until), grid, averages[(src, s)], common)
+                                for src in SOURCES}}
+    settle = _settledness(maneuver, analysis, grid, preps, rows, averages, u_rows, u_avg, common)
 
     series: dict = {"t": grid}
     m, lo, hi = edz(u_rows, confidence)
@@ -173,7 +192,8 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     for c in maneuver.criteria:
         for s in c.signals:
             for comparison in c.compare:
-                checks.append(_check(c, s, comparison, values, grid, rows, averages, confidence))
+                checks.append(_check(c, s, comparison, values, grid, rows, averages, confidence,
+                                     _Unsettled.find(c, s, comparison, settle, preps), analysis))
 
     return {
         "runs": [{
@@ -252,7 +272,8 @@ def _check_directions(maneuver: Maneuver, preps: list[RunPrep]) -> None:
             hint="put left and right turns into two maneuvers")
 
 
-def _check(c: Criterion, signal: str, comparison: str, values, grid, rows, averages, confidence) -> dict:
+def _check(c: Criterion, signal: str, comparison: str, values, grid, rows, averages, confidence,
+           unsettled: list[_Unsettled], analysis: dict) -> dict:
     allowance = c.allowance.get(comparison)
     head = {
         "node": node_id(c, signal, comparison),
@@ -269,6 +290,165 @@ def _check(c: Criterion, signal: str, comparison: str, values, grid, rows, avera
         part, _ = crit.edz_check(grid, rows[("experiment", signal)], averages[("simulation", signal)],
                                  allowance, c.exclude, confidence)
         return {**head, **part}
-    result = crit.compare(comparison, values[(c.id, signal)], allowance, c.metric, confidence,
-                          message_display(c.metric, signal, METRICS))
-    return {**head, **result.as_dict()}
+    warnings = []
+    if unsettled:
+        message = _unsettled_message(unsettled, analysis)
+        if analysis["unsettled"] == "error":
+            return {**head, **crit.error_comparison(message).as_dict(), "warnings": []}
+        warnings.append({"code": "unsettled", "message": message})
+    result = _peak_time_outcome(comparison, signal, values[(c.id, signal)]) if c.metric == "peak_time" else None
+    if result is None:
+        result = crit.compare(comparison, values[(c.id, signal)], allowance, c.metric, confidence,
+                              message_display(c.metric, signal, METRICS))
+    return {**head, **result.as_dict(), "warnings": warnings}
+
+
+def _aperiodic(options: dict, t, y, spans: Spans) -> bool:
+    """Whether the response ``y`` has no overshoot lobe (`metrics.aperiodic`, peak options)."""
+    y0, yss = span_mean(t, y, spans.initial), span_mean(t, y, spans.final)
+    sel = np.isfinite(y)
+    if not (math.isfinite(y0) and math.isfinite(yss)) or sel.sum() < 3:
+        return False
+    return aperiodic(t[sel], y[sel], y0, yss, **options)
+
+
+def _peak_time_outcome(comparison: str, signal: str, values: dict) -> crit.Comparison | None:
+    """The peak-time check where the measured response has no peak (seed 4.3.1): not applicable
+    when the simulated one has none either, FAIL when it has one (the model is less damped than
+    the vehicle). None: the ordinary comparison decides (the measurement has peaks, or some
+    value is undefined for another reason)."""
+    ap = values["aperiodic"]
+    none = {"value": None, "lower": None, "upper": None, "std": None}
+    if comparison == "average_of_metrics":
+        exp_ap, sim_ap = ap["runs"]["experiment"], ap["runs"]["simulation"]
+        n = len(exp_ap)
+        if not all(exp_ap):
+            return None
+        if all(sim_ap):
+            return crit.Comparison(
+                {**none, "n": 0}, None, None, {"value": None, "n": 0}, None, NOT_APPLICABLE,
+                f"not applicable: the {signal} does not overshoot its steady-state value in any of the {n} "
+                "runs, measured or simulated; a response without overshoot has no peak time (seed 4.3.1). "
+                "Its overshoot ratio (1) and peak value (the steady-state value) are defined: judge the "
+                "damping with those")
+        peaks = [float(v) for v, a in zip(values["runs"]["simulation"], sim_ap, strict=True)
+                 if not a and v is not None and math.isfinite(v)]
+        if not peaks:
+            return None
+        mean = float(np.mean(peaks))
+        return crit.Comparison(
+            {**none, "n": 0}, None, None, {"value": mean, "n": len(peaks)}, None, crit.FAIL,
+            f"the measured {signal} does not overshoot in any of the {n} runs (no peak time), the simulated "
+            f"one does in {len(peaks)} of them (peak time {mean:.3f} s on average): the model is less "
+            "damped than the vehicle")
+    if not ap["average"]["experiment"]:
+        return None
+    sim = values["average"]["simulation"]
+    if ap["average"]["simulation"]:
+        return crit.Comparison(
+            {**none, "n": None}, None, None, {"value": None, "n": None}, None, NOT_APPLICABLE,
+            f"not applicable: neither the averaged measured nor the averaged simulated {signal} overshoots "
+            "its steady-state value; a response without overshoot has no peak time (seed 4.3.1). Its "
+            "overshoot ratio (1) and peak value (the steady-state value) are defined: judge the damping "
+            "with those")
+    if sim is None or not math.isfinite(sim):
+        return None
+    return crit.Comparison(
+        {**none, "n": None}, None, None, {"value": float(sim), "n": None}, None, crit.FAIL,
+        f"the averaged measured {signal} does not overshoot (no peak time), the averaged simulated one does "
+        f"(peak time {sim:.3f} s): the model is less damped than the vehicle")
+
+
+def _settledness(maneuver: Maneuver, analysis: dict, grid, preps: list[RunPrep], rows, averages,
+                 u_rows, u_avg, common: Spans) -> dict[tuple[str, str], dict]:
+    """The settledness test (`settle.settledness`) of every signal whose steady value a criterion
+    uses (all but the EDZ; the steering-wheel angle too for a gain), per run and of the averaged
+    signals: (source, signal) -> {"runs": [Settledness | None per run], "average": ...}."""
+    ss = analysis["steady_state"]
+    options = (float(ss["window"]), float(ss["increment"]), float(ss["confidence"]),
+               float(analysis["settle_tolerance"]))
+
+    def test(y: np.ndarray, spans: Spans) -> Settledness | None:
+        step = span_mean(grid, y, spans.final) - span_mean(grid, y, spans.initial)
+        return settledness(grid, y, spans.final, step, *options)
+
+    wanted: set[tuple[str, str]] = set()
+    for c in maneuver.criteria:
+        if c.metric == "edz" or c.metric not in METRICS:
+            continue
+        wanted |= {(src, s) for s in c.signals for src in SOURCES}
+        if METRICS[c.metric].kind == "gain":
+            wanted.add(("experiment", STEERING))  # the input's final value: the gain's denominator
+    out = {}
+    for src, s in sorted(wanted):
+        matrix, avg = (u_rows, u_avg) if s == STEERING else (rows[(src, s)], averages[(src, s)])
+        out[(src, s)] = {"runs": [test(matrix[i], p.spans) for i, p in enumerate(preps)],
+                         "average": test(avg, common)}
+    return out
+
+
+@dataclass(frozen=True)
+class _Unsettled:
+    """One unsettled final-value window a check depends on: a run's (``run``) or, for metrics
+    of the average, the averaged signal's (``run`` None)."""
+
+    source: str
+    run: str | None
+    signal: str
+    result: Settledness
+
+    @staticmethod
+    def find(c: Criterion, signal: str, comparison: str, settle: dict, preps: list[RunPrep]) -> list[_Unsettled]:
+        """The unsettled windows behind one check, the largest drift first: average of metrics
+        uses every run's values; metrics of the average the averaged signals' (an unsettled
+        average is listed first, then the unsettled runs it comes from; unsettled runs alone,
+        their average settled, do not touch it)."""
+        if c.metric == "edz" or c.metric not in METRICS:
+            return []
+        keys = [(src, signal) for src in SOURCES]
+        if METRICS[c.metric].kind == "gain":
+            keys.append(("experiment", STEERING))
+        runs, averaged = [], []
+        for src, s in keys:
+            entry = settle.get((src, s))
+            if entry is None:
+                continue
+            runs += [_Unsettled(src, p.run.name, s, r) for p, r in zip(preps, entry["runs"], strict=True)
+                     if r is not None and not r.settled]
+            if entry["average"] is not None and not entry["average"].settled:
+                averaged.append(_Unsettled(src, None, s, entry["average"]))
+
+        def by_drift(found: list[_Unsettled]) -> list[_Unsettled]:
+            return sorted(found, key=lambda u: -abs(u.result.drift))
+
+        if comparison == "average_of_metrics":
+            return by_drift(runs)
+        return by_drift(averaged) + by_drift(runs) if averaged else []
+
+
+def _unsettled_message(found: list[_Unsettled], analysis: dict) -> str:
+    """The reason of an unsettled check: the worst window (run, signal, window, drift), the
+    others in short, and the settings to change."""
+    word = {"experiment": "measured", "simulation": "simulated"}
+
+    def who(u: _Unsettled) -> str:
+        return f"{word[u.source]} {u.signal} of run {u.run}" if u.run else f"averaged {word[u.source]} {u.signal}"
+
+    worst, r = found[0], found[0].result
+    tol, conf = float(analysis["settle_tolerance"]), float(analysis["steady_state"]["confidence"])
+    after, end = float(analysis["steady_after"]), float(analysis["window"][1])
+    msg = (f"unsettled: the {who(worst)} has not settled in its final-value window {r.span[0]:.2f}-"
+           f"{r.span[1]:.2f} s after the reference time: it {describe(r)} (more than analysis."
+           f"settle_tolerance {100 * tol:g} %, and not steady by the steady-state t-test at {100 * conf:g} %), "
+           "so the steady-state value, and every metric taken relative to it, is biased")
+    if len(found) > 1:
+        shown = [f"{who(u)} ({100 * abs(u.result.drift):.3g} %)" for u in found[1:5]]
+        more = f" and {len(found) - 5} more" if len(found) > 5 else ""
+        msg += f"; unsettled too: {', '.join(shown)}{more}"
+    dt = float(analysis["sample_time"])
+    short = r.span[1] < end - 0.5 * dt
+    record = (f"; the record ends {r.span[1]:.2f} s after the reference time, before the end of analysis.window "
+              f"({end:g} s): record longer after the step" if short else "")
+    return (msg + f". Take the final value once the response has settled: a later analysis.steady_after (now "
+            f"{after:g} s) with a later end of analysis.window (now {end:g} s) on records that long after the "
+            f"step{record}; or judge anyway with analysis: {{unsettled: warn}}")

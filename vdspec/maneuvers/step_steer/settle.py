@@ -1,0 +1,86 @@
+"""Is the output steady in the window its steady-state value is taken from? (ISO 7401 step steer)
+
+The final value of a signal (the 100 % level of its step: the gain, and every response metric
+through ``z = (y - y0) / (yss - y0)``) is its mean over the final-value window, from
+``analysis.steady_after`` after the reference time to the end of ``analysis.window`` (or of the
+record). A response that is still moving there gives a biased value, and every metric with it.
+
+The test is the seed's sliding steady-state test (4.3.2, steps 1-7, eq. 4.1-4.3,
+`vdspec.signals.steady_state.accepted_starts`) run over the final-value window with the
+maneuver's ``analysis.steady_state`` (window, increment, confidence), with one addition: the
+t-test alone is scale-free — a noise-free simulated output fails it for a drift of 1e-12, and a
+held hand wheel's wobble makes a measured one fail it most of the time (README, item 6). So a
+test interval counts against settledness only when it fails eq. 4.3 *and* the means of its two
+halves differ by more than ``analysis.settle_tolerance`` of the step (``yss - y0``, both from
+the maneuver's spans). The window is unsettled when any of its test intervals is.
+
+What the default buys (noise-free first- and second-order step responses, the default windows
+1-4 s and 1 s every 0.1 s): a window that passes with the 2 % tolerance has a mean within 0.6 %
+of the true final value for any first-order lag or damping ratio >= 0.7, and within 1.4 % for
+damping ratios down to 0.05 (a grid over the time constant / natural frequency; the drift of a
+1 s interval bounds the remaining approach). The slow system of issue 12 (gain 34 % low) moves
+by about 20 % of its step within the first test interval.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from vdspec.signals.steady_state import accepted_starts, sample_counts
+
+
+@dataclass(frozen=True)
+class Settledness:
+    """The settledness test of one signal's final-value window (times relative to the reference
+    time, s; drifts as a share of the step, signed: positive = further in the step's direction
+    in the later half, i.e. still approaching from below; negative = moving back)."""
+
+    span: tuple[float, float]  # the final-value window tested
+    settled: bool
+    drift: float  # the worst test interval's drift (the largest |drift| among the unsettled ones,
+    #               or among all when none is)
+    interval: tuple[float, float]  # that test interval (first and last sample)
+    tested: int  # test intervals in the window
+    unsettled: int  # of them: failing eq. 4.3 and drifting more than the tolerance
+
+
+def settledness(t, y, span: tuple[float, float], step: float, window: float, increment: float,
+                confidence: float, tolerance: float) -> Settledness | None:
+    """Test ``y`` (on the uniform grid ``t``) for being steady over ``span`` (see the module
+    docstring). ``step`` = ``yss - y0`` of the signal; ``window``, ``increment``, ``confidence``:
+    the seed's test interval (``analysis.steady_state``); ``tolerance``: the largest drift
+    between the halves of a test interval, as a share of ``|step|``, that is not counted.
+
+    None when there is nothing to normalise by (``step`` zero or not finite: the output does not
+    respond, its metrics are undefined anyway). Raises AnalysisError (from the steady-state
+    module) when the span holds fewer samples than one test interval."""
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if not np.isfinite(step) or step == 0.0:
+        return None
+    eps = 1e-9 * max(1.0, abs(span[0]), abs(span[1]))
+    sel = (t >= span[0] - eps) & (t <= span[1] + eps) & np.isfinite(y)
+    ts, ys = t[sel], y[sel]
+    _, n1, inc = sample_counts(ts, window, increment, confidence)
+    starts, ok = accepted_starts(ys, n1, inc, confidence)
+    c1 = np.concatenate(([0.0], np.cumsum(ys - ys.mean())))
+    first = (c1[starts + n1] - c1[starts]) / n1
+    second = (c1[starts + 2 * n1] - c1[starts + n1]) / n1
+    drift = (second - first) / step
+    bad = ~ok & (np.abs(drift) > tolerance)
+    pool = np.flatnonzero(bad) if bad.any() else np.arange(starts.size)
+    k = int(pool[np.argmax(np.abs(drift[pool]))])
+    a = int(starts[k])
+    return Settledness(span=(float(ts[0]), float(ts[-1])), settled=not bool(bad.any()),
+                       drift=float(drift[k]), interval=(float(ts[a]), float(ts[a + 2 * n1 - 1])),
+                       tested=int(starts.size), unsettled=int(bad.sum()))
+
+
+def describe(s: Settledness) -> str:
+    """How the worst test interval of ``s`` moves, e.g. "moves on by 12.3 % of the step within
+    1.00-2.00 s"."""
+    how = "moves on" if s.drift > 0 else "moves back"
+    return (f"{how} by {100 * abs(s.drift):.3g} % of the step within {s.interval[0]:.2f}-"
+            f"{s.interval[1]:.2f} s")
