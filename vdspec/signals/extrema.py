@@ -3,7 +3,7 @@
 The rule, on a uniformly sampled record:
 
 1. Noise level ``sigma``: given, or estimated by `estimate_noise` (robust, from third
-   differences; white noise assumed).
+   differences; white noise assumed), but at least ``noise_floor``.
 2. Threshold ``P = max(prominence * sigma, floor * (max(y) - min(y)))``. The floor keeps the
    numerical ripple of a noise-free (simulated) signal from counting.
 3. Maxima are the peaks of ``y`` and minima the peaks of ``-y`` whose topographic prominence
@@ -77,8 +77,9 @@ def estimate_noise(y) -> float:
     """Standard deviation of white noise on a smooth signal, from third differences:
     ``MAD(diff(y, 3)) * 1.4826 / sqrt(20)`` (a third difference of white noise has variance
     20 sigma**2; a smooth signal adds ``y''' dt**3``, negligible at 100 Hz). 0 for fewer than
-    4 samples. Low-pass filtered noise is underestimated: pass the noise level instead (e.g. the
-    std over a steady interval)."""
+    4 samples. Low-pass filtered noise is underestimated, and so is any noise sampled finer than
+    it is independent (a 100 Hz record interpolated to 1 kHz gives about 1e-16): pass the noise
+    level instead, or a ``noise_floor`` to `find_extrema` (e.g. the std over a steady interval)."""
     y = np.asarray(y, dtype=float)
     if y.size < 4:
         return 0.0
@@ -86,13 +87,16 @@ def estimate_noise(y) -> float:
     return float(MAD_TO_STD * np.median(np.abs(d3 - np.median(d3))) / math.sqrt(20.0))
 
 
-def _check_options(noise, prominence, floor, min_separation, fit_width) -> None:
+def _check_options(noise, prominence, floor, min_separation, fit_width, noise_floor=0.0) -> None:
     def bad(name, value, what, example):
         raise AnalysisError(f"{name} must be {what}, got {value!r}", hint=example)
 
     if noise is not None and not (math.isfinite(noise) and noise >= 0):
         bad("noise", noise, "a finite standard deviation >= 0 in signal units, or None",
             "pass None to estimate it from the signal")
+    if not (math.isfinite(noise_floor) and noise_floor >= 0):
+        bad("noise_floor", noise_floor, "a finite standard deviation >= 0 in signal units",
+            "e.g. the standard deviation over a steady interval; 0 for none")
     if not (math.isfinite(prominence) and prominence > 0):
         bad("prominence", prominence, "a positive number of noise standard deviations",
             "the default is 10")
@@ -161,19 +165,24 @@ def _refine(t: np.ndarray, y: np.ndarray, k: int, kind: int, h: int, lo: int,
 
 def find_extrema(t, y, noise: float | None = None, prominence: float = 10.0,
                  floor: float = 0.01, min_separation: float = 0.1,
-                 fit_width: float = 0.2) -> Extrema:
+                 fit_width: float = 0.2, noise_floor: float = 0.0) -> Extrema:
     """Maxima and minima of ``y`` that noise cannot create (rule in the module doc).
 
     ``noise``: standard deviation of the noise in signal units (None: `estimate_noise`);
+    ``noise_floor``: least noise level (signal units) when it is estimated. The third-difference
+    estimate sees only noise that is independent from sample to sample: a record resampled
+    finer (interpolated, low-passed) gets an estimate near 0 and its noise turns at 1 kHz pass
+    the 1 % floor. A floor from the standard deviation over a steady interval (a time average,
+    the same at every rate) keeps the threshold a property of the signal (issue 12, item 9);
     ``prominence``: threshold in units of it; ``floor``: least threshold as a fraction of the
     signal range; ``min_separation`` (s) between extrema of one kind; ``fit_width`` (s): width
     of the parabola fit. ``t`` must be uniformly sampled. Returns extrema in time order.
     """
     t, y = check_record(t, y)
-    _check_options(noise, prominence, floor, min_separation, fit_width)
+    _check_options(noise, prominence, floor, min_separation, fit_width, noise_floor)
     n = y.size
     dt = (t[-1] - t[0]) / (n - 1)
-    sigma = estimate_noise(y) if noise is None else float(noise)
+    sigma = max(estimate_noise(y), float(noise_floor)) if noise is None else float(noise)
     threshold = max(prominence * sigma, floor * float(np.ptp(y)))
     empty = np.zeros(0)
     if threshold <= 0 or n < 3:  # a constant signal has no extrema

@@ -1,16 +1,33 @@
 """Statistical steady-state detection (seed 4.3.2, "Determining the Reference Time", steps 1-7).
 
 A test interval of ``window`` seconds is started every ``increment`` seconds and split into two
-halves of ``N1`` samples each. With ``C = t.ppf(confidence, N1 - 1)`` (eq. 4.1, one-sided) each
-half gets the bounds ``mu_i -/+ C * sigma_i / sqrt(N1)`` (eq. 4.2, sample std, ddof=1). The
+halves of ``N1`` samples each. With ``C = t.ppf(confidence, N - 1)`` (eq. 4.1, one-sided) each
+half gets the bounds ``mu_i -/+ C * sigma_i / sqrt(N)`` (eq. 4.2, sample std, ddof=1). The
 interval is steady when the mean of each half lies inside the bounds of the other half (eq. 4.3,
 applied both ways, step 7). Samples covered by at least one steady interval form the mask.
+
+``N``, the number of independent values of a half: the seed takes ``N = N1``, the half's sample
+count, which is right when every sample carries its own noise ("a standard error of standard
+deviation over square root of number of samples", 4.3.2). The same physical signal sampled more
+densely gives more samples but no more independent ones (interpolated or low-passed records,
+a data logger running faster than its sensors): the bounds ``sigma / sqrt(N1)`` shrink with the
+rate while the half means do not become more precise, so the test rejects steady intervals at
+1 kHz that it accepts at 100 Hz (2 of the 8 bundled lane-change runs had no entry steady state
+at 1 kHz). Here the half counts ``N = round(T_half / independent)`` values, ``T_half = N1 * dt``
+its duration and ``independent`` (`INDEPENDENT_INTERVAL`, 0.01 s) the time between independent
+values: the seed's grid (the catalog's default sample time, "the seed: 0.01 s"), so at 100 Hz the
+test is the seed's literally (``N = N1``). The decision then depends on the signal's means and
+standard deviations over the two half intervals (time averages, the same at every rate up to
+the sampling error) and on durations only, not on the number of samples. ``independent=None``
+gives the seed's literal count at every rate.
 
 Window sums come from cumulative sums of ``y`` and ``y**2``, so the cost is O(n) whatever the
 window length.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from scipy import stats as _stats
@@ -19,6 +36,10 @@ from vdspec.errors import AnalysisError
 
 #: Relative deviation of the sample interval tolerated by the uniform-sampling check.
 UNIFORM_RTOL = 1e-6
+
+#: Time between independent values of a signal (s) for the standard error of a half interval's
+#: mean (module doc): the seed's 0.01 s grid.
+INDEPENDENT_INTERVAL = 0.01
 
 
 def check_record(t, y, name: str = "y", uniform: bool = True,
@@ -112,15 +133,29 @@ def sample_counts(t, window: float, increment: float, confidence: float) -> tupl
     return dt, n1, step
 
 
-def accepted_starts(y: np.ndarray, n1: int, step: int,
-                    confidence: float) -> tuple[np.ndarray, np.ndarray]:
-    """Start indices of all test intervals (2*N1 samples) and whether each is steady."""
-    n = y.size
+def effective_count(dt: float, n1: int, independent: float | None = INDEPENDENT_INTERVAL) -> int:
+    """Independent values ``N`` of a half interval of ``n1`` samples at ``dt`` (module doc):
+    ``round(n1 * dt / independent)``, at least 2; ``n1`` itself with ``independent=None`` (the
+    seed's literal count)."""
+    if independent is None:
+        return int(n1)
+    if not (math.isfinite(independent) and independent > 0):
+        raise AnalysisError(
+            f"the interval between independent values must be a positive duration in s, got "
+            f"{independent!r}", hint=f"the default is {INDEPENDENT_INTERVAL:g} s (the seed's grid)")
+    return max(2, int(round(n1 * dt / independent)))
+
+
+def accepted_starts(y: np.ndarray, n1: int, step: int, confidence: float,
+                    n_eff: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Start indices of all test intervals (2*N1 samples) and whether each is steady; ``n_eff``
+    independent values per half (`effective_count`; None: ``n1``, the seed's literal count)."""
+    size = y.size
     w = 2 * n1
-    starts = np.arange(0, n - w + 1, step)
-    if starts[-1] != n - w:
+    starts = np.arange(0, size - w + 1, step)
+    if starts[-1] != size - w:
         # one more interval flush with the end, so the tail of the record is tested as well
-        starts = np.append(starts, n - w)
+        starts = np.append(starts, size - w)
     # Subtracting the record mean keeps the cumulative sums small (less cancellation).
     d = y - y.mean()
     c1 = np.concatenate(([0.0], np.cumsum(d)))
@@ -132,19 +167,21 @@ def accepted_starts(y: np.ndarray, n1: int, step: int,
     mu_a, mu_b = s_a / n1, s_b / n1
     var_a = np.maximum((q_a - s_a * mu_a) / (n1 - 1), 0.0)
     var_b = np.maximum((q_b - s_b * mu_b) / (n1 - 1), 0.0)
-    c = _stats.t.ppf(confidence, n1 - 1)  # eq. 4.1 (one-sided)
-    half_a = c * np.sqrt(var_a / n1)  # eq. 4.2
-    half_b = c * np.sqrt(var_b / n1)
+    n = n1 if n_eff is None else n_eff
+    c = _stats.t.ppf(confidence, n - 1)  # eq. 4.1 (one-sided)
+    half_a = c * np.sqrt(var_a / n)  # eq. 4.2
+    half_b = c * np.sqrt(var_b / n)
     # A (numerically) constant half has zero width: then the means must agree to rounding.
     # The rounding error of a mean taken from cumulative sums grows like n * eps * max|d|.
-    tol = 4.0 * n * np.finfo(float).eps * float(np.max(np.abs(d)))
+    tol = 4.0 * size * np.finfo(float).eps * float(np.max(np.abs(d)))
     diff = np.abs(mu_b - mu_a)
     ok = (diff <= half_a + tol) & (diff <= half_b + tol)  # eq. 4.3, both ways (step 7)
     return starts, ok
 
 
-def _mask_from(y: np.ndarray, n1: int, step: int, confidence: float) -> np.ndarray:
-    starts, ok = accepted_starts(y, n1, step, confidence)
+def _mask_from(y: np.ndarray, n1: int, step: int, confidence: float,
+               n_eff: int | None = None) -> np.ndarray:
+    starts, ok = accepted_starts(y, n1, step, confidence, n_eff)
     cover = np.zeros(y.size + 1, dtype=np.int64)
     acc = starts[ok]
     cover[acc] += 1  # start indices are unique, so fancy-index increments are safe
@@ -153,27 +190,32 @@ def _mask_from(y: np.ndarray, n1: int, step: int, confidence: float) -> np.ndarr
 
 
 def steady_state_mask(t, y, window: float = 1.0, increment: float = 0.1,
-                      confidence: float = 0.95) -> np.ndarray:
+                      confidence: float = 0.95,
+                      independent: float | None = INDEPENDENT_INTERVAL) -> np.ndarray:
     """Boolean mask of the samples of ``y`` that lie in a steady test interval (seed 4.3.2).
 
     ``window`` (s) is rounded to an even number ``2*N1`` of samples, ``increment`` (s) to a whole
     number of samples (at least 1); one extra interval flush with the end of the record is tested
-    so the tail is covered. ``confidence`` is the one-sided level of eq. 4.1.
+    so the tail is covered. ``confidence`` is the one-sided level of eq. 4.1. ``independent``
+    (s): the time between independent values for the standard error of a half's mean (module
+    doc; the seed's 0.01 s, which makes the test the seed's at 100 Hz and the same at every rate;
+    None: every sample independent, the seed's literal count at any rate).
     Raises AnalysisError for records that are not 1-D, finite, strictly increasing and uniformly
     sampled, or a window that is not longer than 4 samples and shorter than the record.
     """
     t, y = check_record(t, y)
-    _, n1, step = sample_counts(t, window, increment, confidence)
-    return _mask_from(y, n1, step, confidence)
+    dt, n1, step = sample_counts(t, window, increment, confidence)
+    return _mask_from(y, n1, step, confidence, effective_count(dt, n1, independent))
 
 
-def _runs_from(y: np.ndarray, n1: int, step: int, confidence: float) -> np.ndarray:
+def _runs_from(y: np.ndarray, n1: int, step: int, confidence: float,
+               n_eff: int | None = None) -> np.ndarray:
     """Unions of overlapping accepted test intervals as half-open ``[i0, i1)``, shape (k, 2).
 
     Accepted intervals that merely touch (no shared sample) stay separate: an instantaneous
     jump between two samples is covered on both sides but must still split the intervals.
     """
-    starts, ok = accepted_starts(y, n1, step, confidence)
+    starts, ok = accepted_starts(y, n1, step, confidence, n_eff)
     acc = starts[ok]
     if acc.size == 0:
         return np.zeros((0, 2), dtype=np.int64)
@@ -184,21 +226,24 @@ def _runs_from(y: np.ndarray, n1: int, step: int, confidence: float) -> np.ndarr
     return np.column_stack((acc[first], ends[last]))
 
 
-def steady_runs(t, y, window: float = 1.0, increment: float = 0.1,
-                confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def steady_runs(t, y, window: float = 1.0, increment: float = 0.1, confidence: float = 0.95,
+                independent: float | None = INDEPENDENT_INTERVAL
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Checked ``t``, ``y`` and the steady runs as half-open index ranges, shape (k, 2).
 
     The index form of `steady_state_intervals`, for callers that need the samples of each run.
     """
     t, y = check_record(t, y)
-    _, n1, step = sample_counts(t, window, increment, confidence)
-    return t, y, _runs_from(y, n1, step, confidence)
+    dt, n1, step = sample_counts(t, window, increment, confidence)
+    return t, y, _runs_from(y, n1, step, confidence, effective_count(dt, n1, independent))
 
 
 def steady_state_intervals(t, y, window: float = 1.0, increment: float = 0.1,
-                           confidence: float = 0.95) -> list[tuple[float, float]]:
+                           confidence: float = 0.95,
+                           independent: float | None = INDEPENDENT_INTERVAL
+                           ) -> list[tuple[float, float]]:
     """Steady intervals as ``(t_start, t_end)`` of their first and last sample (seed 4.3.2,
     fig. 4.6): the True runs of `steady_state_mask`, except that two accepted test intervals
     that only touch are not merged (a jump between two samples splits the intervals)."""
-    t, _, runs = steady_runs(t, y, window, increment, confidence)
+    t, _, runs = steady_runs(t, y, window, increment, confidence, independent)
     return [(float(t[a]), float(t[b - 1])) for a, b in runs]

@@ -57,14 +57,14 @@ def half_lags(t, u, y, split: float, max_lag: float = 0.5, u0: float = 0.0,
 
 
 def portion_extrema(t, y, noise: float | None = None, prominence: float = 10.0,
-                    floor: float = 0.01, min_separation: float = 0.1,
-                    fit_width: float = 0.2) -> tuple[tuple[float, float], tuple[float, float]]:
+                    floor: float = 0.01, min_separation: float = 0.1, fit_width: float = 0.2,
+                    noise_floor: float = 0.0) -> tuple[tuple[float, float], tuple[float, float]]:
     """The two extrema of one portion, ``((t_first, v_first), (t_second, v_second))``: its
     largest maximum and smallest minimum among the extrema of `find_extrema` (same options),
     in time order. NaN for a missing one (no turn inside the portion; the one found is then
     reported first)."""
     ext = find_extrema(t, y, noise=noise, prominence=prominence, floor=floor,
-                       min_separation=min_separation, fit_width=fit_width)
+                       min_separation=min_separation, fit_width=fit_width, noise_floor=noise_floor)
     picks = []
     for kind in (1, -1):
         sel = np.flatnonzero(ext.kind == kind)
@@ -91,42 +91,55 @@ def four_extrema(t, y, split: float, refs: tuple[float, float] = (0.0, 0.0),
     return (ta - r1, tb - r1, tc - r2, td - r2), (va, vb, vc, vd)
 
 
-def peak_ratio(t, u, y, u0: float = 0.0, y0: float = 0.0, **options) -> float:
+def _floored(options: dict, noise_floor: float | None) -> dict:
+    """``options`` for `find_extrema` with a signal's own ``noise_floor`` (None: as given)."""
+    return options if noise_floor is None else {**options, "noise_floor": float(noise_floor)}
+
+
+def peak_ratio(t, u, y, u0: float = 0.0, y0: float = 0.0, u_noise: float | None = None,
+               y_noise: float | None = None, **options) -> float:
     """Maximum output over maximum input of one portion (seed 4.5.1):
     ``max|y_e - y0| / max|u_e - u0|`` over the two extrema of `portion_extrema` of each signal.
     Magnitudes: the larger of two nearly equal extrema may change from run to run, and the
-    ratio stays continuous. NaN without extrema or if the input does not depart from ``u0``."""
+    ratio stays continuous. NaN without extrema or if the input does not depart from ``u0``.
+    ``u_noise``, ``y_noise``: each signal's ``noise_floor`` for `find_extrema` (None: none)."""
     t, u, y = pair(t, u, y)
     check_levels(u0=u0, y0=y0)
 
-    def peak(sig, base):
-        devs = [abs(v - base) for _, v in portion_extrema(t, sig, **options) if not math.isnan(v)]
+    def peak(sig, base, noise_floor):
+        devs = [abs(v - base) for _, v in portion_extrema(t, sig, **_floored(options, noise_floor))
+                if not math.isnan(v)]
         return max(devs) if devs else _NAN
 
-    return ratio(peak(y, y0), peak(u, u0))
+    return ratio(peak(y, y0, y_noise), peak(u, u0, u_noise))
 
 
 def peak_ratios(t, u, y, split: float, u0: float = 0.0, y0: float = 0.0,
+                u_noise: float | None = None, y_noise: float | None = None,
                 **options) -> tuple[float, float, float]:
     """`peak_ratio` of half 1 and of half 2 and their ratio (half 2 / half 1)."""
     t, u, y = pair(t, u, y)
     s1, s2 = portions(t, split)
-    p1 = peak_ratio(t[s1], u[s1], y[s1], u0, y0, **options)
-    p2 = peak_ratio(t[s2], u[s2], y[s2], u0, y0, **options)
+    p1 = peak_ratio(t[s1], u[s1], y[s1], u0, y0, u_noise, y_noise, **options)
+    p2 = peak_ratio(t[s2], u[s2], y[s2], u0, y0, u_noise, y_noise, **options)
     return p1, p2, ratio(p2, p1)
 
 
 def lane_change_metrics(t, u, y, split: float, refs: tuple[float, float] = (0.0, 0.0),
                         u0: float = 0.0, y0: float = 0.0, max_lag: float = 0.5,
+                        u_noise: float | None = None, y_noise: float | None = None,
                         **options) -> dict[str, float]:
     """All metrics of one output of one run, by name: ``lag`` (overall), ``lag_1``, ``lag_2``,
     ``lag_ratio`` (lag_2 / lag_1), ``extremum_time_1..4`` (relative to ``refs``),
-    ``extremum_value_1..4``, ``peak_ratio_1``, ``peak_ratio_2``, ``peak_ratio_ratio``."""
+    ``extremum_value_1..4``, ``peak_ratio_1``, ``peak_ratio_2``, ``peak_ratio_ratio``.
+    ``u_noise``, ``y_noise``: the ``noise_floor`` of each signal's extrema (`find_extrema`; the
+    pipeline passes the standard deviations over the entry steady state, which do not depend on
+    the sample rate as the third-difference estimate does)."""
     t, u, y = pair(t, u, y)
     lag = cross_correlation_lag(t, u, y, None, max_lag, u0, y0)
     lag1, lag2 = half_lags(t, u, y, split, max_lag, u0, y0)
-    times, values = four_extrema(t, y, split, refs, **options)
-    p1, p2, pr = peak_ratios(t, u, y, split, u0, y0, **options)
+    times, values = four_extrema(t, y, split, refs, **_floored(options, y_noise))
+    p1, p2, pr = peak_ratios(t, u, y, split, u0, y0, u_noise, y_noise, **options)
     out = {"lag": lag, "lag_1": lag1, "lag_2": lag2, "lag_ratio": ratio(lag2, lag1),
            "peak_ratio_1": p1, "peak_ratio_2": p2, "peak_ratio_ratio": pr}
     for i, (tt, vv) in enumerate(zip(times, values, strict=True), start=1):

@@ -60,6 +60,7 @@ from vdspec.maneuvers.lane_change.signals import (
     reference_points,
 )
 from vdspec.signals.align import align, common_grid
+from vdspec.signals.steady_state import INDEPENDENT_INTERVAL
 from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
 from vdspec.stats import edz, mvw
 
@@ -93,7 +94,8 @@ def prepare_run(run: Run, analysis: dict) -> RunPrep:
     try:
         points = lane_change_points(t, u, window=ss["window"], increment=ss["increment"],
                                     confidence=ss["confidence"],
-                                    wave_fraction=float(analysis["wave_fraction"]))
+                                    wave_fraction=float(analysis["wave_fraction"]),
+                                    independent=ss.get("independent", INDEPENDENT_INTERVAL))
         refs = reference_points(t, u, points, analysis["alignment"])
     except AnalysisError as exc:
         raise run_failure(run, exc) from None
@@ -147,12 +149,22 @@ def frames(preps: list[RunPrep], path: str) -> list[tuple[float, float]]:
     return [(p.refs[0], p.refs[0]) for p in preps]
 
 
+def span_std(t, y, span: tuple[float, float]) -> float | None:
+    """Standard deviation (ddof=1) of ``y`` with ``t`` in ``span``; None for fewer than 2 samples."""
+    sel = (t >= span[0]) & (t <= span[1]) & np.isfinite(y)
+    return float(np.std(y[sel], ddof=1)) if np.count_nonzero(sel) > 1 else None
+
+
 def _run_metrics(p: RunPrep, u: np.ndarray, y: np.ndarray, max_lag: float) -> dict[str, float]:
+    """The metrics of one output of one run. The extrema's noise floors are the signals'
+    standard deviations over the entry steady state (the steering's is the one its points were
+    found with): time averages, the same at every sample rate (issue 12, item 9)."""
     t = p.run.t
     y0 = span_mean(t, y, p.entry)
     try:
         return lane_change_metrics(t, u, y, p.points.split, p.refs, u0=p.level, y0=y0,
-                                   max_lag=max_lag)
+                                   max_lag=max_lag, u_noise=p.points.entry.noise,
+                                   y_noise=span_std(t, y, p.entry))
     except AnalysisError as exc:
         raise run_failure(p.run, exc) from None
 

@@ -48,7 +48,13 @@ from vdspec.signals.align import align, common_grid
 from vdspec.signals.extrema import Extrema, estimate_noise, find_extrema
 
 # package-internal: the windows of the seed's test, before they are merged into runs
-from vdspec.signals.steady_state import accepted_starts, check_record, sample_counts
+from vdspec.signals.steady_state import (
+    INDEPENDENT_INTERVAL,
+    accepted_starts,
+    check_record,
+    effective_count,
+    sample_counts,
+)
 
 __all__ = [
     "AlignedPortion",
@@ -141,7 +147,7 @@ def _crossing(t: np.ndarray, u: np.ndarray, level: float, i0: int, i1: int,
 
 
 def _flat_runs(u: np.ndarray, n1: int, step: int, confidence: float, flat: float,
-               lo: int = 0, hi: int | None = None) -> np.ndarray:
+               lo: int = 0, hi: int | None = None, n_eff: int | None = None) -> np.ndarray:
     """Half-open index ranges ``[i0, i1)`` covered by test intervals that are steady (seed
     4.3.2, eq. 4.1-4.3) *and* flat (range at most ``flat``), lying within samples lo..hi-1.
 
@@ -149,7 +155,7 @@ def _flat_runs(u: np.ndarray, n1: int, step: int, confidence: float, flat: float
     the range condition keeps such intervals from being taken for straight driving."""
     hi = u.size if hi is None else hi
     w = 2 * n1
-    starts, ok = accepted_starts(u, n1, step, confidence)
+    starts, ok = accepted_starts(u, n1, step, confidence, n_eff)
     ok &= (starts >= lo) & (starts + w <= hi)
     acc = starts[ok]
     if acc.size:
@@ -164,17 +170,19 @@ def _flat_runs(u: np.ndarray, n1: int, step: int, confidence: float, flat: float
     return np.column_stack((acc[first], ends[last]))
 
 
-def _entry(t, u, window, increment, confidence, wave_fraction) -> tuple[EntryState, int]:
+def _entry(t, u, window, increment, confidence, wave_fraction,
+           independent) -> tuple[EntryState, int]:
     opts = _opts(window, increment, confidence)
     hint = (f"record at least {window:g} s of straight-line driving at constant speed before "
             "the entry gate; or reduce analysis.steady_state.window")
-    _, n1, step = sample_counts(t, window, increment, confidence)
-    if not np.any(accepted_starts(u, n1, step, confidence)[1]):
+    dt, n1, step = sample_counts(t, window, increment, confidence)
+    n_eff = effective_count(dt, n1, independent)
+    if not np.any(accepted_starts(u, n1, step, confidence, n_eff)[1]):
         raise AnalysisError(
             f"no entry steady state: the steering-wheel angle never holds still for a whole "
             f"window ({opts}), so the entry value A cannot be determined", hint=hint)
     flat = wave_fraction * 0.5 * float(np.ptp(u))
-    runs = _flat_runs(u, n1, step, confidence, flat)
+    runs = _flat_runs(u, n1, step, confidence, flat, n_eff=n_eff)
     if len(runs) == 0:
         raise AnalysisError(
             f"no entry steady state: no steady interval of the steering-wheel angle ({opts}) is "
@@ -196,7 +204,8 @@ def _entry(t, u, window, increment, confidence, wave_fraction) -> tuple[EntrySta
 
 
 def entry_state(t, u, window: float = 1.0, increment: float = 0.1, confidence: float = 0.95,
-                wave_fraction: float = 0.3) -> EntryState:
+                wave_fraction: float = 0.3,
+                independent: float | None = INDEPENDENT_INTERVAL) -> EntryState:
     """Entry steady state A of the steering-wheel angle (seed 4.5.1 with the test of 4.3.2).
 
     The first union of steady test intervals whose range is at most ``wave_fraction`` of half
@@ -205,7 +214,7 @@ def entry_state(t, u, window: float = 1.0, increment: float = 0.1, confidence: f
     does not start with straight driving)."""
     _check_fraction(wave_fraction)
     t, u = check_record(t, u)
-    return _entry(t, u, window, increment, confidence, wave_fraction)[0]
+    return _entry(t, u, window, increment, confidence, wave_fraction, independent)[0]
 
 
 def _check_fraction(wave_fraction: float) -> None:
@@ -224,7 +233,8 @@ def _describe(ext: Extrema, sel, limit: int = 8) -> str:
 def lane_change_points(t, u, window: float = 1.0, increment: float = 0.1,
                        confidence: float = 0.95, wave_fraction: float = 0.3,
                        prominence: float = 10.0, min_separation: float = 0.1,
-                       fit_width: float = 0.2) -> LaneChangePoints:
+                       fit_width: float = 0.2,
+                       independent: float | None = INDEPENDENT_INTERVAL) -> LaneChangePoints:
     """A, the four extrema, the middle portion, the split point and the exit of one run's
     steering-wheel angle ``u`` (rules in the module doc; seed 4.5.1, fig. 4.23).
 
@@ -236,7 +246,7 @@ def lane_change_points(t, u, window: float = 1.0, increment: float = 0.1,
     """
     _check_fraction(wave_fraction)
     t, u = check_record(t, u)
-    entry, i_entry = _entry(t, u, window, increment, confidence, wave_fraction)
+    entry, i_entry = _entry(t, u, window, increment, confidence, wave_fraction, independent)
     A = entry.level
     ext = find_extrema(t, u, noise=max(entry.noise, estimate_noise(u)), prominence=prominence,
                        min_separation=min_separation, fit_width=fit_width)
@@ -289,9 +299,10 @@ def lane_change_points(t, u, window: float = 1.0, increment: float = 0.1,
             f"entry value A = {A:.4g} rad before the record ends at {t[-1]:.2f} s",
             hint="record until the vehicle drives straight in the exit lane")
     # middle portion (figs. 4.20-4.22)
-    _, n1, step = sample_counts(t, window, increment, confidence)
+    dt, n1, step = sample_counts(t, window, increment, confidence)
     steady_mid = None
-    for a, b in _flat_runs(u, n1, step, confidence, ext.threshold, iB + 1, iC):
+    for a, b in _flat_runs(u, n1, step, confidence, ext.threshold, iB + 1, iC,
+                           effective_count(dt, n1, independent)):
         steady_mid = (float(t[a]), float(t[b - 1]), float(u[a:b].mean()))
         break
     mid = list(range(e[1] + 1, e[2]))

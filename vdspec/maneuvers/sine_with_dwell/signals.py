@@ -7,11 +7,16 @@ and the simulated outputs are filtered and zeroed exactly as the measured ones.
 
 * S7.11.1-S7.11.3 ``phaseless``: "12-pole phaseless Butterworth" = a Butterworth low-pass of
   ``order`` (6) with -3 dB at the cutoff *per pass*, run forwards and backwards
-  (``scipy.signal.sosfiltfilt``, its default odd padding); SWA at 10 Hz, yaw rate and lateral
+  (``scipy.signal.sosfiltfilt`` with odd padding); SWA at 10 Hz, yaw rate and lateral
   acceleration at 6 Hz. The regulation does not say whether the cutoff is that of one pass or of
-  the combined filter (-6 dB at the cutoff here); this is the per-pass reading.
+  the combined filter (-6 dB at the cutoff here); this is the per-pass reading. The padding is a
+  duration, ``PAD_GRID`` times scipy's default count ``3 (2 sections + 1)`` (0.21 s for 6 poles:
+  scipy's own padding at 100 Hz), so that the ends of the record are filtered alike at every rate
+  (issue 12, item 9: scipy's count in samples is 21 ms at 1 kHz).
 * S7.11.4 ``steering_rate``: central difference of the filtered SWA (``numpy.gradient``), then a
-  centred running average over ``round(window / dt) + 1`` samples (11 at 0.1 s and 100 Hz).
+  centred running average over ``round(window / dt) + 1`` samples (11 at 0.1 s and 100 Hz); when
+  that count is even (6 at 50 Hz) one more sample with both end weights halved, so that the
+  average stays centred (an even box is half a sample off, 10 ms at 50 Hz).
 * S7.11.5 ``zeroing_range``: the first instant |rate| exceeds 75 deg/s and stays above it for at
   least 200 ms (else the next exceedance, iteratively, S7.11.5.1); the zeroing range is the 1.0 s
   before it (S7.11.5.2): the round(1.0 s / dt) samples before that instant. Every channel is zeroed
@@ -38,6 +43,7 @@ import numpy as np
 from vdspec.errors import AnalysisError
 
 DWELL_MIN = 0.25  # s: least time within DWELL_BAND of the second peak (half the regulation's 0.5 s)
+PAD_GRID = 0.01  # s per sample of scipy's default filtfilt padding count (the seed's grid)
 DWELL_BAND = 0.05  # the dwell's samples: within 5 % of the second peak
 
 
@@ -103,7 +109,9 @@ def phaseless(x: np.ndarray, dt: float, cutoff: float, order: int = 6) -> np.nda
                             f"{nyquist:g} Hz of the {dt:g} s grid",
                             hint="lower analysis.filter cutoffs or options.sample_time")
     sos = butter(int(order), cutoff, btype="low", fs=1.0 / dt, output="sos")
-    return sosfiltfilt(sos, np.asarray(x, dtype=float))
+    x = np.asarray(x, dtype=float)
+    pad = int(round(3 * (2 * len(sos) + 1) * PAD_GRID / dt))  # a duration (module doc)
+    return sosfiltfilt(sos, x, padlen=max(0, min(pad, x.size - 1)))
 
 
 def steering_rate(swa: np.ndarray, dt: float, window: float = 0.1) -> np.ndarray:
@@ -112,7 +120,10 @@ def steering_rate(swa: np.ndarray, dt: float, window: float = 0.1) -> np.ndarray
     n = int(round(window / dt)) + 1
     if n <= 1:
         return rate
-    return np.convolve(rate, np.ones(n) / n, mode="same")
+    kernel = np.ones(n + 1 if n % 2 == 0 else n)
+    if n % 2 == 0:  # centred: n + 1 samples, the two ends at half weight (module doc)
+        kernel[0] = kernel[-1] = 0.5
+    return np.convolve(rate, kernel / n, mode="same")
 
 
 def zeroing_range(t: np.ndarray, swa: np.ndarray, rate: np.ndarray, p: Processing) -> Zeroing:

@@ -11,7 +11,7 @@ speed for discrete test speeds of the methods that step the speed, speed and lat
 acceleration otherwise), the seed's two-way Student-t test (eq. 4.1-4.3) passes on
 
 * ``discrete`` test speeds: the signal itself (a hold: each half's mean inside the other's
-  bounds mu -/+ C sigma / sqrt(N1)); and a sample is only quasi-steady when the slope of the
+  bounds mu -/+ C sigma / sqrt(N), N below); and a sample is only quasi-steady when the slope of the
   speed's least-squares line over the ``window`` centred on it stays below ``hold_speed_rate``
   (|dv/dt| small: the gentle start and end of a speed change are not a hold);
 * ``continuous`` (a slow ramp): the residual of the least-squares line through the whole
@@ -19,6 +19,18 @@ acceleration otherwise), the seed's two-way Student-t test (eq. 4.1-4.3) passes 
   a kink or a transient inside the interval does not), and the line's slope must stay below the
   declared rates (``max_ay_rate`` of the lateral acceleration, ``max_speed_rate`` of the speed):
   a ramp faster than that is not quasi-steady, whatever its shape.
+
+Independent values: the seed counts the N1 samples of a half as independent (``N = N1``, C with
+N1 - 1 degrees of freedom; 4.3.2: "a standard error of standard deviation over square root of
+number of samples"). The same signal resampled finer (the 25 Hz files on a 1 ms grid) has more
+samples but no more information, and the bounds narrowed with sqrt(rate) until whole holds were
+rejected (up to 7 of 17 points per run lost at 1 kHz). A half counts ``N = round(T_half /
+independent)`` values instead (`vdspec.signals.steady_state.effective_count`; ``T_half`` its
+duration), with ``independent`` = `INDEPENDENT_INTERVAL` = 0.04 s: the interval of the records
+this test was tuned on (the bundled files' 25 Hz, their noise independent per sample; at that
+grid the test is the seed's literally). The decision then depends on the signals' means and
+standard deviations over the halves and on durations, not on the number of samples; the
+quasi-steady points of the bundled runs are the same on any grid from 50 Hz to 1 kHz.
 
 The samples covered by accepted intervals are quasi-steady. Points: ``discrete``, the stretches of
 quasi-steady samples at least ``min_duration`` long; consecutive ones whose mean speeds differ by
@@ -47,12 +59,16 @@ import numpy as np
 from scipy import stats as _stats
 
 from vdspec.errors import AnalysisError
+from vdspec.signals.steady_state import effective_count
 
 STEER = "steering_wheel_angle"
 AY = "lateral_acceleration"
 SPEED = "speed"
 YAW = "yaw_rate"
 BETA = "side_slip_angle"
+#: s between independent values of a signal for the standard error of a half interval's mean
+#: (module doc, "Independent values")
+INDEPENDENT_INTERVAL = 0.04
 TESTED = (SPEED, AY)  # the signals every test interval must find steady (README.md) ...
 HOLD_TESTED = (SPEED,)  # ... but only the speed in the discrete holds of methods 1 and 2
 
@@ -89,11 +105,13 @@ def _window_stats(t: np.ndarray, y: np.ndarray, starts: np.ndarray, n1: int, det
 
 
 def test_intervals(t: np.ndarray, signals: dict[str, np.ndarray], window: float, increment: float,
-                   confidence: float, detrend: bool, rates: dict[str, float] | None = None):
+                   confidence: float, detrend: bool, rates: dict[str, float] | None = None,
+                   independent: float | None = INDEPENDENT_INTERVAL):
     """Start indices of the test intervals, whether each is accepted, the interval length in
     samples and per signal the slopes (units per s) of the intervals' lines (and ``too_fast``:
     per rate-limited signal of ``rates``, which intervals exceed the rate) -- see the module
-    docstring."""
+    docstring; ``independent``: s between independent values of a signal (module doc,
+    "Independent values"; None: every sample, the seed's literal count)."""
     n = t.size
     dt = (t[-1] - t[0]) / (n - 1)
     if not 0.0 < confidence < 1.0:
@@ -112,7 +130,8 @@ def test_intervals(t: np.ndarray, signals: dict[str, np.ndarray], window: float,
     starts = np.arange(0, n - 2 * n1 + 1, step)
     if starts[-1] != n - 2 * n1:
         starts = np.append(starts, n - 2 * n1)
-    c = _stats.t.ppf(confidence, n1 - 1)  # eq. 4.1, one-sided
+    n_eff = effective_count(dt, n1, independent)  # values per half (module doc)
+    c = _stats.t.ppf(confidence, n_eff - 1)  # eq. 4.1, one-sided
     ok = np.ones(starts.size, bool)
     slopes = {}
     too_fast = {}
@@ -121,7 +140,7 @@ def test_intervals(t: np.ndarray, signals: dict[str, np.ndarray], window: float,
         scale = float(np.max(np.abs(y))) if y.size else 0.0
         tol = 1e-9 * max(scale, 1e-300)  # a noise-free constant signal: the means must agree to rounding
         diff = np.abs(mu_b - mu_a)
-        ok &= (diff <= c * np.sqrt(var_a / n1) + tol) & (diff <= c * np.sqrt(var_b / n1) + tol)  # eq. 4.2/4.3
+        ok &= (diff <= c * np.sqrt(var_a / n_eff) + tol) & (diff <= c * np.sqrt(var_b / n_eff) + tol)  # eq. 4.2/4.3
         slopes[name] = slope
         if rates and name in rates:
             ok &= np.abs(slope) <= rates[name]
@@ -133,7 +152,8 @@ def test_intervals(t: np.ndarray, signals: dict[str, np.ndarray], window: float,
 def quasi_steady_mask(t, signals: dict[str, np.ndarray], procedure: str, window: float, increment: float,
                       confidence: float, max_ay_rate: float = math.inf,
                       max_speed_rate: float = math.inf, hold_speed_rate: float = math.inf,
-                      tested: tuple[str, ...] = TESTED) -> tuple[np.ndarray, dict]:
+                      tested: tuple[str, ...] = TESTED,
+                      independent: float | None = INDEPENDENT_INTERVAL) -> tuple[np.ndarray, dict]:
     """Mask of the quasi-steady samples and what the test found: the number of intervals and
     of accepted ones, the steady runs (index ranges of overlapping accepted intervals) and per
     rate-limited signal the intervals faster than the limit and the fastest rate (continuous:
@@ -142,7 +162,7 @@ def quasi_steady_mask(t, signals: dict[str, np.ndarray], procedure: str, window:
     detrend = procedure == "continuous"
     rates = {AY: max_ay_rate, SPEED: max_speed_rate} if detrend else None
     starts, ok, w, slopes = test_intervals(np.asarray(t, float), present, window, increment, confidence,
-                                           detrend, rates)
+                                           detrend, rates, independent)
     too_fast = slopes.pop("too_fast")
     acc = starts[ok]
     cover = np.zeros(t.size + 1, np.int64)

@@ -138,7 +138,8 @@ def _prepare(run: Run, a: dict) -> RunPrep:
     tested = ch.tested_signals(a["method"], a["procedure"])
     mask, info = ch.quasi_steady_mask(t, z.signals, a["procedure"], ss["window"], ss["increment"],
                                       ss["confidence"], qs["max_ay_rate"], qs["max_speed_rate"],
-                                      qs["hold_speed_rate"], tested)
+                                      qs["hold_speed_rate"], tested,
+                                      ss.get("independent", ch.INDEPENDENT_INTERVAL))
     ay = z.signals[AY]
     turning = mask & (np.abs(ay) >= a["ay_min"])
     if not turning.any():
@@ -195,8 +196,7 @@ def _no_steady_hint(a: dict, info: dict) -> str:
         return "drive the ramp slower, or raise analysis.quasi_steady limits if the car stays steady"
     if a["procedure"] == "discrete":
         return ("hold each test speed longer than analysis.point_duration; on a slow continuous ramp set "
-                "analysis.procedure: continuous; resampling far above the files' rate (sample_time) makes "
-                "the t-test reject (its samples are then not independent)")
+                "analysis.procedure: continuous")
     return "check that the run is a steady-state circular test; or lengthen analysis.steady_state.window"
 
 
