@@ -10,11 +10,17 @@ model interface, the files (model, parameters, runs) and the measurement channel
 All findings go into a ``Context`` as ``Problem`` objects with the ``file:line:col`` of the
 offending key or value, a message starting with the key path (``maneuvers[0].criteria[2]...``),
 what was expected, and a hint with a corrected example. Nothing here raises for a user mistake.
+
+Checking is linear in the size of the document: the per-item questions (``Context.is_bad``, the
+keys under a path, the next free id, the did-you-mean of a dangling link) are answered from
+indexes instead of scans of the whole document, and a hint lists at most ``MAX_LISTED`` of the
+document's ids.
 """
 
 from __future__ import annotations
 
 import ast
+import bisect
 import difflib
 import glob
 import os
@@ -37,6 +43,8 @@ NON_BLOCKING = frozenset({NOT_COVERED})
 
 ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$")
 
+MAX_LISTED = 30  # ids of the document named in one hint
+
 # column names used in the examples of hints
 COLUMN_EXAMPLES = {"time": "t", "steering_wheel_angle": "SWA", "yaw_rate": "YawRate",
                    "lateral_acceleration": "Ay", "speed": "vx", "road_wheel_angle": "RWA",
@@ -46,6 +54,37 @@ COLUMN_EXAMPLES = {"time": "t", "steering_wheel_angle": "SWA", "yaw_rate": "YawR
 
 # --------------------------------------------------------------------------------------------
 # the problem collector shared by loader and checks
+
+
+class PathSet(set):
+    """The key paths that have an error (``Context.bad``), with the paths above them indexed.
+
+    ``covers(path)`` is True when ``path`` or a path below it (``path.x``, ``path[0]``) is in the
+    set: a lookup instead of a scan of every bad path (which made checking quadratic)."""
+
+    def __init__(self, paths: Iterable[str] = ()):
+        super().__init__()
+        self._covered: set[str] = set()
+        for path in paths:
+            self.add(path)
+
+    def add(self, path: str) -> None:
+        if path in self:
+            return
+        super().add(path)
+        covered = self._covered
+        covered.add(path)
+        for i, ch in enumerate(path):
+            if ch == "." or ch == "[":
+                covered.add(path[:i])
+
+    def update(self, *others: Iterable[str]) -> None:
+        for other in others:
+            for path in other:
+                self.add(path)
+
+    def covers(self, path: str) -> bool:
+        return path in self._covered
 
 
 class Context:
@@ -58,9 +97,10 @@ class Context:
         self.values: dict[str, Location] = {}   # key path -> location of the value
         self.keys: dict[str, Location] = {}     # key path -> location of the key
         self.paths: dict[int, str] = {}         # id(dataclass object) -> its key path
-        self.bad: set[str] = set()              # key paths that already have an error
+        self.bad: PathSet = PathSet()           # key paths that already have an error
         self.links_complete = True              # False if some verifies/derived_from did not parse
         self._objects: list[Any] = []           # keep objects alive so their ids stay unique
+        self._children: tuple[int, dict[str, list[str]]] = (-1, {})  # key_children's index
 
     # -- recording ------------------------------------------------------------------------
 
@@ -103,8 +143,20 @@ class Context:
 
     def is_bad(self, path: str) -> bool:
         """True if ``path`` or anything below it already has an error."""
-        return any(b == path or b.startswith(path + ".") or b.startswith(path + "[")
-                   for b in self.bad)
+        return self.bad.covers(path)
+
+    def key_children(self, path: str) -> list[str]:
+        """The names of the keys directly under ``path`` in the document (those containing '.'
+        or '[' left out), in document order; from an index of ``keys`` built once."""
+        size, index = self._children
+        if size != len(self.keys):
+            index = {}
+            for key in self.keys:
+                cut = key.rfind(".")
+                if cut >= 0 and "[" not in key[cut + 1:]:
+                    index.setdefault(key[:cut], []).append(key[cut + 1:])
+            self._children = (len(self.keys), index)
+        return index.get(path, [])
 
     # -- locations ----------------------------------------------------------------------
 
@@ -200,6 +252,7 @@ def check_ids(ctx: Context, real_events, requirements, maneuvers) -> dict[str, t
     Returns id -> (kind, object) for the first definition of every id.
     """
     registry: dict[str, tuple[str, Any]] = {}
+    memo: dict[str, tuple[int, int]] = {}
     items: list[tuple[str, Any]] = [("real_event", e) for e in real_events]
     items += [("requirement", r) for r in requirements]
     for m in maneuvers:
@@ -219,23 +272,33 @@ def check_ids(ctx: Context, real_events, requirements, maneuvers) -> dict[str, t
             ctx.error(path, f"duplicate id {obj.id!r}: already used by {KIND_NAMES[first_kind]} at "
                             f"{where}",
                       "every real event, requirement, maneuver and criterion needs its own id, "
-                      f"e.g. {_next_id(obj.id, registry)}")
+                      f"e.g. {_next_id(obj.id, registry, memo)}")
         else:
             registry[obj.id] = (kind, obj)
     return registry
 
 
-def _next_id(rid: str, registry: Mapping[str, Any]) -> str:
+def _next_id(rid: str, registry: Mapping[str, Any], memo: dict[str, tuple[int, int]] | None = None) -> str:
+    """The first free id after ``rid`` (REQ-1 -> REQ-2, ...; X -> X-2).
+
+    ``memo``: stem -> (start, end) of an earlier search, every number in [start, end) taken. Ids
+    are only ever added, so a search starting in there goes on from ``end``: many duplicates of
+    one id cost one scan, not one each."""
     m = re.match(r"^(.*?)(\d+)$", rid)
-    if m:
-        stem, n = m.group(1), int(m.group(2))
-        while f"{stem}{n}" in registry:
-            n += 1
-        return f"{stem}{n}"
-    n = 2
-    while f"{rid}-{n}" in registry:
+    if m and len(m.group(2)) < 4000:  # int() refuses longer digit strings
+        stem, n, fmt = m.group(1), int(m.group(2)), "{}{}"
+    else:
+        stem, n, fmt = rid, 2, "{}-{}"
+    key = fmt.format(stem, "")
+    first = n
+    known = memo.get(key) if memo is not None else None
+    if known is not None and known[0] <= n <= known[1]:
+        first, n = known[0], known[1]
+    while fmt.format(stem, n) in registry:
         n += 1
-    return f"{rid}-{n}"
+    if memo is not None:
+        memo[key] = (first, n)
+    return fmt.format(stem, n)
 
 
 def _link_items(ctx: Context, owner_path: str, key: str, ids: Sequence[str]):
@@ -250,6 +313,7 @@ def check_links(ctx: Context, registry, real_events, requirements, maneuvers) ->
     """Resolve derived_from and verifies; check the V-model coverage both ways."""
     events = {e.id: e for e in real_events if e.id}
     reqs = {r.id: r for r in requirements if r.id}
+    near_events, near_reqs = _Nearby(events), _Nearby(reqs)
     verified_by: dict[str, list[str]] = defaultdict(list)
     derived: dict[str, list[str]] = defaultdict(list)
 
@@ -268,10 +332,10 @@ def check_links(ctx: Context, registry, real_events, requirements, maneuvers) ->
             if rid in registry:
                 kind = registry[rid][0]
                 ctx.error(p, f"derived_from names {rid!r}, which is {KIND_NAMES[kind]}, not a real "
-                             "event", _choices_hint(rid, events, "real events"))
+                             "event", _choices_hint(rid, events, "real events", near_events))
             else:
                 ctx.error(p, f"dangling link: no real event {rid!r}",
-                          _choices_hint(rid, events, "real events"))
+                          _choices_hint(rid, events, "real events", near_events))
 
     for m in maneuvers:
         for c in m.criteria:
@@ -290,10 +354,10 @@ def check_links(ctx: Context, registry, real_events, requirements, maneuvers) ->
                 if rid in registry:
                     kind = registry[rid][0]
                     ctx.error(p, f"verifies names {rid!r}, which is {KIND_NAMES[kind]}, not a "
-                                 "requirement", _choices_hint(rid, reqs, "requirements"))
+                                 "requirement", _choices_hint(rid, reqs, "requirements", near_reqs))
                 else:
                     ctx.error(p, f"dangling link: no requirement {rid!r}",
-                              _choices_hint(rid, reqs, "requirements"))
+                              _choices_hint(rid, reqs, "requirements", near_reqs))
 
     for r in requirements:
         if not r.id:
@@ -321,10 +385,44 @@ def check_links(ctx: Context, registry, real_events, requirements, maneuvers) ->
                         loc=ctx.at(join(ctx.path_of(e), "id")))
 
 
-def _choices_hint(rid: str, known: Mapping[str, Any], what: str) -> str:
+FULL_SEARCH = 200  # up to this many ids a did-you-mean compares with all of them
+
+
+class _Nearby:
+    """Did-you-mean candidates among many ids at the cost of a lookup: the ids next to the word
+    in alphabetical order, and in the order of their reversed text (so a typo at the start
+    finds the id too). Up to ``FULL_SEARCH`` ids every id is a candidate."""
+
+    def __init__(self, ids: Iterable[str], reach: int = 16):
+        self.ids = list(ids)
+        self.reach = reach
+        self.forward: list[tuple[str, str]] = []
+        self.backward: list[tuple[str, str]] = []
+
+    def __call__(self, word: str) -> list[str]:
+        if len(self.ids) <= FULL_SEARCH:
+            return self.ids
+        if not self.forward:  # sorted on the first question
+            self.forward = sorted((i.lower(), i) for i in self.ids)
+            self.backward = sorted((i.lower()[::-1], i) for i in self.ids)
+        w = str(word).lower()
+        out: dict[str, None] = {}
+        for table, key in ((self.forward, w), (self.backward, w[::-1])):
+            at = bisect.bisect_left(table, (key, ""))
+            for _, ident in table[max(0, at - self.reach): at + self.reach]:
+                out[ident] = None
+        return list(out)
+
+
+def _choices_hint(rid: str, known: Mapping[str, Any], what: str, nearby: _Nearby | None = None) -> str:
     if not known:
         return f"the document declares no {what}"
-    return did_you_mean(rid, list(known), what)
+    if len(known) <= MAX_LISTED:
+        return did_you_mean(rid, list(known), what)
+    close = suggest(rid, nearby(rid) if nearby is not None else list(known))
+    text = f"did you mean {' or '.join(repr(c) for c in close)}? " if close else ""
+    listed = ", ".join(list(known)[:MAX_LISTED])
+    return f"{text}{what}: {listed}, ... ({len(known)} in all)"
 
 
 # --------------------------------------------------------------------------------------------
@@ -534,8 +632,7 @@ def check_maneuver(ctx: Context, m, entry, model, catalog: Mapping[str, Any],
                 ctx.error(channels_key, f"maneuver {m.id} has no channel for {sig!r}"
                                         + (f", which maneuver type {m.type} needs" if usable else ""),
                           f"add e.g.  {sig}: {_channel_example(sig)}", key=True)
-        children = [k[len(channels_key) + 1:] for k in ctx.keys if k.startswith(channels_key + ".")]
-        typo = any(c not in SIGNALS for c in children if "." not in c and "[" not in c)
+        typo = any(c not in SIGNALS for c in ctx.key_children(channels_key))
         if model is not None and model.kind and not typo:
             for mv in model.inputs:
                 if mv.signal in SIGNALS and mv.signal not in m.channels:

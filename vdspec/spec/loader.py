@@ -8,6 +8,13 @@ docs/spec-schema.md.
 The loader is lenient while it builds: a bad value is reported and replaced by a placeholder
 (empty text, empty tuple), so one mistake does not hide the others and the semantic checks of
 ``checks.py`` still run on everything that could be read.
+
+Every quantity of the document (allowances, analysis settings, windows, exclude, options,
+confidence, model step size and timeout, model parameters, memory sizes) must be a finite
+number: ``1e999 s``, ``.inf`` and ``.nan`` are located errors (``quantity``), since an infinite
+allowance would make its check pass whatever the model does. The limits of reading the YAML
+itself (encoding, characters, aliases, nesting) are in ``yaml_loader.py`` and
+docs/spec-schema.md, "Limits of the loader".
 """
 
 from __future__ import annotations
@@ -42,6 +49,7 @@ from vdspec.spec.model import (
 from vdspec.spec.yaml_loader import (
     MarkedDict,
     MarkedList,
+    collector_paused,
     index_locations,
     load_yaml_file,
     load_yaml_text,
@@ -55,6 +63,7 @@ from vdspec.units import (
     SIGNALS,
     TIME,
     Dimension,
+    Quantity,
     UnitSyntaxError,
     describe_expected,
     dimension_examples,
@@ -155,6 +164,38 @@ def check_spec(path: str | os.PathLike) -> list[Problem]:
 
 # --------------------------------------------------------------------------------------------
 # reading values
+
+
+def quantity(value: Any, path: str | None = None, loc: Location | None = None,
+             expected: Dimension | None = None) -> Quantity:
+    """``parse_quantity``, and a ``SpecError`` for a value that is not a finite number.
+
+    ``parse_quantity`` rejects ``.inf`` / ``.nan`` written as YAML numbers, but not a number with
+    a unit that overflows (``1e999 s``, ``1e308 km``), and it raises ``OverflowError`` for an
+    integer too large for a float; every quantity of the document is read through here."""
+    q: Quantity | None = None
+    if not (isinstance(value, float) and not math.isfinite(value)):
+        try:
+            q = parse_quantity(value, path, loc, expected)
+        except OverflowError:  # an int beyond float range, e.g. 1 followed by 400 zeros
+            q = None
+    if q is None or not math.isfinite(q.value_si):
+        if isinstance(value, str):
+            text = repr(value.strip() if len(value.strip()) <= 40 else value.strip()[:37] + "...")
+        else:
+            text = _what(value) if len(str(value)) <= 40 else "a number with more than 300 digits"
+        unit = dimension_examples(expected)[0] if expected not in (None, DIMENSIONLESS) else ""
+        if isinstance(value, str) and value.strip().endswith("%"):
+            unit = "%"
+        if isinstance(value, float):
+            why = "not a number" if math.isnan(value) else "infinite"
+        else:
+            why = "beyond the range of a floating-point number, so it reads as infinity"
+        raise SpecError([Problem(loc, (f"{path}: " if path else "")
+                                 + f"expected a finite number, got {text} ({why})",
+                                 f"write a finite value, e.g. 1.5{' ' + unit if unit else ''}; an infinite "
+                                 "allowance or setting would make checks pass whatever the model does")])
+    return q
 
 
 def _what(value: Any) -> str:
@@ -294,7 +335,7 @@ class _View:
             return default
         value = self.data[key]
         try:
-            q = parse_quantity(value, self.p(key), self.data.value_loc(key), dim)
+            q = quantity(value, self.p(key), self.data.value_loc(key), dim)
         except SpecError as exc:
             self.ctx.extend(exc.problems, self.p(key))
             return default
@@ -310,6 +351,11 @@ class _View:
 
 
 def _load(path: str | os.PathLike) -> tuple[Spec | None, Context]:
+    with collector_paused():  # a large document is many small containers (yaml_loader)
+        return _load_document(path)
+
+
+def _load_document(path: str | os.PathLike) -> tuple[Spec | None, Context]:
     display = os.fspath(path)
     if isinstance(display, bytes):
         display = os.fsdecode(display)
@@ -415,7 +461,7 @@ def _confidence(ctx: Context, view: _View, key: str, default: float) -> float:
         return default
     value = view.get(key)
     try:
-        q = parse_quantity(value, view.p(key), view.data.value_loc(key), DIMENSIONLESS)
+        q = quantity(value, view.p(key), view.data.value_loc(key), DIMENSIONLESS)
     except SpecError as exc:
         ctx.extend(exc.problems, view.p(key))
         return default
@@ -576,7 +622,12 @@ def _size(ctx: Context, view: _View, key: str) -> int | None:
         ctx.error(view.p(key), f"expected a memory size with its unit, got {text!r}",
                   f"e.g. {MODEL_KEYS[key]} (units: B, kB, MB, GB, TB, KiB, MiB, GiB, TiB)")
         return None
-    value = int(float(m.group(1)) * _SIZE_UNITS[m.group(2)])
+    size = float(m.group(1)) * _SIZE_UNITS[m.group(2)]
+    if not size < 2**64:  # also inf: 400 digits
+        ctx.error(view.p(key), f"{text} is more memory than a machine can address (64 bits)",
+                  f"e.g. {MODEL_KEYS[key]}")
+        return None
+    value = int(size)
     if value < 2**28:
         ctx.error(view.p(key), f"{text} is too little for a worker process (at least 256 MiB: "
                   "Python with numpy and FMPy needs about that before the model loads)",
@@ -733,8 +784,19 @@ def _parameter_values(ctx: Context, data: MarkedDict, path: str, file: str | Non
             ctx.keys.setdefault(join(path, name), data.key_loc(name))
         if isinstance(value, str) and _FLOAT_TEXT.match(value):
             value = float(value)  # YAML 1.1 reads 8.0e4 (no exponent sign) as text
+        number, problem = math.nan, None
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            message = f"parameter {name!r}: expected a number, got {_what(value)}"
+            problem = f"expected a number, got {_what(value)}"
+        else:
+            try:
+                number = float(value)
+            except OverflowError:  # an int of more than 300 digits
+                number = math.inf
+            if not math.isfinite(number):
+                shown = _what(value) if isinstance(value, float) else "a number with more than 300 digits"
+                problem = f"expected a finite number, got {shown}"
+        if problem is not None:
+            message = f"parameter {name!r}: {problem}"
             hint = f"e.g. {name}: 1.5  (parameters are handed to the model as they are, no units)"
             if file is None:
                 ctx.error(join(path, name), message, hint)
@@ -742,7 +804,7 @@ def _parameter_values(ctx: Context, data: MarkedDict, path: str, file: str | Non
                 ctx.error(None, f"{file}: {message}", hint, loc=data.value_loc(name))
                 ctx.bad.add(path)
             continue
-        out[name] = float(value)
+        out[name] = number
     return out
 
 
@@ -967,7 +1029,7 @@ def _convert_like(ctx: Context, path: str, value: Any, default: Any, loc: Locati
     dim = _default_dimension(default)
     if dim is not None:
         try:
-            return parse_quantity(value, path, loc, dim).value_si
+            return quantity(value, path, loc, dim).value_si
         except SpecError as exc:
             ctx.extend(exc.problems, path)
             return _INVALID
@@ -1061,8 +1123,8 @@ def _criterion(ctx: Context, view: _View, maneuver_id: str, entry, plugin, regis
         if isinstance(value, list) and len(value) == 2:
             locs = [value.item_loc(i) if isinstance(value, MarkedList) else view.data.loc for i in (0, 1)]
             try:
-                a = parse_quantity(value[0], f"{p}[0]", locs[0], TIME).value_si
-                b = parse_quantity(value[1], f"{p}[1]", locs[1], TIME).value_si
+                a = quantity(value[0], f"{p}[0]", locs[0], TIME).value_si
+                b = quantity(value[1], f"{p}[1]", locs[1], TIME).value_si
                 exclude = (a, b)
             except SpecError as exc:
                 ctx.extend(exc.problems, p)
@@ -1093,6 +1155,12 @@ def _parts(plugin, metric: str, reg_def) -> tuple[str, ...]:
     return tuple(getattr(reg_def, "parts", ()) or ())
 
 
+ALLOWANCE_FORMS = ("an allowance is a percent (allowance: 5 %), a value in the metric's unit "
+                   "(allowance: 0.05 s), the widest of several (allowance: {any_of: [10 %, 0.1]}), or "
+                   "one of these per comparison (allowance: {average_of_metrics: 0.05 s, "
+                   "metrics_of_average: 0.1 s})")
+
+
 def _allowances(ctx: Context, view: _View, compare: tuple[str, ...], metric_info, signals,
                 input_signal, metric: str = "", dropped: tuple[str, ...] = ()) -> dict[str, Allowance | None]:
     """Allowance per comparison; ``dropped``: comparisons the maneuver's settings leave out
@@ -1112,8 +1180,8 @@ def _allowances(ctx: Context, view: _View, compare: tuple[str, ...], metric_info
         for key, v in value.items():
             kp = join(p, key)
             if key not in COMPARISONS:
-                ctx.error(kp, f"unknown comparison {key!r}", did_you_mean(key, COMPARISONS, "comparisons"),
-                          key=True)
+                ctx.error(kp, f"unknown comparison {key!r}",
+                          f"{did_you_mean(key, COMPARISONS, 'comparisons')}; {ALLOWANCE_FORMS}", key=True)
                 continue
             if key in dropped:
                 _allowance(ctx, kp, v, value.value_loc(key), metric_info, signals, input_signal)
@@ -1153,7 +1221,7 @@ def _curve_allowance(ctx: Context, path: str, value: Any, loc: Location, metric:
                       "e.g. allowance: 15 deg")
             return None
         try:
-            q = parse_quantity(value, path, loc, ANGLE)
+            q = quantity(value, path, loc, ANGLE)
         except SpecError as exc:
             ctx.extend([Problem(pr.location, pr.message, "e.g. allowance: 15 deg") for pr in exc.problems],
                        path)
@@ -1166,7 +1234,7 @@ def _curve_allowance(ctx: Context, path: str, value: Any, loc: Location, metric:
     if match is not None:
         pct = _allowance(ctx, path, match["pct"], loc, metric_info, signals, input_signal)
         try:
-            f = parse_quantity(match["f"], path, loc, FREQUENCY).value_si
+            f = quantity(match["f"], path, loc, FREQUENCY).value_si
         except SpecError as exc:
             ctx.extend([Problem(pr.location, f"{pr.message} (the reference frequency of {text!r})",
                                 "e.g. allowance: 10 % at 1 Hz") for pr in exc.problems], path)
@@ -1190,6 +1258,14 @@ def _any_of(ctx: Context, path: str, value: MarkedDict, metric_info, signals,
     on the overshoot ratio: "either the augmented 95 % confidence intervals ... or 10 % absolute
     error"), i.e. inside the widest."""
     example = "e.g. allowance: {any_of: [10 %, 0.1]}"
+    if "any_of" not in value:
+        keys = ", ".join(repr(k) for k in value)
+        inner = [k for k in value if k in COMPARISONS]
+        got = f"a mapping with the key(s) {keys}" if value else "an empty mapping"
+        advice = ("; the allowances per comparison are given directly under allowance:, one value each"
+                  if inner else "")
+        ctx.error(path, f"expected an allowance, got {got}", ALLOWANCE_FORMS + advice)
+        return None
     extra = [k for k in value if k != "any_of"]
     if extra:
         ctx.error(join(path, extra[0]), f"unknown key {extra[0]!r} beside any_of", example, key=True)
@@ -1203,6 +1279,9 @@ def _any_of(ctx: Context, path: str, value: MarkedDict, metric_info, signals,
     for i, item in enumerate(items):
         if isinstance(item, MarkedDict):
             ctx.error(f"{join(path, 'any_of')}[{i}]", "any_of cannot nest", example)
+            return None
+        if item is None:
+            ctx.error(f"{join(path, 'any_of')}[{i}]", "expected an allowance, got nothing (null)", example)
             return None
         part = _allowance(ctx, f"{join(path, 'any_of')}[{i}]", item, items.item_loc(i), metric_info,
                           signals, input_signal)
@@ -1219,9 +1298,13 @@ def _allowance(ctx: Context, path: str, value: Any, loc: Location, metric_info, 
         return None
     if isinstance(value, MarkedDict):
         return _any_of(ctx, path, value, metric_info, signals, input_signal)
+    if isinstance(value, list):
+        ctx.error(path, "expected an allowance, got a list",
+                  ALLOWANCE_FORMS + "; for the widest of several values write {any_of: [...]}")
+        return None
     if isinstance(value, str) and value.strip().endswith("%"):
         try:
-            q = parse_quantity(value, path, loc, DIMENSIONLESS)
+            q = quantity(value, path, loc, DIMENSIONLESS)
         except SpecError as exc:
             ctx.extend(exc.problems, path)
             return None
@@ -1244,12 +1327,12 @@ def _allowance(ctx: Context, path: str, value: Any, loc: Location, metric_info, 
         elif metric_info.unit not in ("signal", "signal/input"):
             expected = metric_info.dimension("", None)
     try:
-        q = parse_quantity(value, path, loc, expected)
+        q = quantity(value, path, loc, expected)
     except SpecError as exc:
         problems = exc.problems
         if expected is not None and isinstance(value, (int, float)) and not isinstance(value, bool):
             problems = [Problem(pr.location, pr.message,
-                                (pr.hint or "") + "; or a percent of the reference value, e.g. 5 %")
+                                "; ".join(filter(None, [pr.hint, "or a percent of the reference value, e.g. 5 %"])))
                         for pr in problems]
         ctx.extend(problems, path)
         return None
@@ -1285,7 +1368,7 @@ def _metric_options(ctx: Context, view: _View, metric: str, metric_info, registr
         # metric unknown (reported elsewhere): convert what can be converted
         for key, value in opts.data.items():
             try:
-                result[key] = parse_quantity(value, opts.p(key), opts.data.value_loc(key)).value_si
+                result[key] = quantity(value, opts.p(key), opts.data.value_loc(key)).value_si
             except SpecError:
                 result[key] = value
         return result
@@ -1305,7 +1388,7 @@ def _metric_options(ctx: Context, view: _View, metric: str, metric_info, registr
         if getattr(reg_def, "kind", None) == "frequency" and key == "phase":
             # the frequency-response metrics take phases in deg (the sine sweep in docs/maneuvers.md)
             try:
-                q = parse_quantity(value, p, opts.data.value_loc(key), ANGLE)
+                q = quantity(value, p, opts.data.value_loc(key), ANGLE)
             except SpecError as exc:
                 ctx.extend([Problem(pr.location, pr.message, "e.g. phase: -45 deg")
                             for pr in exc.problems], p)
@@ -1314,7 +1397,7 @@ def _metric_options(ctx: Context, view: _View, metric: str, metric_info, registr
         elif isinstance(default, float) and not isinstance(default, bool):
             dim = None  # a registry default in SI: any unit of the right kind is accepted
             try:
-                converted = parse_quantity(value, p, opts.data.value_loc(key), dim).value_si
+                converted = quantity(value, p, opts.data.value_loc(key), dim).value_si
             except SpecError as exc:
                 ctx.extend(exc.problems, p)
                 continue
