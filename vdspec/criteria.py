@@ -80,10 +80,14 @@ def t_widening(n: int, confidence: float) -> float:
     return float(stdtrit(n - 1, p) / ndtri(p))
 
 
-def annotate(check: dict, confidence: float) -> dict:
+def annotate(check: dict, confidence: float, min_runs: int = 2) -> dict:
     """Add the core's numbers and warnings to a check of any maneuver type (in place): its
     ``margin`` (average/metrics of average: the simulated value to the bounds; EDZ: the closest
-    judged sample) and the warnings ``few-runs`` and ``borderline``; keeps a plug-in's warnings."""
+    judged sample) and the warnings ``few-runs`` and ``borderline``; keeps a plug-in's warnings.
+
+    ``min_runs`` (``project.min_runs``): a PASS or FAIL whose interval comes from fewer runs
+    (``experiment.n``: the runs with a value, after runs left out) becomes ERROR, not evaluated,
+    with the count in its message; its numbers stay for the reader."""
     warnings = list(check.get("warnings") or [])
     check["warnings"] = warnings
     codes = {w.get("code") for w in warnings}
@@ -98,6 +102,13 @@ def annotate(check: dict, confidence: float) -> dict:
         return check
     exp = check.get("experiment") or {}
     n = exp.get("n")
+    if isinstance(n, int) and n < min_runs:
+        was = check.get("verdict")
+        check["verdict"] = ERROR
+        check["message"] = (f"not evaluated: the interval comes from {n} run{'' if n == 1 else 's'}, and "
+                            f"project.min_runs demands at least {min_runs} (it would have been {was}); add "
+                            "runs, or lower project.min_runs")
+        return check
     if isinstance(n, int) and n >= 2 and "few-runs" not in codes:
         factor = t_widening(n, confidence)
         if factor >= FEW_RUNS_FACTOR:

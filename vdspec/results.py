@@ -119,7 +119,7 @@ def analyse_maneuver(spec: Spec, maneuver: Maneuver, simulator=None) -> dict:
 def _annotated(part: dict, spec: Spec) -> dict:
     """The core's margins and warnings on every check of a maneuver (``criteria.annotate``)."""
     for check in part["checks"]:
-        criteria.annotate(check, spec.project.confidence)
+        criteria.annotate(check, spec.project.confidence, spec.project.min_runs)
     return part
 
 
@@ -146,7 +146,7 @@ def validate(spec: Spec, settings=None, progress=None) -> dict:
         "vdspec_version": vdspec.__version__,
         "spec": {"path": rel(spec.path, spec), "sha256": spec.sha256, "version": spec.version},
         "project": {"name": spec.project.name, "purpose": spec.project.purpose,
-                    "confidence": spec.project.confidence},
+                    "confidence": spec.project.confidence, "min_runs": spec.project.min_runs},
         "provenance": {
             "vdspec_version": vdspec.__version__,
             "spec": {"path": rel(spec.path, spec), "sha256": spec.sha256},

@@ -148,8 +148,10 @@ def document_schema() -> dict:
         "type": "object",
         "properties": {
             "vdspec": {"const": loader.SCHEMA_VERSION, "description": "schema version of the document"},
-            "project": _closed({"name": TEXT, "purpose": TEXT, "confidence": NUMBER}, ("name", "purpose"),
-                               loader.PROJECT_KEYS),
+            "project": _closed({"name": TEXT, "purpose": TEXT, "confidence": NUMBER,
+                                "min_runs": {"type": "integer", "minimum": 2,
+                                             "description": "least runs behind a check's interval (default 2)"}},
+                               ("name", "purpose"), loader.PROJECT_KEYS),
             "options": _closed({"sample_time": QUANTITY}, (), loader.OPTIONS_KEYS, null=True),
             "real_events": {"type": ["array", "null"], "items": _closed(
                 {"id": TEXT, "title": TEXT, "text": TEXT}, ("id", "title"), loader.EVENT_KEYS)},

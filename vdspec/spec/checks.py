@@ -761,8 +761,9 @@ def check_analysis(ctx: Context, m) -> None:
 # runs and channels in the files
 
 
-def check_runs(ctx: Context, m, channel_names=None) -> None:
-    """At least 2 runs for an interval; every mapped column exists in every run file.
+def check_runs(ctx: Context, m, channel_names=None, min_runs: int = 2) -> None:
+    """At least ``min_runs`` runs (2 for an interval, or ``project.min_runs``); every mapped
+    column exists in every run file.
 
     ``channel_names(path) -> list[str]`` comes from ``vdspec.data.readers`` (imported lazily;
     the check is skipped while that module does not exist).
@@ -771,11 +772,13 @@ def check_runs(ctx: Context, m, channel_names=None) -> None:
     runs_key = join(mpath, "runs")
     if ctx.is_bad(runs_key):
         return
-    if len(m.runs) < 2:
+    if len(m.runs) < max(2, min_runs):
+        need = ("a confidence interval needs at least 2 repeated runs" if min_runs <= 2 else
+                f"project.min_runs demands at least {min_runs} repeated runs")
         ctx.error(runs_key, f"{m.runs_pattern!r} matched {len(m.runs)} run"
-                            f"{'' if len(m.runs) == 1 else 's'}; a confidence interval needs at "
-                            "least 2 repeated runs",
-                  "measure the maneuver again or widen the pattern, e.g. runs: ../data/<folder>/run*.csv")
+                            f"{'' if len(m.runs) == 1 else 's'}; {need}",
+                  "measure the maneuver again or widen the pattern, e.g. runs: ../data/<folder>/run*.csv"
+                  + ("; or lower project.min_runs" if min_runs > 2 else ""))
     check_duplicate_runs(ctx, m)
     if channel_names is None:
         channel_names = _channel_names_function()

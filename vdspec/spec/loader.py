@@ -93,7 +93,8 @@ TOP_KEYS = {
 TOP_REQUIRED = ("vdspec", "project", "requirements", "model", "maneuvers")
 PROJECT_KEYS = {"name": "name: Compact car, lateral dynamics",
                 "purpose": "purpose: Predict yaw rate and lateral acceleration in lane changes",
-                "confidence": "confidence: 0.95"}
+                "confidence": "confidence: 0.95",
+                "min_runs": "min_runs: 3"}
 OPTIONS_KEYS = {"sample_time": "sample_time: 0.01 s"}
 EVENT_KEYS = {"id": "id: RE-1", "title": "title: Emergency obstacle avoidance on dry asphalt",
               "text": "text: ..."}
@@ -415,7 +416,7 @@ def _load_document(path: str | os.PathLike) -> tuple[Spec | None, Context]:
     checks.check_model_files(ctx, model)
     for m in maneuvers:
         checks.check_maneuver(ctx, m, catalog.get(m.type), model, catalog, metrics_for(m.type))
-        checks.check_runs(ctx, m)
+        checks.check_runs(ctx, m, min_runs=project.min_runs)
 
     spec = Spec(
         path=abspath,
@@ -481,7 +482,23 @@ def _project(ctx: Context, top: _View) -> Project:
         name=view.text("name", example="Compact car, lateral dynamics"),
         purpose=view.text("purpose", example="Predict yaw rate in emergency lane changes"),
         confidence=_confidence(ctx, view, "confidence", 0.95),
+        min_runs=_min_runs(ctx, view),
     ), "project")
+
+
+def _min_runs(ctx: Context, view: _View, default: int = 2) -> int:
+    """``project.min_runs``: the least number of runs a check's interval may come from, an
+    integer >= 2 (a Student-t interval needs two; seed 3.4)."""
+    if view.get("min_runs") is None:
+        return default
+    value = view.get("min_runs")
+    if isinstance(value, str) and value.strip().isdigit():
+        value = int(value.strip())
+    if isinstance(value, bool) or not isinstance(value, int) or value < 2:
+        ctx.error(view.p("min_runs"), f"expected a whole number of runs >= 2, got {_what(value)}",
+                  "e.g. min_runs: 3  (a confidence interval needs at least 2 runs)")
+        return default
+    return value
 
 
 def _options(ctx: Context, top: _View) -> tuple[dict[str, Any], set[str]]:

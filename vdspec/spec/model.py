@@ -49,6 +49,7 @@ class Project:
     name: str
     purpose: str
     confidence: float = 0.95
+    min_runs: int = 2  # least runs behind an interval (docs/spec-schema.md, project)
 
 
 @dataclass(frozen=True)
