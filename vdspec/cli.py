@@ -19,13 +19,15 @@
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import os
 import signal
 import sys
 import time
 from pathlib import Path
 
-from vdspec.errors import VdspecError
+from vdspec.errors import Problem, SpecError, VdspecError
 
 
 def _check(args) -> int:
@@ -172,6 +174,35 @@ def _schema(args) -> int:
     return 0
 
 
+def _diff(args) -> int:
+    from vdspec import diff
+    from vdspec.files import write_atomic
+
+    threshold = _share(args.threshold)
+    result = diff.compare(diff.load_results(args.old), diff.load_results(args.new), threshold)
+    sys.stdout.write(diff.format_text(result))
+    if args.html:
+        path = write_atomic(Path(args.html), diff.render_html(result, args.old, args.new), "diff report")
+        print(f"HTML: {path.resolve()}")
+    if args.json:
+        path = write_atomic(Path(args.json), json.dumps(result, indent=1, sort_keys=True) + "\n", "diff JSON")
+        print(f"JSON: {path.resolve()}")
+    return 1 if result["worse"] else 0
+
+
+def _share(text: str) -> float:
+    """``5 %`` or ``0.05`` as a fraction; a usage error otherwise."""
+    value = text.strip()
+    try:
+        share = float(value[:-1]) / 100 if value.endswith("%") else float(value)
+    except ValueError:
+        share = math.nan
+    if not (math.isfinite(share) and share >= 0):
+        raise SpecError([Problem(None, f"--threshold: expected a share of the accepted width such as 5 % or "
+                                       f"0.05, got {text!r}")])
+    return share
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="vdspec", description=__doc__.split("\n\n")[0])
     parser.add_argument("--version", action="version", version=f"vdspec {__import__('vdspec').__version__}")
@@ -209,6 +240,14 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("schema", help="print the JSON Schema (draft 2020-12) of the requirements document")
     p.add_argument("-o", "--output", metavar="FILE", help="write it to FILE instead")
     p.set_defaults(func=_schema)
+    p = sub.add_parser("diff", help="what changed between two results JSON files; exit 1 if a verdict got worse")
+    p.add_argument("old", help="the earlier results JSON")
+    p.add_argument("new", help="the later results JSON")
+    p.add_argument("--threshold", default="5 %",
+                   help="numbers count as moved beyond this share of a check's accepted width (default 5 %%)")
+    p.add_argument("--html", metavar="FILE", help="also write the comparison as an HTML page")
+    p.add_argument("--json", metavar="FILE", help="also write the comparison as JSON")
+    p.set_defaults(func=_diff)
     args = parser.parse_args(argv)
     previous = signal.signal(signal.SIGTERM, _terminate) if _main_thread() else None
     try:
