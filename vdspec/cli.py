@@ -190,6 +190,24 @@ def _diff(args) -> int:
     return 1 if result["worse"] else 0
 
 
+def _accept(args) -> int:
+    from vdspec import baseline
+    from vdspec.diff import load_results
+    from vdspec.spec import load_spec
+
+    spec = load_spec(args.spec)
+    stem = Path(args.spec).stem
+    results_path = Path(args.results) if args.results else Path("reports") / f"{stem}.json"
+    results = load_results(results_path)
+    path = baseline.accept(spec, results, Path(args.output) if args.output else None)
+    s = results.get("summary") or {}
+    print(f"accepted {s.get('checks', 0)} checks of {args.spec} ({s.get('passed', 0)} PASS, {s.get('failed', 0)} FAIL, "
+          f"{s.get('errors', 0)} ERROR) from {results_path}")
+    print(f"baseline: {path.resolve()}  (commit it; a later run marks checks suspect whose requirement or "
+          "criterion changed since)")
+    return 0
+
+
 def _share(text: str) -> float:
     """``5 %`` or ``0.05`` as a fraction; a usage error otherwise."""
     value = text.strip()
@@ -248,6 +266,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--html", metavar="FILE", help="also write the comparison as an HTML page")
     p.add_argument("--json", metavar="FILE", help="also write the comparison as JSON")
     p.set_defaults(func=_diff)
+    p = sub.add_parser("accept", help="write the reviewed baseline beside the document from its latest results")
+    p.add_argument("spec")
+    p.add_argument("--results", metavar="FILE", help="the results JSON (default reports/<spec>.json)")
+    p.add_argument("-o", "--output", metavar="FILE", help="baseline path (default <spec>.baseline.json beside it)")
+    p.set_defaults(func=_accept)
     args = parser.parse_args(argv)
     previous = signal.signal(signal.SIGTERM, _terminate) if _main_thread() else None
     try:

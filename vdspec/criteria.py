@@ -48,6 +48,7 @@ WARNING_CODES = {
     "partial-coverage": "a curve judged on less than its declared range",
     "unsettled": "a steady-state value taken from a window that is not steady",
     "run-excluded": "a run left out of this check (its failure named); the interval is from the other runs",
+    "suspect": "the check's criterion or a requirement it verifies changed since the baseline was accepted",
 }
 
 

@@ -129,12 +129,17 @@ def validate(spec: Spec, settings=None, progress=None) -> dict:
     ``settings``: a ``vdspec.execution.ExecutionSettings`` (default: resolved from the spec's
     ``execution:``); ``progress``: a ``vdspec.execution.progress.Progress`` (default: none shown).
     """
+    from vdspec import baseline
     from vdspec.execution import Simulator
 
+    baseline_file = baseline.baseline_path(spec.path)
+    accepted = baseline.load_baseline(baseline_file)  # a broken baseline stops before simulating
     with Simulator(spec, settings, progress) as simulator:
         maneuvers = [analyse_maneuver(spec, m, simulator) for m in spec.maneuvers]
+    against = baseline.mark_suspects(spec, maneuvers, accepted, baseline_file)
     checks = [c for m in maneuvers for c in m["checks"]]
     requirements = trace.requirement_status(spec, checks)
+    baseline.stamp_requirements(spec, requirements)
     real_events = trace.real_event_status(spec, requirements)
     counts = {v: sum(c["verdict"] == v for c in checks) for v in ("PASS", "FAIL", "ERROR", "N/A")}
     warned = sum(bool(c["warnings"]) for c in checks)
@@ -161,6 +166,7 @@ def validate(spec: Spec, settings=None, progress=None) -> dict:
         "warnings": [{"location": str(w.location) if w.location else None, "severity": w.severity,
                       "message": w.message, "hint": w.hint, "code": getattr(w, "code", None)}
                      for w in getattr(spec, "warnings", ())],
+        "baseline": against,
         "real_events": real_events,
         "requirements": requirements,
         "maneuvers": maneuvers,

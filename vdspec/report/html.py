@@ -527,6 +527,24 @@ class _View:
                  "texts": [_warning_text(w) for w in _l(c.get("warnings"))]}
                 for node, (_, c) in self.checks.items() if _l(c.get("warnings"))]
 
+    def baseline(self) -> dict | None:
+        """Against the reviewed baseline (vdspec.baseline): its file, the suspect checks and the
+        verdicts that changed since it was accepted; None without a baseline."""
+        b = self.doc.get("baseline")
+        if not isinstance(b, Mapping):
+            return None
+        changed = []
+        for entry in _l(b.get("changed")):
+            e = _d(entry)
+            node = _s(e.get("node"))
+            if node in self.checks:
+                changed.append({"link": self.check_link(node), "old": _verdict(e.get("old")),
+                                "new": _verdict(e.get("new"))})
+        suspect = [self.check_link(node) for node, (_, c) in self.checks.items()
+                   if any(_d(w).get("code") == "suspect" for w in _l(c.get("warnings")))]
+        return {"path": _s(b.get("path")), "changed": changed, "suspect": suspect,
+                "removed": [_s(n) for n in _l(b.get("removed"))]}
+
     # -- requirements and trace ------------------------------------------------------------
     def requirements(self) -> list[dict]:
         out = []
@@ -1167,6 +1185,7 @@ def render_html(doc: Mapping) -> str:
         "maneuvers": [v.maneuver(m) for m in v.maneuvers],
         "problems": v.problems,
         "warnings": v.warnings(),
+        "baseline": v.baseline(),
         "meaning": [{"verdict": _verdict(s), "text": EXPLANATION[s]} for s in STATUSES],
         "dash": DASH,
         "plugin_css": _plugin_css(v.maneuvers),
