@@ -150,3 +150,22 @@ def test_threshold_as_percent_or_fraction(pair, capsys):
     a = capsys.readouterr().out
     main(["diff", str(folder / "old.json"), str(folder / "new.json"), "--threshold", "0.1"])
     assert capsys.readouterr().out == a and "beyond 10 % of the" in a
+
+
+def test_a_baseline_compares_with_a_run(tmp_path, capsys):
+    """CI: the reviewed baseline against the new results; a verdict worse than accepted fails."""
+    spec = synthetic.make_project(tmp_path)
+    _run(spec, tmp_path / "r.json")
+    assert main(["accept", str(spec), "--results", str(tmp_path / "r.json")]) == 0
+    accepted = tmp_path / "spec.baseline.json"
+    assert main(["diff", str(accepted), str(tmp_path / "r.json")]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == "no verdict got worse"
+    k = synthetic.TRUE["K"]
+    spec.write_text(spec.read_text().replace(f"K: {k!r}", f"K: {k * 1.2!r}"))
+    _run(spec, tmp_path / "r.json")
+    capsys.readouterr()
+    assert main(["diff", str(accepted), str(tmp_path / "r.json")]) == 1
+    out = capsys.readouterr().out
+    assert "PASS -> FAIL  STEP::C-GAIN::yaw_rate::average_of_metrics" in out
+    assert "model parameter" not in out  # a baseline records the document only
+    assert "requirements:\n  PASS -> FAIL  REQ-1" in out and "edited" not in out

@@ -15,6 +15,9 @@ moved. Both documents are results JSON (docs/results-schema.md); checks are matc
 * provenance: the spec's, model's and data files' content hashes, the model parameters, the
   vdspec and library versions.
 
+Either side may be a reviewed baseline (``<spec>.baseline.json``, vdspec.baseline): its accepted
+verdicts compare with a run's (it has no numbers and records only the document's hash).
+
 ``worse`` is True when any check or requirement got worse: the CLI exits 1 then.
 """
 
@@ -25,6 +28,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from vdspec.baseline import SCHEMA as BASELINE_SCHEMA
 from vdspec.errors import Location, Problem, SpecError
 
 CHECK_RANK = {"PASS": 0, "N/A": 0, "FAIL": 1, "ERROR": 2}
@@ -47,11 +51,26 @@ def load_results(path: str | Path) -> dict:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
         raise SpecError([Problem(Location(display, exc.lineno, exc.colno), f"not JSON: {exc.msg}", hint)]) from None
+    if isinstance(doc, dict) and doc.get("schema") == BASELINE_SCHEMA:
+        return _from_baseline(doc)
     if not isinstance(doc, dict) or not str(doc.get("schema", "")).startswith(RESULTS_SCHEMA):
         got = doc.get("schema") if isinstance(doc, dict) else type(doc).__name__
         raise SpecError([Problem(Location(display), f"not a vdspec results document (schema {got!r}, expected "
-                                                    f"'{RESULTS_SCHEMA}1')", hint)])
+                                                    f"'{RESULTS_SCHEMA}1' or a baseline)", hint)])
     return doc
+
+
+def _from_baseline(doc: dict) -> dict:
+    """A reviewed baseline (vdspec.baseline) as a results document with verdicts only: the
+    accepted verdicts compare with a new run's (no numbers, so nothing counts as moved)."""
+    checks = [{"node": node, "verdict": (c or {}).get("verdict"), "criterion": node.split("::")[1] if "::" in node
+               else "", "criterion_stamp": (c or {}).get("criterion_stamp")}
+              for node, c in (doc.get("checks") or {}).items()]
+    return {"schema": RESULTS_SCHEMA + "1", "spec": doc.get("spec") or {},
+            "provenance": {"spec": {"sha256": (doc.get("spec") or {}).get("sha256")}},
+            "requirements": [{"id": rid, "status": (r or {}).get("status")}
+                             for rid, r in (doc.get("requirements") or {}).items()],
+            "maneuvers": [{"id": "", "checks": checks}], "baseline_file": True}
 
 
 def _checks(doc: dict) -> dict[str, dict]:
@@ -103,8 +122,10 @@ def _provenance(old: dict, new: dict) -> list[dict]:
         if a != b:
             out.append({"what": what, "old": a, "new": b})
 
-    note("vdspec version", po.get("vdspec_version"), pn.get("vdspec_version"))
     note("spec content (sha256)", (po.get("spec") or {}).get("sha256"), (pn.get("spec") or {}).get("sha256"))
+    if old.get("baseline_file") or new.get("baseline_file"):  # a baseline records the document only
+        return out
+    note("vdspec version", po.get("vdspec_version"), pn.get("vdspec_version"))
     mo, mn = po.get("model") or {}, pn.get("model") or {}
     for key in ("kind", "path", "sha256", "interface"):
         note(f"model {key}", mo.get(key), mn.get(key))
@@ -147,7 +168,7 @@ def compare(old: dict, new: dict, threshold: float = THRESHOLD) -> dict:
     requirements = []
     for rid in [r for r in rn if r in ro]:
         a, b = ro[rid], rn[rid]
-        edits = [k for k in ("title", "text") if a.get(k) != b.get(k)]
+        edits = [k for k in ("title", "text") if k in a and k in b and a[k] != b[k]]
         if a.get("status") != b.get("status") or edits:
             ra, rb = REQUIREMENT_RANK.get(a.get("status"), 2), REQUIREMENT_RANK.get(b.get("status"), 2)
             requirements.append({"id": rid, "old": a.get("status"), "new": b.get("status"), "edited": edits,
