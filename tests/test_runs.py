@@ -100,20 +100,21 @@ def test_own_time_vectors_at_different_rates(tmp_path):
     dt = 0.01
     run = load_run(p, channels, dt)
     assert list(run.signals) == ["steering_wheel_angle", "lateral_acceleration", "yaw_rate"]
-    # grid: t0 = latest start, uniform step, inside the earliest end
+    # grid: t0 = latest start (the run is re-zeroed there), uniform step, inside the earliest end
     start, end = 0.013, min(t100[-1], t50[-1], t200[-1])
-    assert run.t[0] == pytest.approx(start, abs=1e-12)
+    assert run.t[0] == 0.0 and run.clock_start == pytest.approx(start, abs=1e-12)
+    ft = run.t + run.clock_start  # the grid on the file's clock
     np.testing.assert_allclose(np.diff(run.t), dt, rtol=1e-9)
-    assert run.t[-1] <= end + 1e-9 and run.t[-1] + dt > end
+    assert ft[-1] <= end + 1e-9 and ft[-1] + dt > end
     assert len(run.t) == int((end - start) / dt + 1e-6) + 1
     for signal, h in [("steering_wheel_angle", 0.01), ("lateral_acceleration", 0.02),
                       ("yaw_rate", 0.005)]:
-        err = np.max(np.abs(run.signals[signal] - y_true(run.t)))
+        err = np.max(np.abs(run.signals[signal] - y_true(ft)))
         bound = interp_bound(h)
         assert err <= bound * (1 + 1e-9) + 1e-12, (signal, err, bound)
     # the bound is tight, not vacuous: the 50 Hz channel, read half-way between its samples,
     # comes close to it near the peaks
-    err50 = np.max(np.abs(run.signals["lateral_acceleration"] - y_true(run.t)))
+    err50 = np.max(np.abs(run.signals["lateral_acceleration"] - y_true(ft)))
     assert err50 > 0.8 * interp_bound(0.02)
 
 
@@ -121,8 +122,9 @@ def test_grid_has_no_float_drift_and_no_lost_last_sample(tmp_path):
     t = np.arange(0, 1000) * 0.01 + 100.0  # 100.00 .. 109.99, values not exact in binary
     p = write_csv(tmp_path / "run.csv", {"t": t, "y": t})
     run = load_run(p, chans(cm("time", "t", "s"), cm("speed", "y")), 0.01)
-    assert len(run.t) == 1000
-    np.testing.assert_allclose(run.t, 100.0 + 0.01 * np.arange(1000), rtol=0, atol=1e-9)
+    assert len(run.t) == 1000 and run.clock_start == 100.0
+    np.testing.assert_allclose(run.t, 0.01 * np.arange(1000), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(run.signals["speed"], t, rtol=0, atol=1e-9)
 
 
 def test_coarser_grid_than_data(tmp_path):
@@ -145,9 +147,10 @@ def test_mat_channels_with_own_time_vectors_of_different_lengths(tmp_path):
     }
     run = load_run(p, channels, 0.01)  # no "time" mapping: every channel has its own
     assert run.name == "run03"
-    assert run.t[0] == pytest.approx(0.005) and run.t[-1] <= t2[-1] + 1e-12
+    ft = run.t + run.clock_start  # the grid on the file's clock
+    assert run.t[0] == 0.0 and run.clock_start == pytest.approx(0.005) and ft[-1] <= t2[-1] + 1e-12
     for signal, h in [("steering_wheel_angle", 0.01), ("lateral_acceleration", 0.02)]:
-        assert np.max(np.abs(run.signals[signal] - y_true(run.t))) <= interp_bound(h) + 1e-12
+        assert np.max(np.abs(run.signals[signal] - y_true(ft))) <= interp_bound(h) + 1e-12
 
 
 def test_common_time_span_limits_grid_even_if_unused(tmp_path):
@@ -194,9 +197,9 @@ def test_own_time_columns_use_the_common_time_unit(tmp_path):
     channels = chans(cm("time", "t", "ms", scale=1e-3), cm("speed", "y", scale=1e-3),
                      cm("yaw_rate", "z", scale=1e-3, time="t2"))
     run = load_run(p, channels, 0.01)
-    assert run.t[0] == pytest.approx(0.005)
-    np.testing.assert_allclose(run.signals["yaw_rate"], run.t, atol=1e-12)
-    np.testing.assert_allclose(run.signals["speed"], run.t, atol=1e-12)
+    assert run.t[0] == 0.0 and run.clock_start == pytest.approx(0.005)
+    np.testing.assert_allclose(run.signals["yaw_rate"], run.t + run.clock_start, atol=1e-12)
+    np.testing.assert_allclose(run.signals["speed"], run.t + run.clock_start, atol=1e-12)
 
 
 # --------------------------------------------------------------------------------------------

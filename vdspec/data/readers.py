@@ -217,6 +217,27 @@ def _has_skipped_lines(body: str) -> bool:
     return bool(suspects) and _SKIPPED_LINE.search(body) is not None
 
 
+def _ragged_row(body: str, sep: str, columns: int) -> tuple[int, int] | None:
+    """The first data row (0-based) whose number of fields differs from the header's, and that
+    number; None when every row fits. One vectorised pass: the delimiters counted per line (a
+    trailing delimiter, an empty last field, is allowed). Skipped for whitespace-delimited text
+    and for text with quotes (a quoted delimiter is no separator)."""
+    if sep == r"\s+" or '"' in body:
+        return None
+    raw = np.frombuffer(body.encode("utf-8", errors="surrogatepass"), dtype=np.uint8)
+    newlines = np.flatnonzero(raw == 10)
+    starts = np.concatenate(([0], newlines + 1))
+    ends = np.append(newlines, raw.size)
+    counts = np.concatenate(([0], np.cumsum(raw == ord(sep))))
+    fields = counts[ends] - counts[starts] + 1
+    last = ends - 1 - ((ends > starts) & (raw[np.maximum(ends - 1, 0)] == 13))  # before a '\r'
+    trailing = (last >= starts) & (raw[np.maximum(last, 0)] == ord(sep))
+    bad = np.flatnonzero((fields != columns) & ~((fields == columns + 1) & trailing))
+    if not bad.size:
+        return None
+    return int(bad[0]), int(fields[bad[0]])
+
+
 def _sniff(header: str, samples: list[str]) -> tuple[str, str]:
     """Delimiter (from the header line) and decimal mark (from a few data lines).
 
@@ -261,14 +282,18 @@ def _read_text_header(path: Path, whole: bool = False) -> _TextHeader:
     if not complete:  # the last line may be cut
         text = text[: text.rfind("\n") + 1]
     pos, line_no, header = 0, 0, None
+    last_comment: tuple[str, int] | None = None  # the comment line just before the header
     while pos < len(text):
         end = text.find("\n", pos)
         end = len(text) if end < 0 else end
         line_no += 1
-        if not _is_skipped(text[pos:end]):
-            header = text[pos:end]
+        line = text[pos:end]
+        if not _is_skipped(line):
+            header = line
+            pos_header = pos
             pos = end + 1
             break
+        last_comment = (line, line_no) if line.strip() else None
         pos = end + 1
     if header is None and not complete:
         return _read_text_header(path, whole=True)
@@ -282,9 +307,36 @@ def _read_text_header(path: Path, whole: bool = False) -> _TextHeader:
     if len(text) > pos + 64 * 1024:
         head_lines = head_lines[:-1]  # possibly cut
     samples = [ln for ln in head_lines if not _is_skipped(ln)][:_SNIFF_LINES]
+    commented = _commented_header(last_comment, header)
+    if commented is not None:  # '# t,SWA,YawRate' above the first data line: that is the header
+        names_line, header_no = commented
+        sep, decimal = _sniff(names_line, [header, *samples])
+        return _TextHeader(_split_header(names_line, sep), sep, decimal, header_no, text, pos_header)
     sep, decimal = _sniff(header.rstrip("\r"), samples)
     names = _split_header(header.rstrip("\r"), sep)
     return _TextHeader(names, sep, decimal, line_no, text, min(pos, len(text)))
+
+
+_NUMBER = re.compile(r"^[+-]?(\d+([.,]\d*)?|[.,]\d+)([eE][+-]?\d+)?$|^(nan|NaN|NA|inf|-inf)?$")
+
+
+def _commented_header(comment: tuple[str, int] | None, first: str) -> tuple[str, int] | None:
+    """The header when it was written as a comment (``# t,SWA,YawRate``, as numpy.savetxt and
+    many loggers write it): the line right above the first non-comment line, when that line is
+    all numbers and the comment, without its '#', has as many names, none of them a number.
+    Returns (the names' line, its 1-based number) or None."""
+    if comment is None:
+        return None
+    names_line = comment[0].strip().lstrip("#").strip().rstrip("\r")
+    row = first.rstrip("\r")
+    sep, _ = _sniff(names_line, [row])
+    fields = row.split() if sep == r"\s+" else row.split(sep)
+    names = _split_header(names_line, sep)
+    if len(names) < 2 or len(names) != len(fields):
+        return None
+    if not all(_NUMBER.match(f.strip()) for f in fields) or any(_NUMBER.match(n) for n in names):
+        return None
+    return names_line, comment[1]
 
 
 def _read_text(
@@ -320,6 +372,17 @@ def _read_text(
     usecols = sorted(set(index.values()))
     if not columns or not body.strip():
         return {col: np.empty(0, dtype=float) for col in columns}, physical
+    ragged = _ragged_row(body, head.sep, len(names))
+    if ragged is not None:
+        row, fields = ragged
+        line = physical(row)
+        raise DataError(
+            f"line {line} has {fields} field{'s' if fields != 1 else ''}, but the header (line "
+            f"{head.header_line}) names {len(names)} columns",
+            _loc(path, line),
+            "a row with more or fewer fields than the header is a broken export: fix or remove the "
+            "line (quote a field that contains the delimiter)",
+        )
     try:
         frame = pd.read_csv(
             io.StringIO(body),

@@ -2,8 +2,16 @@
 
 `load_run` reads the mapped columns (:mod:`vdspec.data.readers`), converts them to SI
 (``value * scale + offset``), checks every time vector and resamples every signal by linear
-interpolation onto ``t0 + k * sample_time`` over the time span all channels share (seed,
+interpolation onto ``k * sample_time`` over the time span all channels share (seed,
 section 4.3.3 "Data Handling": 0.01 s). See docs/data.md.
+
+Every run is re-zeroed at its start: ``t = 0`` is the latest start of its channels, whatever the
+file's clock (an epoch clock in Unix seconds, a logger's uptime), and ``Run.clock_start`` keeps
+that instant on the file's clock. A grid of ``1.7e9 + k * 0.01`` is not uniform to float64's
+resolution (one ulp is 2.4e-7 s), so without this the analysis refused such files.
+
+Time steps: jitter and a single dropped sample are resampled (a step up to ``GAP_FACTOR`` times
+the time column's median step); a larger gap is an error naming its time and line.
 """
 
 from __future__ import annotations
@@ -22,6 +30,8 @@ from vdspec.spec.model import ChannelMap, Maneuver
 
 # grid points within this fraction of a step past the shared end still count (float noise)
 _GRID_TOL = 1e-6
+#: a time step longer than this many median steps is a gap (an error), not jitter
+GAP_FACTOR = 3.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -37,6 +47,7 @@ class Run:
     path: Path
     t: np.ndarray                     # uniform grid (s), t[0] = latest start of all channels
     signals: dict[str, np.ndarray]    # vdspec signal name -> SI values on t (no "time" key)
+    clock_start: float = 0.0          # t = 0 on the file's clock (s): the run is re-zeroed there
 
     @property
     def sample_time(self) -> float:
@@ -174,17 +185,17 @@ def load_run(path: Path, channels: Mapping[str, ChannelMap], sample_time: float)
             "the channels must be recorded over a common time span; check the time columns "
             "and their unit",
         )
-    grid = t0 + dt * np.arange(n_grid)
+    grid = dt * np.arange(n_grid)  # re-zeroed at t0 (module doc)
     grid.setflags(write=False)
     signals: dict[str, np.ndarray] = {}
     for signal in channels:  # in the order of the mapping
         if signal not in signals_raw:
             continue
         t, v = signals_raw[signal]
-        y = np.interp(grid, t, v)
+        y = np.interp(grid, t - t0, v)
         y.setflags(write=False)
         signals[signal] = y
-    return Run(name=path.stem, path=path, t=grid, signals=signals)
+    return Run(name=path.stem, path=path, t=grid, signals=signals, clock_start=t0)
 
 
 def _where(index: int, line_of) -> str:
@@ -223,6 +234,18 @@ def _check_time(path: Path, column: str, traw: np.ndarray, scale: float, offset:
             f"{len(bad_steps)} such step{'s' if len(bad_steps) != 1 else ''} in the column",
             _loc(path, i, line_of),
             "sort the file or remove duplicated samples",
+        )
+    median = float(np.median(steps))
+    gaps = np.flatnonzero(steps > GAP_FACTOR * median)
+    if len(gaps):
+        i = int(gaps[0]) + 1
+        raise DataError(
+            f"time column '{column}' has a gap of {_fmt(steps[i - 1])} s at {_where(i, line_of)} "
+            f"(t = {_fmt(t[i - 1] - t[0])} s after the column's start), {steps[i - 1] / median:.3g} times its "
+            f"median step of {_fmt(median)} s; {len(gaps)} such gap{'s' if len(gaps) != 1 else ''} in the column",
+            _loc(path, i, line_of),
+            f"steps up to {GAP_FACTOR:g} median steps (jitter, a dropped sample) are resampled; cut the run at "
+            "the gap, or split the file into runs",
         )
     return t
 
