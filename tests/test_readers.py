@@ -179,14 +179,14 @@ def test_directory(tmp_path):
     assert "directory" in str(raises(channel_names, d))
 
 
-@pytest.mark.parametrize("name", ["run.xlsx", "run.mf4", "run"])
+@pytest.mark.parametrize("name", ["run.xlsx", "run.h5", "run"])
 def test_unsupported_extension(tmp_path, name):
     p = write(tmp_path / name, "whatever")
     err = raises(channel_names, p)
     text = str(err)
     assert str(p) in text
     assert "unsupported measurement file format" in text
-    for suffix in (".csv", ".txt", ".tsv", ".mat"):
+    for suffix in (".csv", ".txt", ".tsv", ".mat", ".mf4", ".mdf", ".parquet"):
         assert suffix in text
     assert (p.suffix or "(no extension)") in text
 

@@ -1,4 +1,5 @@
-"""Measurement file readers: delimited text (CSV/TSV/TXT) and MATLAB .mat files.
+"""Measurement file readers: delimited text (CSV/TSV/TXT), MATLAB .mat files and, through
+vdspec.data.logs, MDF 4/3 and Parquet.
 
 Two entry points, both raising :class:`vdspec.errors.DataError` for anything a user can get
 wrong (missing file, unsupported format, missing column, non-numeric values):
@@ -24,15 +25,17 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from vdspec.data.logs import MDF_SUFFIXES, PARQUET_SUFFIXES, mdf_names, parquet_names, read_mdf, read_parquet
 from vdspec.errors import DataError, Location
 
 TEXT_SUFFIXES = (".csv", ".txt", ".tsv")
 MAT_SUFFIXES = (".mat",)
-SUPPORTED_SUFFIXES = TEXT_SUFFIXES + MAT_SUFFIXES
+SUPPORTED_SUFFIXES = TEXT_SUFFIXES + MAT_SUFFIXES + MDF_SUFFIXES + PARQUET_SUFFIXES
 
 SUPPORTED_TEXT = (
     "supported formats: .csv, .txt, .tsv (delimited text: comma, semicolon or tab, "
-    "decimal comma with ';') and .mat (MATLAB v4/v6/v7; v7.3 needs h5py)"
+    "decimal comma with ';'), .mat (MATLAB v4/v6/v7; v7.3 needs h5py), .mf4/.mdf/.dat (MDF 4 and 3, "
+    "needs asammdf) and .parquet (needs pyarrow)"
 )
 H5PY_MISSING = (
     "this is a MATLAB v7.3 (HDF5) file; install h5py (pip install h5py) or save it with -v7"
@@ -68,6 +71,10 @@ def channel_names(path: Path) -> list[str]:
         return list(_read_text_header(path).names)
     if kind == "hdf5":
         return _h5_names(path)
+    if kind == "mdf":
+        return mdf_names(path)
+    if kind == "parquet":
+        return parquet_names(path)
     return _mat_names(path)
 
 
@@ -94,7 +101,24 @@ def read_table_lines(
         return _read_text(path, columns)
     if kind == "hdf5":
         return _read_h5(path, columns), None
+    if kind == "mdf":  # the values only; load_run takes each channel's own time stamps (read_timed)
+        return {c: v for c, (_, v, _) in read_mdf(path, columns).items()}, None
+    if kind == "parquet":
+        return read_parquet(path, columns), None
     return _read_mat(path, columns), None
+
+
+def is_timed(path: Path) -> bool:
+    """Whether every channel of the file carries its own time stamps (MDF): `read_timed`."""
+    return Path(path).suffix.lower() in MDF_SUFFIXES
+
+
+def read_timed(path: Path, columns: list[str]) -> dict[str, tuple[np.ndarray, np.ndarray, str]]:
+    """``column -> (time stamps, values, the unit the file records)`` of a file whose channels
+    carry their own time stamps (`is_timed`)."""
+    path = Path(path)
+    _file_kind(path)
+    return read_mdf(path, list(dict.fromkeys(columns)))
 
 
 # --------------------------------------------------------------------------------------------
@@ -122,6 +146,10 @@ def _file_kind(path: Path) -> str:
         return "text"
     if suffix in MAT_SUFFIXES:
         return "hdf5" if _is_hdf5_mat(path) else "mat"
+    if suffix in MDF_SUFFIXES:
+        return "mdf"
+    if suffix in PARQUET_SUFFIXES:
+        return "parquet"
     raise DataError(
         f"unsupported measurement file format '{path.suffix or '(no extension)'}'; "
         + SUPPORTED_TEXT,

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vdspec.data.readers import MissingColumnError, read_table_lines
+from vdspec.data.readers import MissingColumnError, is_timed, read_table_lines, read_timed
 from vdspec.errors import DataError, Location
 from vdspec.spec.model import ChannelMap, Maneuver
 
@@ -122,7 +122,11 @@ def load_run(path: Path, channels: Mapping[str, ChannelMap], sample_time: float)
     for g in groups.values():
         columns.extend(cm.column for _, cm in g.signals)
     try:
-        data, line_of = read_table_lines(path, columns)
+        if is_timed(path):
+            data, groups = _own_time_stamps(path, channels, common, groups)
+            line_of = None
+        else:
+            data, line_of = read_table_lines(path, columns)
     except MissingColumnError as exc:
         # point back at the mapping too
         owners = [cm for cm in channels.values() if cm.column == exc.column]
@@ -196,6 +200,57 @@ def load_run(path: Path, channels: Mapping[str, ChannelMap], sample_time: float)
         y.setflags(write=False)
         signals[signal] = y
     return Run(name=path.stem, path=path, t=grid, signals=signals, clock_start=t0)
+
+
+def _own_time_stamps(path: Path, channels: Mapping[str, ChannelMap], common: ChannelMap | None,
+                     groups: dict[str, _TimeGroup]) -> tuple[dict[str, np.ndarray], dict[str, _TimeGroup]]:
+    """An MDF file: every signal on the time stamps of its own channel group (``"<column> (time)"``).
+    The mapped time channel only has to exist (as a channel or as the master of several groups,
+    ``time[0]``, ``time[1]``, ...): its groups' time stamps are those of their channels. Units the
+    file records are cross-checked against the mapping's (`_check_recorded_unit`)."""
+    from vdspec.data.readers import _missing_column, channel_names
+
+    if common is not None:
+        if float(common.scale) != 1.0 or float(common.offset) != 0.0:
+            raise DataError(f"the time channel '{common.column}' is mapped in {common.unit!r}, but MDF time "
+                            f"stamps are seconds{_mapped_at(common)}", Location(str(path)),
+                            "map it with 'unit: s'")
+        names = channel_names(path)
+        if common.column not in names and not any(n.startswith(common.column + "[") for n in names):
+            raise _missing_column(path, common.column, names, "channel")
+    timed = read_timed(path, [cm.column for s, cm in channels.items() if s != "time"])
+    data: dict[str, np.ndarray] = {}
+    own: dict[str, _TimeGroup] = {}
+    for signal, cm in channels.items():
+        if signal == "time":
+            continue
+        t, v, unit = timed[cm.column]
+        _check_recorded_unit(path, signal, cm, unit)
+        key = f"{cm.column} (time)"
+        data[key], data[cm.column] = t, v
+        own.setdefault(key, _TimeGroup(key)).signals.append((signal, cm))
+    return data, own
+
+
+def _check_recorded_unit(path: Path, signal: str, cm: ChannelMap, recorded: str) -> None:
+    """The unit a file records for a channel against the mapping's: another dimension is an
+    error (deg/s recorded, m/s^2 mapped). A unit the file writes that vdspec does not know is
+    not judged."""
+    from vdspec.units import UnitSyntaxError, parse_unit
+
+    if not recorded.strip() or not cm.unit:
+        return
+    try:
+        got, mapped = parse_unit(recorded.strip()), parse_unit(cm.unit)
+    except UnitSyntaxError:
+        return
+    if got.dimension != mapped.dimension:
+        raise DataError(
+            f"channel '{cm.column}' ({signal}) is recorded in {recorded!r}, but the mapping says "
+            f"{cm.unit!r}{_mapped_at(cm)}",
+            Location(str(path)),
+            f"map the channel that holds the {signal.replace('_', ' ')}, or correct the mapping's 'unit:'",
+        )
 
 
 def _where(index: int, line_of) -> str:
