@@ -49,6 +49,7 @@ WARNING_CODES = {
     "unsettled": "a steady-state value taken from a window that is not steady",
     "run-excluded": "a run left out of this check (its failure named); the interval is from the other runs",
     "suspect": "the check's criterion or a requirement it verifies changed since the baseline was accepted",
+    "implausible": "the runs look physically implausible (a likely unit or scale mistake, a run out of family)",
 }
 
 

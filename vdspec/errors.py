@@ -37,6 +37,10 @@ class Problem:
       (``vdspec check`` exits 2), but it does not block ``load_spec``: it goes into
       ``Spec.warnings`` (with severity "error") so a run can still report the requirement as
       NOT COVERED.
+    - ``"implausible"``: a warning of ``vdspec.data.plausibility`` about a maneuver's runs (a
+      likely unit or scale mistake); a run adds it to every check of that maneuver.
+
+    ``path`` is the key path the problem is about (``maneuvers[0].runs``), when it has one.
     """
 
     location: Location | None
@@ -44,6 +48,7 @@ class Problem:
     hint: str | None = None
     severity: str = "error"  # "error" or "warning"
     code: str | None = None
+    path: str | None = None
 
     def __str__(self) -> str:
         where = f"{self.location}: " if self.location else ""

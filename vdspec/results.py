@@ -117,9 +117,17 @@ def analyse_maneuver(spec: Spec, maneuver: Maneuver, simulator=None) -> dict:
 
 
 def _annotated(part: dict, spec: Spec) -> dict:
-    """The core's margins and warnings on every check of a maneuver (``criteria.annotate``)."""
+    """The core's margins and warnings on every check of a maneuver (``criteria.annotate``), and
+    the plausibility warnings ``vdspec check`` found in its runs (``implausible``) on each."""
+    index = next((i for i, m in enumerate(spec.maneuvers) if m.id == part.get("id")), None)
+    prefix = f"maneuvers[{index}]."
+    implausible = [w for w in getattr(spec, "warnings", ()) if w.code == "implausible"
+                   and (w.path or "").startswith(prefix)]
     for check in part["checks"]:
         criteria.annotate(check, spec.project.confidence, spec.project.min_runs)
+        for w in implausible:
+            text = w.message.split(": ", 1)[1] if w.path and w.message.startswith(w.path) else w.message
+            check["warnings"].append({"code": "implausible", "message": f"{text}; {w.hint}" if w.hint else text})
     return part
 
 

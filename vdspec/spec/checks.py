@@ -107,7 +107,7 @@ class Context:
     def _add(self, severity: str, loc: Location | None, path: str | None, message: str,
              hint: str | None, code: str | None = None) -> None:
         text = f"{path}: {message}" if path else message
-        self.problems.append(Problem(loc, text, hint, severity, code))
+        self.problems.append(Problem(loc, text, hint, severity, code, path))
         if severity == "error" and path and code not in NON_BLOCKING:
             self.bad.add(path)
 
@@ -122,10 +122,10 @@ class Context:
         self._add("error", loc, path, message, hint, code)
 
     def warning(self, path: str | None, message: str, hint: str | None = None,
-                loc: Location | None = None, key: bool = False) -> None:
+                loc: Location | None = None, key: bool = False, code: str | None = None) -> None:
         if loc is None and path is not None:
             loc = self.key_at(path) if key else self.at(path)
-        self._add("warning", loc, path, message, hint)
+        self._add("warning", loc, path, message, hint, code)
 
     def extend(self, problems: Iterable[Problem], path: str | None = None) -> None:
         for p in problems:
@@ -853,6 +853,10 @@ def check_run_content(ctx: Context, m, runs: Sequence[Path]) -> None:
                       loc=exc.location or Location(str(run)))
         except (OSError, ValueError) as exc:
             ctx.error(runs_key, f"cannot read run {_shown(ctx, run)}: {exc}", loc=Location(str(run)))
+    from vdspec.data.plausibility import plausibility_warnings
+
+    for odd, message, hint in plausibility_warnings(loaded):
+        ctx.warning(runs_key, message, hint, loc=Location(str(odd.path)), code="implausible")
     from vdspec.plugins import plugin_for
 
     plugin = plugin_for(m.type)
