@@ -111,9 +111,27 @@ def analyse_maneuver(spec: Spec, maneuver: Maneuver, simulator=None) -> dict:
         return _annotated(_error_part(head, maneuver, str(exc)), spec)
     except Exception as exc:  # a bug in a plug-in: this maneuver ERRORs, the others go on
         return _annotated(_error_part(head, maneuver, _plugin_bug(maneuver.type, exc)), spec)
+    sources = _run_sources(maneuver)
     for run in part["runs"]:
         run["path"] = rel(run["path"], spec)
+        window = sources.get(run.get("name"))
+        run["window"] = list(window) if window else None
     return _annotated({**head, **part}, spec)
+
+
+def _run_sources(maneuver: Maneuver) -> dict[str, tuple[float, float]]:
+    """Run name -> its window of a record (s from the record's start), for the runs cut from a
+    long record (``runs: [{file, windows}]``; names as ``vdspec.data.runs.load_sources`` gives them)."""
+    from vdspec.data.runs import run_names
+
+    windows = getattr(maneuver, "windows", {}) or {}
+    if not windows:
+        return {}
+    out = {}
+    for path, name in zip(maneuver.runs, run_names(list(maneuver.runs)), strict=True):
+        for a, b in windows.get(path, ()):
+            out[f"{name}@{a:g}s"] = (a, b)
+    return out
 
 
 def _annotated(part: dict, spec: Spec) -> dict:

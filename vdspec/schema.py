@@ -123,7 +123,11 @@ def document_schema() -> dict:
         "id": TEXT, "title": TEXT,
         "type": {"enum": types, "description": "; ".join(f"{t}: {catalog[t].title} ({catalog[t].standard})"
                                                           for t in types)},
-        "runs": {"anyOf": [{"type": "string"}, {"type": "array", "minItems": 1, "items": {"type": "string"}}]},
+        "runs": {"anyOf": [{"type": "string"}, {"type": "array", "minItems": 1, "items": {"anyOf": [
+            {"type": "string"},
+            _closed({"file": TEXT, "windows": {"type": "array", "minItems": 1, "items": {
+                "type": "array", "minItems": 2, "maxItems": 2, "items": QUANTITY}}},
+                ("file", "windows"), loader.RUN_WINDOW_KEYS)]}}]},
         "channels": {"type": ["object", "null"], "propertyNames": {"enum": list(SIGNALS)},
                      "additionalProperties": channel},
         "analysis": {"type": ["object", "null"]},

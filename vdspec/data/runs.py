@@ -48,6 +48,7 @@ class Run:
     t: np.ndarray                     # uniform grid (s), t[0] = latest start of all channels
     signals: dict[str, np.ndarray]    # vdspec signal name -> SI values on t (no "time" key)
     clock_start: float = 0.0          # t = 0 on the file's clock (s): the run is re-zeroed there
+    window: tuple[float, float] | None = None  # cut from the record: [start, end], s from its start
 
     @property
     def sample_time(self) -> float:
@@ -202,6 +203,44 @@ def load_run(path: Path, channels: Mapping[str, ChannelMap], sample_time: float)
     return Run(name=path.stem, path=path, t=grid, signals=signals, clock_start=t0)
 
 
+def cut_window(run: Run, start: float, end: float, name: str) -> Run:
+    """The part of a loaded record from ``start`` to ``end`` (s from the record's start) as a run
+    of its own, re-zeroed at its first sample: the record's grid points from the first at or
+    after ``start`` to the last at or before ``end`` (so a window's samples are the record's)."""
+    dt = run.sample_time
+    last = float(run.t[-1])
+    i0 = int(np.ceil(start / dt - _GRID_TOL))
+    i1 = int(np.floor(end / dt + _GRID_TOL))
+    where = f"window [{_fmt(start)} s, {_fmt(end)} s]"
+    if end > last + _GRID_TOL * dt:
+        raise DataError(f"the {where} ends after the record, whose channels share 0..{_fmt(last)} s "
+                        "(from its start)", _loc(run.path),
+                        "windows are in seconds from the record's start; check them against the file")
+    if i1 - i0 < 1:
+        raise DataError(f"the {where} holds less than 2 samples of {_fmt(dt)} s", _loc(run.path))
+    signals = {}
+    for key, values in run.signals.items():
+        part = values[i0:i1 + 1].copy()
+        part.setflags(write=False)
+        signals[key] = part
+    t = dt * np.arange(i1 - i0 + 1)
+    t.setflags(write=False)
+    return Run(name=name, path=run.path, t=t, signals=signals, clock_start=run.clock_start + float(run.t[i0]),
+               window=(float(start), float(end)))
+
+
+def load_sources(path: Path, channels: Mapping[str, ChannelMap], sample_time: float,
+                 windows: Sequence[tuple[float, float]] = (), name: str | None = None) -> list[Run]:
+    """The runs of one file: the whole record, or one run per window (the file read once),
+    named ``<name>@<start>s``."""
+    whole = load_run(path, channels, sample_time)
+    if name is not None and name != whole.name:
+        whole = replace(whole, name=name)
+    if not windows:
+        return [whole]
+    return [cut_window(whole, a, b, f"{whole.name}@{a:g}s") for a, b in windows]
+
+
 def _own_time_stamps(path: Path, channels: Mapping[str, ChannelMap], common: ChannelMap | None,
                      groups: dict[str, _TimeGroup]) -> tuple[dict[str, np.ndarray], dict[str, _TimeGroup]]:
     """An MDF file: every signal on the time stamps of its own channel group (``"<column> (time)"``).
@@ -327,19 +366,23 @@ def load_runs(maneuver: Maneuver, sample_time: float, max_workers: int = 1,
         )
     workers = min(max(1, int(max_workers)), len(paths))
     names = run_names(paths)
+    windows = getattr(maneuver, "windows", {}) or {}
 
-    def named(run: Run, name: str) -> Run:
-        run = run if run.name == name else replace(run, name=name)
+    def announced(runs: list[Run]) -> list[Run]:
         if on_run is not None:
-            on_run(run)
-        return run
+            for run in runs:
+                on_run(run)
+        return runs
+
+    def sources(p: Path, n: str) -> list[Run]:
+        return load_sources(p, maneuver.channels, sample_time, windows.get(p, ()), n)
 
     if workers == 1:
-        return [named(load_run(p, maneuver.channels, sample_time), n) for p, n in zip(paths, names, strict=True)]
+        return [r for p, n in zip(paths, names, strict=True) for r in announced(sources(p, n))]
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="vdspec-load")
     try:
-        futures = [pool.submit(load_run, p, maneuver.channels, sample_time) for p in paths]
-        return [named(f.result(), n) for f, n in zip(futures, names, strict=True)]
+        futures = [pool.submit(sources, p, n) for p, n in zip(paths, names, strict=True)]
+        return [r for f in futures for r in announced(f.result())]
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 

@@ -772,11 +772,11 @@ def check_runs(ctx: Context, m, channel_names=None, min_runs: int = 2) -> None:
     runs_key = join(mpath, "runs")
     if ctx.is_bad(runs_key):
         return
-    if len(m.runs) < max(2, min_runs):
+    if m.run_count < max(2, min_runs):
         need = ("a confidence interval needs at least 2 repeated runs" if min_runs <= 2 else
                 f"project.min_runs demands at least {min_runs} repeated runs")
-        ctx.error(runs_key, f"{m.runs_pattern!r} matched {len(m.runs)} run"
-                            f"{'' if len(m.runs) == 1 else 's'}; {need}",
+        ctx.error(runs_key, f"{m.runs_pattern!r} matched {m.run_count} run"
+                            f"{'' if m.run_count == 1 else 's'}; {need}",
                   "measure the maneuver again or widen the pattern, e.g. runs: ../data/<folder>/run*.csv"
                   + ("; or lower project.min_runs" if min_runs > 2 else ""))
     check_duplicate_runs(ctx, m)
@@ -841,13 +841,14 @@ def check_run_content(ctx: Context, m, runs: Sequence[Path]) -> None:
             or ctx.is_bad(join(mpath, "analysis.sample_time")) or ctx.is_bad("options.sample_time")):
         return
     try:
-        from vdspec.data.runs import load_run
+        from vdspec.data.runs import load_sources
     except ImportError:
         return
     loaded = []
+    windows = getattr(m, "windows", {}) or {}
     for run in runs:
         try:
-            loaded.append(load_run(run, m.channels, sample_time))
+            loaded.extend(load_sources(run, m.channels, sample_time, windows.get(run, ())))
         except DataError as exc:
             ctx.error(runs_key, f"{_shown(ctx, run)}: {exc.message}", exc.hint,
                       loc=exc.location or Location(str(run)))
@@ -860,7 +861,8 @@ def check_run_content(ctx: Context, m, runs: Sequence[Path]) -> None:
     from vdspec.plugins import plugin_for
 
     plugin = plugin_for(m.type)
-    if plugin is not None and len(loaded) == len(runs) and not ctx.is_bad(join(mpath, "analysis")):
+    expected = sum(len(windows.get(r, ())) or 1 for r in runs)
+    if plugin is not None and len(loaded) == expected and not ctx.is_bad(join(mpath, "analysis")):
         plugin.check_runs(ctx, m, loaded)
 
 

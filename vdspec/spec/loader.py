@@ -20,6 +20,7 @@ docs/spec-schema.md, "Limits of the loader".
 from __future__ import annotations
 
 import copy
+import glob
 import hashlib
 import math
 import os
@@ -486,6 +487,53 @@ def _project(ctx: Context, top: _View) -> Project:
     ), "project")
 
 
+RUN_WINDOW_KEYS = {"file": "file: ../data/session_2026-05-12.csv",
+                   "windows": "windows: [[12.0 s, 22.0 s], [40.5 s, 50.5 s]]"}
+
+
+def _windowed_run(ctx: Context, view: _View) -> tuple[str, str, tuple[tuple[float, float], ...]] | None:
+    """``{file: PATH, windows: [[start, end], ...]}``: runs cut from one long record, the times in
+    s from the record's start; windows must be increasing and must not overlap (an overlap would
+    count the same samples twice as independent repeats). Returns (file, key path, windows)."""
+    view.check_keys(RUN_WINDOW_KEYS, ("file", "windows"))
+    file = view.text("file", example=RUN_WINDOW_KEYS["file"])
+    value = view.get("windows")
+    example = "e.g. " + RUN_WINDOW_KEYS["windows"]
+    if not file or value is None:
+        return None
+    if glob.has_magic(file):
+        ctx.error(view.p("file"), f"windows cut one record: {file!r} is a pattern", "name one file")
+        return None
+    if not isinstance(value, MarkedList) or not value:
+        ctx.error(view.p("windows"), f"expected a list of [start, end] windows, got {_what(value)}", example)
+        return None
+    spans: list[tuple[float, float]] = []
+    for i, item in enumerate(value):
+        key = f"{view.p('windows')}[{i}]"
+        if not isinstance(item, list) or len(item) != 2:
+            ctx.error(key, f"expected [start, end], got {_what(item)}", example)
+            return None
+        locs = [item.item_loc(j) if isinstance(item, MarkedList) else value.item_loc(i) for j in (0, 1)]
+        try:
+            a, b = (quantity(item[j], f"{key}[{j}]", locs[j], TIME).value_si for j in (0, 1))
+        except SpecError as exc:
+            ctx.extend(exc.problems, key)
+            return None
+        if not 0.0 <= a < b:
+            ctx.error(key, f"a window must start at or after the record's start (0 s) and end after it starts, "
+                           f"got [{a:g} s, {b:g} s]", example)
+            return None
+        spans.append((a, b))
+    ordered = sorted(spans)
+    for (a0, b0), (a1, b1) in zip(ordered, ordered[1:], strict=False):  # neighbours
+        if a1 < b0:
+            ctx.error(view.p("windows"), f"the windows [{a0:g} s, {b0:g} s] and [{a1:g} s, {b1:g} s] overlap: "
+                                         "their common samples would count twice as independent repeats",
+                      "cut each run from its own part of the record")
+            return None
+    return file, view.p("file"), tuple(spans)
+
+
 def _min_runs(ctx: Context, view: _View, default: int = 2) -> int:
     """``project.min_runs``: the least number of runs a check's interval may come from, an
     integer >= 2 (a Student-t interval needs two; seed 3.4)."""
@@ -839,6 +887,7 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
 
     # runs
     patterns: list[tuple[str, str]] = []
+    windowed: list[tuple[str, str, tuple[tuple[float, float], ...]]] = []
     runs_value = view.get("runs")
     if "runs" in view:
         if isinstance(runs_value, str):
@@ -847,14 +896,26 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
             for i, item in enumerate(runs_value):
                 if isinstance(item, str):
                     patterns.append((item.strip(), f"{view.p('runs')}[{i}]"))
+                elif isinstance(item, MarkedDict):
+                    entry_ = _windowed_run(ctx, _View(ctx, item, f"{view.p('runs')}[{i}]"))
+                    if entry_ is not None:
+                        windowed.append(entry_)
                 else:
                     ctx.error(f"{view.p('runs')}[{i}]", f"expected a file path or glob, got {_what(item)}",
                               "e.g. - ../data/step_70kph/run01.csv")
         else:
             ctx.error(view.p("runs"), f"expected a glob or a list of files/globs, got {_what(runs_value)}",
                       f"e.g. {MANEUVER_KEYS['runs']}")
-    runs = checks.resolve_runs(ctx, patterns)
-    if any(ctx.is_bad(p) for _, p in patterns):
+    plain = checks.resolve_runs(ctx, patterns)
+    windows: dict[Path, tuple[tuple[float, float], ...]] = {}
+    for file, key, spans in windowed:
+        for path in checks.resolve_runs(ctx, [(file, key)]):  # a missing file is reported here
+            if path in windows or path in plain:
+                ctx.error(key, f"{file!r} is given twice among the runs (once with windows)",
+                          "give each file once: with windows, or as a whole run")
+            windows[path] = spans
+    runs = tuple(sorted(set(plain) | set(windows)))
+    if any(ctx.is_bad(p) for _, p in patterns) or any(ctx.is_bad(p) for _, p, _ in windowed):
         ctx.bad.add(view.p("runs"))
 
     channels = _channels(ctx, view)
@@ -877,8 +938,9 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
         id=mid,
         type=mtype,
         title=view.text("title"),
-        runs_pattern=", ".join(p for p, _ in patterns),
+        runs_pattern=", ".join([p for p, _ in patterns] + [f for f, _, _ in windowed]),
         runs=runs,
+        windows=windows,
         channels=channels,
         analysis=analysis,
         criteria=criteria,

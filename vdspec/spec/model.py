@@ -153,6 +153,14 @@ class Maneuver:
     analysis: Mapping[str, Any]            # catalog defaults merged with the spec's `analysis:`
     criteria: tuple[Criterion, ...]
     loc: Location
+    # runs cut from long records: file -> its windows (s from the record's start); a file with
+    # windows is as many runs as it has windows (docs/data.md, "Runs from windows of a log")
+    windows: Mapping[Path, tuple[tuple[float, float], ...]] = field(default_factory=dict)
+
+    @property
+    def run_count(self) -> int:
+        """The number of runs: one per file, or one per window of a windowed file."""
+        return sum(len(self.windows.get(p, ())) or 1 for p in self.runs)
 
 
 @dataclass(frozen=True)
