@@ -296,7 +296,8 @@ def _random(tmp_path: Path, random_runs: Path, edit=None, **kw) -> tuple[dict, d
     if edit is not None:
         for p in sorted((tmp_path / "p" / "runs").glob("run*.csv")):
             edit(p)
-    assert [str(p) for p in check_spec(spec)] == []
+    # an edit may make the runs physically implausible (an incoherent a_y is no v r): that warning is right
+    assert [str(p) for p in check_spec(spec) if p.code != "implausible"] == []
     doc = validate(load_spec(spec))
     assert validate_results(doc) == []
     m = doc["maneuvers"][0]

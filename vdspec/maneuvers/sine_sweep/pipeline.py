@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -78,6 +78,7 @@ COVERAGE = ("partial-ok", "full")
 #: Warning codes the frequency-response checks add (``check["warnings"]``).
 PARTIAL = "partial-coverage"
 EXCLUDED = "run-excluded"
+_Prepared = TypeVar("_Prepared")  # what `cut_runs` makes of each run
 
 
 @dataclass(frozen=True)
@@ -178,10 +179,12 @@ def _deg(allowance: Allowance) -> Allowance:
     return replace(allowance, value=math.degrees(allowance.value))
 
 
-def cut_runs(maneuver: Maneuver, runs: Sequence[Run], make_cut: Callable[[int], Cut]):
+def cut_runs(maneuver: Maneuver, runs: Sequence[Run],
+             make_cut: Callable[[int], _Prepared]) -> tuple[list[_Prepared | None], dict[int, Reason]]:
     """Every run's cut, None where the run cannot be analysed (its reason in the second
-    result); an `AnalysisError` naming them all when fewer than two runs remain."""
-    cuts: list[Cut | None] = []
+    result); an `AnalysisError` naming them all when fewer than two runs remain. ``make_cut(i)``
+    prepares run i (a `Cut` here; the step steer's `RunPrep`) or raises `AnalysisError`."""
+    cuts: list[_Prepared | None] = []
     left_out: dict[int, Reason] = {}
     for i in range(len(runs)):
         try:

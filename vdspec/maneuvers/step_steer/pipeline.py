@@ -17,6 +17,11 @@ For every run:
    an unsettled one makes the check ERROR, or, with ``analysis.unsettled: warn``, gives it an
    ``unsettled`` warning; the peak time of responses without overshoot is not applicable
    (``NOT_APPLICABLE``) or FAIL (``_peak_time_outcome``; README, "Responses without overshoot").
+
+A run whose step cannot be found (step 1) is left out of every check, named in a ``run-excluded``
+warning and in its ``runs[].left_out`` (issue 12, item 6; the sine sweep's ``cut_runs``); fewer
+than two runs left is the maneuver's error. The settledness test counts independent values, not
+samples (``settle.py``), so that the same run sampled at another rate settles alike (item 9).
 """
 
 from __future__ import annotations
@@ -39,13 +44,16 @@ from vdspec.maneuvers import (
     metric_key,
     metric_unit,
     metric_values,
+    run_failure,
     signal_doc,
     span_mean,
 )
+from vdspec.maneuvers.sine_sweep.pipeline import _left_out_warnings, cut_runs
 from vdspec.maneuvers.step_steer.metrics import METRICS, aperiodic
 from vdspec.maneuvers.step_steer.settle import Settledness, describe, settledness
 from vdspec.maneuvers.step_steer.signals import reference_time, step_levels
 from vdspec.signals.align import align, common_grid
+from vdspec.signals.steady_state import INDEPENDENT_INTERVAL
 from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
 from vdspec.stats import edz, mvw
 
@@ -82,21 +90,27 @@ class RunPrep:
 
 
 def prepare_run(run: Run, analysis: dict) -> RunPrep:
-    """Steps 1 of the pipeline: levels, reference time and steady spans of one run."""
+    """Steps 1 of the pipeline: levels, reference time and steady spans of one run; an
+    `AnalysisError` naming the run when they cannot be found."""
+    try:
+        return _prepare(run, analysis)
+    except AnalysisError as exc:
+        raise run_failure(run, exc) from None
+
+
+def _prepare(run: Run, analysis: dict) -> RunPrep:
+    """`prepare_run` without the run's name in the error (`cut_runs` adds it where it lists the
+    runs left out)."""
     ss = analysis["steady_state"]
     t, u = run.t, run.signals[STEERING]
-    try:
-        levels = step_levels(t, u, window=ss["window"], increment=ss["increment"], confidence=ss["confidence"])
-        t_ref = reference_time(t, u, levels)
-    except AnalysisError as exc:
-        raise AnalysisError(f"run {run.name} ({run.path}): {exc.message}", hint=exc.hint) from None
+    levels = step_levels(t, u, window=ss["window"], increment=ss["increment"], confidence=ss["confidence"])
+    t_ref = reference_time(t, u, levels)
     steady_after, end = float(analysis["steady_after"]), float(analysis["window"][1])
     end = min(end, float(t[-1]) - t_ref)
     if end - steady_after < ss["window"]:
         raise AnalysisError(
-            f"run {run.name} ({run.path}): the output's final value is averaged from {steady_after:g} s "
-            f"after the reference time (analysis.steady_after) to {end:.2f} s, shorter than one "
-            f"steady-state window ({ss['window']:g} s)",
+            f"the output's final value is averaged from {steady_after:g} s after the reference time "
+            f"(analysis.steady_after) to {end:.2f} s, shorter than one steady-state window ({ss['window']:g} s)",
             hint="record longer after the step, extend analysis.window, or lower analysis.steady_after")
     return RunPrep(run, t_ref, levels.initial, levels.final,
                    Spans((levels.initial_start - t_ref, levels.initial_end - t_ref), (steady_after, end)))
@@ -118,9 +132,12 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     confidence = spec.project.confidence
     dt = float(analysis["sample_time"])
     runs = load_analysed_runs(maneuver, dt, prefetch=simulator.submit_run)
-    preps = [prepare_run(r, analysis) for r in runs]
+    # a run whose step cannot be found is left out of every check (named in a run-excluded
+    # warning and in runs[].left_out); fewer than two runs left: the maneuver's error
+    slots, left_out = cut_runs(maneuver, runs, lambda i: _prepare(runs[i], analysis))
+    preps = [p for p in slots if p is not None]
     _check_directions(maneuver, preps)
-    sims = simulator.simulate_runs(runs)
+    sims = simulator.simulate_runs([p.run for p in preps])
     signals = sorted({s for c in maneuver.criteria for s in c.signals})
     outputs = [filtered_outputs(p.run.signals, signals, dt, analysis.get("lowpass")) for p in preps]
     sims = [filtered_outputs(sim, signals, dt, analysis.get("lowpass")) for sim in sims]
@@ -192,17 +209,25 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     for c in maneuver.criteria:
         for s in c.signals:
             for comparison in c.compare:
-                checks.append(_check(c, s, comparison, values, grid, rows, averages, confidence,
-                                     _Unsettled.find(c, s, comparison, settle, preps), analysis))
+                check = _check(c, s, comparison, values, grid, rows, averages, confidence,
+                               _Unsettled.find(c, s, comparison, settle, preps), analysis)
+                if check["verdict"] != crit.ERROR and left_out:
+                    check["warnings"] = list(check.get("warnings") or []) + _left_out_warnings(
+                        left_out, len(preps), len(runs), lambda i: runs[i].name)
+                checks.append(check)
 
+    docs, kept = [], iter(enumerate(preps))
+    for i, r in enumerate(runs):
+        if i in left_out:  # left out of everything: no levels, no metrics, the reason per signal
+            docs.append({"name": r.name, "path": r.path, "reference_time": None,
+                         "levels": {"initial": None, "final": None}, "metrics": metric_values(signals),
+                         "left_out": {s: left_out[i].message for s in signals}})
+            continue
+        k, p = next(kept)
+        docs.append({"name": p.run.name, "path": p.run.path, "reference_time": p.reference_time,
+                     "levels": {"initial": p.initial_level, "final": p.final_level}, "metrics": per_run[k]})
     return {
-        "runs": [{
-            "name": p.run.name,
-            "path": p.run.path,
-            "reference_time": p.reference_time,
-            "levels": {"initial": p.initial_level, "final": p.final_level},
-            "metrics": per_run[i],
-        } for i, p in enumerate(preps)],
+        "runs": docs,
         "average": average,
         "signals": {s: signal_doc(s) for s in [STEERING, *signals]},
         "series": series,
@@ -336,8 +361,9 @@ def _peak_time_outcome(comparison: str, signal: str, values: dict) -> crit.Compa
         if not peaks:
             return None
         mean = float(np.mean(peaks))
+        # no interval behind this FAIL (n None: project.min_runs counts the runs behind an interval)
         return crit.Comparison(
-            {**none, "n": 0}, None, None, {"value": mean, "n": len(peaks)}, None, crit.FAIL,
+            {**none, "n": None}, None, None, {"value": mean, "n": len(peaks)}, None, crit.FAIL,
             f"the measured {signal} does not overshoot in any of the {n} runs (no peak time), the simulated "
             f"one does in {len(peaks)} of them (peak time {mean:.3f} s on average): the model is less "
             "damped than the vehicle")
@@ -366,7 +392,7 @@ def _settledness(maneuver: Maneuver, analysis: dict, grid, preps: list[RunPrep],
     signals: (source, signal) -> {"runs": [Settledness | None per run], "average": ...}."""
     ss = analysis["steady_state"]
     options = (float(ss["window"]), float(ss["increment"]), float(ss["confidence"]),
-               float(analysis["settle_tolerance"]))
+               float(analysis["settle_tolerance"]), ss.get("independent", INDEPENDENT_INTERVAL))
 
     def test(y: np.ndarray, spans: Spans) -> Settledness | None:
         step = span_mean(grid, y, spans.final) - span_mean(grid, y, spans.initial)

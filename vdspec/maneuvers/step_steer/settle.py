@@ -20,6 +20,13 @@ of the true final value for any first-order lag or damping ratio >= 0.7, and wit
 damping ratios down to 0.05 (a grid over the time constant / natural frequency; the drift of a
 1 s interval bounds the remaining approach). The slow system of issue 12 (gain 34 % low) moves
 by about 20 % of its step within the first test interval.
+
+Independent values (issue 12, item 9): the t-test counts ``N = round(T_half / 0.01 s)`` values
+per half (`vdspec.signals.steady_state.effective_count`, as the steering's steady-state
+detection does), not the half's samples: at the seed's 100 Hz it is the seed's test literally;
+with the literal count a window sampled at 1 kHz had bounds sqrt(10) times narrower than the same
+window at 100 Hz, so a noisy output drifting by more than the tolerance but less than the 100 Hz
+bound was settled at 100 Hz and unsettled at 1 kHz.
 """
 
 from __future__ import annotations
@@ -28,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vdspec.signals.steady_state import accepted_starts, sample_counts
+from vdspec.signals.steady_state import INDEPENDENT_INTERVAL, accepted_starts, effective_count, sample_counts
 
 
 @dataclass(frozen=True)
@@ -47,11 +54,14 @@ class Settledness:
 
 
 def settledness(t, y, span: tuple[float, float], step: float, window: float, increment: float,
-                confidence: float, tolerance: float) -> Settledness | None:
+                confidence: float, tolerance: float,
+                independent: float | None = INDEPENDENT_INTERVAL) -> Settledness | None:
     """Test ``y`` (on the uniform grid ``t``) for being steady over ``span`` (see the module
     docstring). ``step`` = ``yss - y0`` of the signal; ``window``, ``increment``, ``confidence``:
     the seed's test interval (``analysis.steady_state``); ``tolerance``: the largest drift
-    between the halves of a test interval, as a share of ``|step|``, that is not counted.
+    between the halves of a test interval, as a share of ``|step|``, that is not counted;
+    ``independent``: the time between independent values of the t-test (s; `effective_count`,
+    the seed's 0.01 s grid; None: every sample, the seed's literal count; module doc).
 
     None when there is nothing to normalise by (``step`` zero or not finite: the output does not
     respond, its metrics are undefined anyway). Raises AnalysisError (from the steady-state
@@ -63,8 +73,8 @@ def settledness(t, y, span: tuple[float, float], step: float, window: float, inc
     eps = 1e-9 * max(1.0, abs(span[0]), abs(span[1]))
     sel = (t >= span[0] - eps) & (t <= span[1] + eps) & np.isfinite(y)
     ts, ys = t[sel], y[sel]
-    _, n1, inc = sample_counts(ts, window, increment, confidence)
-    starts, ok = accepted_starts(ys, n1, inc, confidence)
+    dt, n1, inc = sample_counts(ts, window, increment, confidence)
+    starts, ok = accepted_starts(ys, n1, inc, confidence, effective_count(dt, n1, independent))
     c1 = np.concatenate(([0.0], np.cumsum(ys - ys.mean())))
     first = (c1[starts + n1] - c1[starts]) / n1
     second = (c1[starts + 2 * n1] - c1[starts + n1]) / n1
