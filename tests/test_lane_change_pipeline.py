@@ -246,7 +246,9 @@ def test_time_shift_of_the_runs_changes_nothing(tmp_path, runs):
     base, _ = _maneuver(tmp_path / "a", runs)
     moved, _ = _maneuver(tmp_path / "b", (shifted, None))
     for r0, r1 in zip(base["runs"], moved["runs"], strict=True):
-        assert r1["points"]["split"] == pytest.approx(r0["points"]["split"] + 7.5, abs=1e-9)
+        # every run is re-zeroed at its start (vdspec/data/runs.py): the points do not move either
+        assert r1["points"]["split"] == pytest.approx(r0["points"]["split"], abs=1e-9)
+        assert r1["points"]["references"] == pytest.approx(r0["points"]["references"], abs=1e-9)
         for src in ("experiment", "simulation"):
             for key, v in r0["metrics"][src]["yaw_rate"].items():
                 assert r1["metrics"][src]["yaw_rate"][key] == pytest.approx(v, rel=1e-9, abs=1e-9), key
@@ -323,24 +325,89 @@ def test_entry_levels_are_taken_off(tmp_path, runs):
 
 
 # -- bad runs: one message naming the run ------------------------------------------------
+# (issue 12, item 6) a run whose points cannot be found is left out while at least two runs
+# remain: `vdspec check` warns, the pipeline names it on every check and judges the others
 
 
-def _bad_project(tmp_path, runs, edit) -> tuple[list, dict]:
-    """run03 edited: `vdspec check` names it (before anything is simulated), and the pipeline
-    run on the same files (past the check) turns it into ERROR checks with the same text."""
+CUT_HEADER = dict(delimiter=",", header="t,swa,r,ay,vx", comments="", fmt="%.8g")
+#: what a check compares: must equal the check of the maneuver without the runs left out
+NUMBERS = ("verdict", "message", "experiment", "bounds", "simulation", "error", "allowance", "comparison")
+
+
+def _bad_files(tmp_path, runs, edits: dict) -> Path:
+    """The six runs, ``edits[i](data) -> data`` applied to run i (0-based), in a project."""
+    folder, _ = runs
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    for i, p in enumerate(sorted(folder.glob("run*.csv"))):
+        if i in edits:
+            np.savetxt(bad / p.name, edits[i](np.loadtxt(p, delimiter=",", skiprows=1)), **CUT_HEADER)
+        else:
+            (bad / p.name).write_bytes(p.read_bytes())
+    return slc.make_project(tmp_path / "p", runs_from=bad)
+
+
+def _checks_without(tmp_path, runs, *left: int) -> dict:
+    """The checks of the maneuver on the runs without the ``left`` ones (0-based)."""
+    folder, _ = runs
+    few = tmp_path / "without"
+    few.mkdir()
+    for i, p in enumerate(sorted(folder.glob("run*.csv"))):
+        if i not in left:
+            (few / p.name).write_bytes(p.read_bytes())
+    return _maneuver(tmp_path / "w", (few, None))[1]
+
+
+def _same_numbers_and_named(checks: dict, without: dict, excluded: list[str]) -> None:
+    """Every check is the one without the runs left out, with one run-excluded warning per run
+    (the ``excluded`` texts, in run order) after its own warnings."""
+    assert list(checks) == list(without)
+    for node, c in checks.items():
+        for key in NUMBERS:
+            assert c.get(key) == without[node].get(key), (node, key, c.get(key), without[node].get(key))
+        assert c["warnings"] == [*without[node]["warnings"],
+                                 *({"code": "run-excluded", "message": e} for e in excluded)], node
+
+
+def _left_out_run(tmp_path, runs, edit) -> tuple[object, str]:
+    """run03 edited: `vdspec check` warns, naming it and its file (before anything is simulated),
+    the document is not refused, and the pipeline leaves run03 out of every check with the same
+    reason: every check is that of the five other runs. The warning and the reason."""
+    spec_path = _bad_files(tmp_path, runs, {2: edit})
+    run03 = tmp_path / "p" / "runs" / "run03.csv"
+    (p,) = check_spec(spec_path)
+    assert p.severity == "warning" and p.location.file == str(run03) and p.hint
+    m = validate(load_spec(spec_path))["maneuvers"][0]
+    assert m["error"] is None
+    r = m["runs"][2]
+    assert (r["name"], r["path"], r["points"]) == ("run03", "runs/run03.csv", None)  # relative to the document
+    reason = r["left_out"]["yaw_rate"]
+    assert r["left_out"] == {"lateral_acceleration": reason, "yaw_rate": reason}
+    assert r["metrics"] == {src: {"lateral_acceleration": {}, "yaw_rate": {}} for src in ("experiment", "simulation")}
+    assert [x["name"] for x in m["runs"]] == [f"run0{i}" for i in range(1, 7)]
+    assert all(x["left_out"] == {} and x["points"] is not None for i, x in enumerate(m["runs"]) if i != 2)
+    assert [b["n"] for b in m["mvw"]["yaw_rate"]] == [5, 5, 5, 5]
+    # the check's warning and the pipeline's give the same reason
+    assert p.message == (f"maneuvers[0].runs: run run03 ({run03}): {reason}; the analysis leaves this run out "
+                         "of every check and judges the other 5 of 6 runs")
+    checks = {c["node"]: c for c in m["checks"]}
+    _same_numbers_and_named(checks, _checks_without(tmp_path, runs, 2),
+                            [f"run run03 left out: {reason}; the interval is from the other 5 of 6 runs"])
+    assert {c["verdict"] for c in checks.values()} == {"PASS"}
+    assert all(c["experiment"]["n"] == 5 for n, c in checks.items() if "::average_of_metrics[" in n)
+    return p, reason
+
+
+def _refused_run(tmp_path, runs, edit) -> tuple[list, dict]:
+    """run03 edited so that the maneuver cannot be analysed: `vdspec check` errs (before anything
+    is simulated), and the pipeline run on the same files (past the check) turns it into ERROR
+    checks with the same text."""
     import dataclasses
 
     from vdspec.results import analyse_maneuver
 
     folder, _ = runs
-    bad = tmp_path / "bad"
-    bad.mkdir()
-    for p in sorted(folder.glob("run*.csv")):
-        (bad / p.name).write_bytes(p.read_bytes())
-    data = np.loadtxt(bad / "run03.csv", delimiter=",", skiprows=1)
-    np.savetxt(bad / "run03.csv", edit(data), delimiter=",", header="t,swa,r,ay,vx", comments="",
-               fmt="%.8g")
-    spec_path = slc.make_project(tmp_path / "p", runs_from=bad)
+    spec_path = _bad_files(tmp_path, runs, {2: edit})
     problems = [p for p in check_spec(spec_path) if p.severity == "error"]
     assert len(problems) == 1, [str(p) for p in problems]
     good = load_spec(slc.make_project(tmp_path / "good", runs_from=folder))
@@ -357,9 +424,9 @@ def test_run_without_entry_steady_state(tmp_path, runs):
         d = d[d[:, 0] >= 2.75].copy()  # the record starts inside the first wave
         d[:, 0] = np.round(d[:, 0] - d[0, 0], 10)
         return d
-    (p,), m = _bad_project(tmp_path, runs, start_in_the_wave)
-    assert p.location.file.endswith("run03.csv")
-    assert "run run03" in p.message and "no entry steady state" in p.message
+    p, reason = _left_out_run(tmp_path, runs, start_in_the_wave)
+    assert reason.startswith("no entry steady state: ")
+    assert "the run does not start with straight driving before the first lane change" in reason
 
 
 def test_run_with_one_lane_change_only(tmp_path, runs):
@@ -369,35 +436,50 @@ def test_run_with_one_lane_change_only(tmp_path, runs):
         late = t > 5.0
         d[late, 1:4] = d[late, 1:4] * 0.0 + np.array([0.0, 0.0, 0.0]) + d[late, 1:4] * 0.002
         return d
-    (p,), m = _bad_project(tmp_path, runs, no_second_wave)
-    assert "run run03" in p.message and "fewer than four extrema" in p.message
+    p, reason = _left_out_run(tmp_path, runs, no_second_wave)
+    assert reason.startswith("fewer than four extrema in the steering-wheel angle: no second lane change after B")
 
 
 def test_run_cut_before_the_exit(tmp_path, runs):
     _, truth = runs
     e4 = truth[2]["extrema_t"][3]
-    (p,), m = _bad_project(tmp_path, runs, lambda d: d[d[:, 0] <= e4 + 0.1])
-    assert "run run03" in p.message and "ends before the exit" in p.message
+    p, reason = _left_out_run(tmp_path, runs, lambda d: d[d[:, 0] <= e4 + 0.1])
+    assert reason.startswith("the run ends before the exit: after the last extremum E4 at ")
+    assert p.hint == "record until the vehicle drives straight in the exit lane"
 
 
 def test_vdspec_check_finds_the_bad_runs_before_any_simulation(tmp_path, runs):
+    """A run cut before the exit is left out (a warning), a run changing lanes the other way
+    still blocks the maneuver (an error); both are named before anything is simulated."""
+    import dataclasses
+
+    from vdspec.results import analyse_maneuver
+
     folder, truth = runs
-    bad = tmp_path / "bad"
-    bad.mkdir()
-    for i, p in enumerate(sorted(folder.glob("run*.csv"))):
-        d = np.loadtxt(p, delimiter=",", skiprows=1)
-        if i == 2:
-            d = d[d[:, 0] <= truth[i]["extrema_t"][3] + 0.1]  # run03 cut before the exit
-        if i == 4:
-            d[:, 1:4] *= -1.0  # run05 changes lanes the other way
-        np.savetxt(bad / p.name, d, delimiter=",", header="t,swa,r,ay,vx", comments="", fmt="%.8g")
-    spec = slc.make_project(tmp_path / "p", runs_from=bad)
-    problems = [p for p in check_spec(spec) if p.severity == "error"]
-    assert len(problems) == 2, [str(p) for p in problems]
-    cut = next(p for p in problems if "run03" in p.message)
-    assert cut.location.file.endswith("run03.csv") and "ends before the exit" in cut.message
-    flip = next(p for p in problems if "run05" in p.message)
-    assert "run run05" in flip.message and "starts the lane change with a positive" in flip.message
+
+    def flip(d):
+        d[:, 1:4] *= -1.0  # run05 changes lanes the other way
+        return d
+
+    spec = _bad_files(tmp_path, runs, {2: lambda d: d[d[:, 0] <= truth[2]["extrema_t"][3] + 0.1], 4: flip})
+    problems = check_spec(spec)
+    assert [p.severity for p in problems] == ["error", "warning"], [str(p) for p in problems]
+    flip_p, cut = problems
+    run03 = tmp_path / "p" / "runs" / "run03.csv"
+    assert cut.location.file == str(run03)
+    assert cut.message.startswith(f"maneuvers[0].runs: run run03 ({run03}): the run ends before the exit: ")
+    # (the count that ends the warning, "judges the other 5 of 6 runs", is not asserted here: with
+    # run05 blocking the maneuver no run is judged)
+    assert "; the analysis leaves this run out of every check and judges the other " in cut.message
+    assert "run run05" in flip_p.message and "starts the lane change with a positive" in flip_p.message
+    assert "lane changes of different directions cannot be averaged" in flip_p.message
+    assert "run03" not in flip_p.message
+    # past the check the direction still ERRORs the whole maneuver, with the check's text
+    good = load_spec(slc.make_project(tmp_path / "good", runs_from=folder))
+    maneuver = dataclasses.replace(good.maneuvers[0], runs=tuple(sorted((tmp_path / "p" / "runs").glob("*.csv"))))
+    m = analyse_maneuver(good, maneuver)
+    assert flip_p.message.split(": ", 1)[1] in m["error"]
+    assert {c["verdict"] for c in m["checks"]} == {"ERROR"} and all(c["message"] == m["error"] for c in m["checks"])
 
 
 def test_mirrored_run_cannot_be_averaged(tmp_path, runs):
@@ -405,7 +487,7 @@ def test_mirrored_run_cannot_be_averaged(tmp_path, runs):
         d = d.copy()
         d[:, 1:4] *= -1.0
         return d
-    (p,), m = _bad_project(tmp_path, runs, mirror)
+    (p,), m = _refused_run(tmp_path, runs, mirror)
     assert "run run03" in p.message and "cannot be averaged" in p.message
 
 
@@ -419,9 +501,19 @@ def test_a_sign_convention_mismatch_is_an_error_not_a_fail(tmp_path, runs):
         d = np.loadtxt(p, delimiter=",", skiprows=1)
         d[:, 2] *= -1.0
         np.savetxt(flipped / p.name, d, delimiter=",", header="t,swa,r,ay,vx", comments="", fmt="%.8g")
-    m, checks = _maneuver(tmp_path, (flipped, None))
+    spec = slc.make_project(tmp_path / "p", runs_from=flipped)
+    # `vdspec check` warns about every run (vdspec/data/plausibility.py), and the warning goes onto every check
+    sign = ("the steering-wheel angle and the yaw rate have opposite signs where the car turns (ISO 8855: both "
+            "positive to the left)")
+    problems = check_spec(spec)
+    assert [(p.severity, p.code, p.message) for p in problems] == \
+        [("warning", "implausible", f"maneuvers[0].runs: run run0{i}: {sign}") for i in range(1, 7)]
+    m = validate(load_spec(spec))["maneuvers"][0]
+    checks = {c["node"]: c for c in m["checks"]}
     assert m["error"] is None
     for node, c in checks.items():
+        assert [w["message"] for w in c["warnings"] if w["code"] == "implausible"] == \
+            [f"run run0{i}: {sign}; flip the sign of one of them in the mapping (scale: -1)" for i in range(1, 7)]
         if "::yaw_rate::" in node:
             assert c["verdict"] == "ERROR", node
             assert c["message"].startswith("the measured and the simulated yaw_rate have opposite signs")
@@ -430,28 +522,56 @@ def test_a_sign_convention_mismatch_is_an_error_not_a_fail(tmp_path, runs):
 
 
 def test_every_bad_run_is_named_at_once(tmp_path, runs):
-    folder, truth = runs
-    bad = tmp_path / "bad2"
-    bad.mkdir()
-    for i, p in enumerate(sorted(folder.glob("run*.csv"))):
-        d = np.loadtxt(p, delimiter=",", skiprows=1)
-        if i in (1, 4):  # run02 and run05 stop before the second lane change ends
-            d = d[d[:, 0] <= truth[i]["extrema_t"][3] + 0.1]
-        np.savetxt(bad / p.name, d, delimiter=",", header="t,swa,r,ay,vx", comments="", fmt="%.8g")
+    """run02 and run05 stop before the second lane change ends: both named at once, by `vdspec
+    check` (warnings) and on every check of the pipeline, which judges the four other runs; with
+    five of six runs bad fewer than two remain: the check errs on each and the pipeline names them
+    all in one error."""
     import dataclasses
 
     from vdspec.results import analyse_maneuver
 
-    slc.make_project(tmp_path / "p", runs_from=bad)
-    problems = [p for p in check_spec(tmp_path / "p" / "spec.yaml") if p.severity == "error"]
+    folder, truth = runs
+
+    def cut(i):
+        return lambda d: d[d[:, 0] <= truth[i]["extrema_t"][3] + 0.1]
+
+    spec = _bad_files(tmp_path, runs, {i: cut(i) for i in (1, 4)})
+    problems = check_spec(spec)
+    assert {p.severity for p in problems} == {"warning"}
     assert sorted(p.location.file.rsplit("/", 1)[1] for p in problems) == ["run02.csv", "run05.csv"]
-    # the pipeline, past the check, names both in one error
+    assert all(p.message.endswith("; the analysis leaves this run out of every check and judges the other 4 of 6 runs")
+               for p in problems)
+    # the pipeline, past the check, names both on every check and judges the other four
+    m = validate(load_spec(spec))["maneuvers"][0]
+    assert m["error"] is None
+    reasons = {r["name"]: r["left_out"].get("yaw_rate") for r in m["runs"]}
+    assert [n for n, r in reasons.items() if r is not None] == ["run02", "run05"]
+    assert all(reasons[n].startswith("the run ends before the exit: ") for n in ("run02", "run05"))
+    for p in problems:
+        name = p.location.file.rsplit("/", 1)[1][:-4]
+        assert p.message == (f"maneuvers[0].runs: run {name} ({p.location.file}): {reasons[name]}; the analysis "
+                             "leaves this run out of every check and judges the other 4 of 6 runs")
+    _same_numbers_and_named({c["node"]: c for c in m["checks"]}, _checks_without(tmp_path, runs, 1, 4),
+                            [f"run {n} left out: {reasons[n]}; the interval is from the other 4 of 6 runs"
+                             for n in ("run02", "run05")])
+
+    # five of six: fewer than two runs remain
+    few = tmp_path / "five"
+    few.mkdir()
+    spec = _bad_files(few, runs, {i: cut(i) for i in (0, 1, 2, 4, 5)})
+    problems = check_spec(spec)
+    assert {p.severity for p in problems} == {"error"}
+    assert sorted(p.location.file.rsplit("/", 1)[1] for p in problems) == [f"run0{i}.csv" for i in (1, 2, 3, 5, 6)]
+    assert all("ends before the exit" in p.message and "leaves this run out" not in p.message for p in problems)
     good = load_spec(slc.make_project(tmp_path / "good", runs_from=folder))
-    maneuver = dataclasses.replace(good.maneuvers[0], runs=tuple(sorted((tmp_path / "p" / "runs").glob("*.csv"))))
+    maneuver = dataclasses.replace(good.maneuvers[0], runs=tuple(sorted((few / "p" / "runs").glob("*.csv"))))
     m = analyse_maneuver(good, maneuver)
-    assert m["error"].startswith("error: maneuver DLC: 2 of 6 runs cannot be analysed:")
-    assert "run run02" in m["error"] and "run run05" in m["error"]
-    assert m["error"].count("ends before the exit") == 2
+    assert m["error"].startswith("error: maneuver DLC: 5 of 6 runs cannot be analysed and an interval needs at "
+                                 "least 2: run run01 (")
+    for p in problems:  # every run with its file and the check's text
+        assert p.message.split(": ", 1)[1] in m["error"]
+    assert "run run04" not in m["error"] and m["error"].count("ends before the exit") == 5
+    assert {c["verdict"] for c in m["checks"]} == {"ERROR"} and all(c["message"] == m["error"] for c in m["checks"])
 
 
 # -- settings ---------------------------------------------------------------------------

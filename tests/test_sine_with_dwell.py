@@ -235,36 +235,63 @@ def problems(spec):
     return [p for p in check_spec(spec) if p.severity == "error"]
 
 
+LEFT_OUT = "; the analysis leaves this run out of every check and judges the other 9 of 10 runs"
+
+
 def test_a_run_without_the_dwell_is_named_with_its_file(tmp_path):
+    """The other nine runs remain: `vdspec check` warns (issue 12, item 6) and does not refuse the document."""
+    from vdspec.spec import check_spec, load_spec
+
     spec = syn.write_project(tmp_path / "p")
     rng = np.random.default_rng(3)
-    syn.write_csv(tmp_path / "p" / "data" / "swd_a2_run09.csv", syn.run_columns(rng, 2 * syn.steady_A(), dwell=0.0))
-    (p,) = problems(spec)
-    assert "no dwell at the second steering peak" in p.message and "swd_a2_run09" in p.message
-    assert "swd_a2_run09.csv" in str(p.location) and p.hint
+    bad = tmp_path / "p" / "data" / "swd_a2_run09.csv"
+    syn.write_csv(bad, syn.run_columns(rng, 2 * syn.steady_A(), dwell=0.0))
+    (p,) = check_spec(spec)
+    assert p.severity == "warning" and str(p.location) == str(bad) and p.hint
+    assert p.message.startswith(f"maneuvers[0].runs: run swd_a2_run09 ({bad}): no dwell at the second steering "
+                                "peak: ")
+    assert "a sine with dwell holds it 0.5 s (S7.9.1)" in p.message and p.message.endswith(LEFT_OUT)
+    assert bad in load_spec(spec).maneuvers[0].runs  # not refused
 
 
 def test_a_run_too_short_after_cos_and_the_run_is_named(tmp_path):
-    import dataclasses
-
-    from vdspec.execution import Simulator
-    from vdspec.results import analyse_maneuver
-    from vdspec.spec import load_spec
+    """The run is named by `vdspec check` (a warning) and left out by the analysis: every check is
+    that of the nine other runs and names it."""
+    from vdspec.results import validate
+    from vdspec.spec import check_spec, load_spec
 
     spec_path = syn.write_project(tmp_path / "p")
-    spec = load_spec(spec_path)  # before the short run is added: vdspec check would stop it
     rng = np.random.default_rng(5)
     short = tmp_path / "p" / "data" / "swd_a2_run08.csv"
     syn.write_csv(short, syn.run_columns(rng, 2 * syn.steady_A(), duration=4.6))
-    (p,) = problems(spec_path)
+    (p,) = check_spec(spec_path)
+    assert p.severity == "warning" and str(p.location) == str(short)
     assert "swd_a2_run08" in p.message and "after the completion of steer" in p.message
     assert "COS + 1.75 s (S5.2.2)" in p.message and "record at least" in p.hint
-    man = dataclasses.replace(spec.maneuvers[0], runs=tuple(sorted(short.parent.glob("*.csv"))))
-    with Simulator(spec, _serial()) as sim:
-        m = analyse_maneuver(spec, man, sim)
-    assert m["error"] and "run swd_a2_run08" in m["error"] and "swd_a2_run08.csv" in m["error"]
-    assert {c["verdict"] for c in m["checks"]} == {"ERROR"} and all(c["amplitudes"] == [] for c in m["checks"])
-    assert m["amplitudes"] == [] and m["validity"] is None
+    assert p.message.endswith(LEFT_OUT)
+    m = validate(load_spec(spec_path), _serial())["maneuvers"][0]
+    assert m["error"] is None
+    left = next(r for r in m["runs"] if r["name"] == "swd_a2_run08")
+    reason = left["left_out"]["yaw_rate"]
+    assert left["left_out"] == {"yaw_rate": reason, "lateral_acceleration": reason}
+    assert (left["events"], left["amplitude"], left["scalar"]) == (None, None, None)
+    assert p.message == f"maneuvers[0].runs: run swd_a2_run08 ({short}): {reason}{LEFT_OUT}"
+    assert all(r["left_out"] == {} and r["events"] is not None for r in m["runs"] if r is not left)
+    # the same as the project without the run, which is named on every check
+    without = validate(load_spec(syn.write_project(tmp_path / "q")), _serial())["maneuvers"][0]
+    assert [(a["label"], sorted(a["runs"])) for a in m["amplitudes"]] == \
+        [(a["label"], sorted(a["runs"])) for a in without["amplitudes"]]
+    assert [len(a["runs"]) for a in m["amplitudes"]] == [3, 3, 3]
+    assert m["validity"] == without["validity"]
+    assert [c["node"] for c in m["checks"]] == [c["node"] for c in without["checks"]]
+    for c, w in zip(m["checks"], without["checks"], strict=True):
+        assert {k: v for k, v in c.items() if k != "warnings"} == {k: v for k, v in w.items() if k != "warnings"}
+        (excluded,) = [x for x in c["warnings"] if x["code"] == "run-excluded"]
+        assert [x for x in c["warnings"] if x is not excluded] == w["warnings"]
+        # (its tail, "the interval is from the other 9 of 10 runs", is not asserted: each
+        # amplitude's interval is from that amplitude's runs)
+        assert excluded["message"].startswith(f"run swd_a2_run08 left out: {reason}; ")
+    assert {c["verdict"] for c in m["checks"]} == {"PASS"}
 
 
 def test_a_displacement_criterion_needs_the_lateral_acceleration_and_its_own_signal(tmp_path):

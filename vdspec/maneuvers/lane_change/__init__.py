@@ -19,6 +19,14 @@ PART_TITLES = {"half1": "first half", "half2": "second half", "extremum1": "firs
                "extremum4": "fourth extremum"}
 
 
+def left_out_text(message: str, remain: int, total: int) -> str:
+    """`vdspec check`'s warning for a run the analysis will leave out (issue 12, item 6): the run's
+    problem (``message`` names the run and its file) and how many runs remain. The ISO 4138 and
+    sine-with-dwell plug-ins use it too."""
+    return (f"{message}; the analysis leaves this run out of every check and judges the other "
+            f"{remain} of {total} runs")
+
+
 def _lane_change_inputs(rng, run):
     """A driver's double lane change: straight, one period of steering left-right (60 deg,
     0.5 Hz), a short steady middle, one period back (70 deg, 0.55 Hz), straight; 60 km/h."""
@@ -110,9 +118,15 @@ class LaneChange(ManeuverPlugin):
         if "steering_wheel_angle" not in maneuver.channels:
             return
         runs_key = join(ctx.path_of(maneuver), "runs")
-        for run, exc in run_problems(maneuver, loaded):
-            ctx.error(runs_key, exc.message, exc.hint,
-                      loc=Location(str(run.path)) if run is not None else None)
+        problems = run_problems(maneuver, loaded)
+        remain = len(loaded) - sum(run is not None for run, _ in problems)
+        for run, exc in problems:
+            if run is not None and remain >= 2:  # the analysis leaves it out (issue 12, item 6)
+                ctx.warning(runs_key, left_out_text(exc.message, remain, len(loaded)), exc.hint,
+                            loc=Location(str(run.path)))
+            else:
+                ctx.error(runs_key, exc.message, exc.hint,
+                          loc=Location(str(run.path)) if run is not None else None)
 
     def report(self, view, m):
         if m.get("error"):

@@ -18,12 +18,20 @@ For every run (fig. 4.26):
 5. checks (average of metrics / metrics of the average, per half or extremum), the EDZ of every
    half with the MVW box of every extremum (judged only when a criterion asks), and the
    conditional validity range: the largest magnitude among the extrema whose value checks pass.
+
+Errors stay where they belong (issue 12, item 6; README.md, "Errors"): a run whose points cannot
+be found is left out of every check (named in a ``run-excluded`` warning of each and in
+``runs[].left_out``), a run whose measured metrics of one signal fail only out of that signal's
+per-run metrics; a failing simulated signal ERRORs that signal's checks only. The maneuver is an
+error only when fewer than two runs remain (naming every run's reason) or the runs change lanes
+in different directions.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -59,6 +67,7 @@ from vdspec.maneuvers.lane_change.signals import (
     lane_change_points,
     reference_points,
 )
+from vdspec.maneuvers.sine_sweep.pipeline import Cut, Reason, _left_out_warnings, cut_runs
 from vdspec.signals.align import align, common_grid
 from vdspec.signals.steady_state import INDEPENDENT_INTERVAL
 from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
@@ -88,17 +97,23 @@ class RunPrep:
 
 
 def prepare_run(run: Run, analysis: dict) -> RunPrep:
-    """Points, split and reference points of one run (seed figs. 4.23-4.25)."""
-    ss = analysis["steady_state"]
-    t, u = run.t, run.signals[STEERING]
+    """Points, split and reference points of one run (seed figs. 4.23-4.25); an `AnalysisError`
+    naming the run and its file."""
     try:
-        points = lane_change_points(t, u, window=ss["window"], increment=ss["increment"],
-                                    confidence=ss["confidence"],
-                                    wave_fraction=float(analysis["wave_fraction"]),
-                                    independent=ss.get("independent", INDEPENDENT_INTERVAL))
-        refs = reference_points(t, u, points, analysis["alignment"])
+        return _prepare(run, analysis)
     except AnalysisError as exc:
         raise run_failure(run, exc) from None
+
+
+def _prepare(run: Run, analysis: dict) -> RunPrep:
+    """`prepare_run` with the error's own message (the caller names the run)."""
+    ss = analysis["steady_state"]
+    t, u = run.t, run.signals[STEERING]
+    points = lane_change_points(t, u, window=ss["window"], increment=ss["increment"],
+                                confidence=ss["confidence"],
+                                wave_fraction=float(analysis["wave_fraction"]),
+                                independent=ss.get("independent", INDEPENDENT_INTERVAL))
+    refs = reference_points(t, u, points, analysis["alignment"])
     return RunPrep(run, points, (float(refs[0]), float(refs[1])))
 
 
@@ -127,18 +142,22 @@ def _prepared(maneuver: Maneuver,
     return preps, problems
 
 
-def _prepare_all(maneuver: Maneuver, runs: list[Run]) -> list[RunPrep]:
-    """`_prepared`, raising one error that names every bad run."""
-    preps, problems = _prepared(maneuver, runs)
-    if len(problems) == 1:
-        raise problems[0][1]
-    if problems:
-        errors = [exc for _, exc in problems]
-        hints = list(dict.fromkeys(e.hint for e in errors if e.hint))
-        raise AnalysisError(f"maneuver {maneuver.id}: {len(errors)} of {len(runs)} runs cannot be "
-                            "analysed:\n" + "\n".join(f"  {e.message}" for e in errors),
-                            hint="; ".join(hints) or None)
-    return preps
+def kept_runs(maneuver: Maneuver, runs: Sequence[Run]) -> tuple[list[RunPrep], list[int], dict[int, Reason]]:
+    """`prepare_run` of every run: the runs whose points are found (with their indices into
+    ``runs``) and, per index, why each other run is left out (the sine sweep's `cut_runs`: an
+    `AnalysisError` naming every run when fewer than two remain); then one direction for all
+    the runs kept."""
+    analysis = dict(maneuver.analysis)
+
+    def make(i: int) -> RunPrep:
+        return _prepare(runs[i], analysis)
+
+    found, left_out = cut_runs(maneuver, runs, cast("Callable[[int], Cut]", make))
+    prepared = cast("list[RunPrep | None]", found)
+    idx = [i for i, p in enumerate(prepared) if p is not None]
+    preps = [p for p in prepared if p is not None]
+    _check_directions(maneuver, preps)
+    return preps, idx, left_out
 
 
 def frames(preps: list[RunPrep], path: str) -> list[tuple[float, float]]:
@@ -158,15 +177,21 @@ def span_std(t, y, span: tuple[float, float]) -> float | None:
 def _run_metrics(p: RunPrep, u: np.ndarray, y: np.ndarray, max_lag: float) -> dict[str, float]:
     """The metrics of one output of one run. The extrema's noise floors are the signals'
     standard deviations over the entry steady state (the steering's is the one its points were
-    found with): time averages, the same at every sample rate (issue 12, item 9)."""
-    t = p.run.t
-    y0 = span_mean(t, y, p.entry)
+    found with): time averages, the same at every sample rate (issue 12, item 9). An
+    `AnalysisError` names the run."""
     try:
-        return lane_change_metrics(t, u, y, p.points.split, p.refs, u0=p.level, y0=y0,
-                                   max_lag=max_lag, u_noise=p.points.entry.noise,
-                                   y_noise=span_std(t, y, p.entry))
+        return _metrics_of(p, u, y, max_lag)
     except AnalysisError as exc:
         raise run_failure(p.run, exc) from None
+
+
+def _metrics_of(p: RunPrep, u: np.ndarray, y: np.ndarray, max_lag: float) -> dict[str, float]:
+    """`_run_metrics` with the error's own message."""
+    t = p.run.t
+    y0 = span_mean(t, y, p.entry)
+    return lane_change_metrics(t, u, y, p.points.split, p.refs, u0=p.level, y0=y0,
+                               max_lag=max_lag, u_noise=p.points.entry.noise,
+                               y_noise=span_std(t, y, p.entry))
 
 
 @dataclass(frozen=True)
@@ -275,7 +300,7 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     # on the averaged-input path the runs are not simulated one by one
     runs = load_analysed_runs(maneuver, dt, [STEERING, *signals],
                               prefetch=simulator.submit_run if path != "averaged-input" else None)
-    preps = _prepare_all(maneuver, runs)
+    preps, idx, left_out = kept_runs(maneuver, runs)
     frame = frames(preps, path)
     lowpass = analysis.get("lowpass")
     outputs = [filtered_outputs(p.run.signals, signals, dt, lowpass) for p in preps]
@@ -287,13 +312,27 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     else:
         sims = [filtered_outputs(sim, signals, dt, lowpass) for sim in simulator.simulate_runs([p.run for p in preps])]
 
-    # per-run metrics, measurement and simulation alike
+    # per-run metrics, measurement and simulation alike; a run whose measured metrics of a signal
+    # fail is left out of that signal's per-run metrics (`gone`), a failing simulation ERRORs the
+    # signal's checks (`failed`: the model's failure is never dropped)
     per_run: list[MetricValues] = []
-    for p, out, sim in zip(preps, outputs, sims, strict=True):
+    gone: dict[str, dict[int, Reason]] = {s: dict(left_out) for s in signals}
+    failed: dict[str, Reason] = {}
+    for i, p, out, sim in zip(idx, preps, outputs, sims, strict=True):
         u = p.run.signals[STEERING]
-        per_run.append({"experiment": {s: _run_metrics(p, u, out[s], max_lag) for s in signals},
-                        "simulation": {s: (_run_metrics(p, u, np.asarray(sim[s], float), max_lag)
-                                           if sim is not None else {}) for s in signals}})
+        values: MetricValues = {src: {} for src in SOURCES}
+        for s in signals:
+            values["experiment"][s] = values["simulation"][s] = {}
+            try:
+                values["experiment"][s] = _metrics_of(p, u, out[s], max_lag)
+            except AnalysisError as exc:
+                gone[s][i] = Reason.of(exc, f"the measured {s}: ")
+            if sim is not None:
+                try:
+                    values["simulation"][s] = _metrics_of(p, u, np.asarray(sim[s], float), max_lag)
+                except AnalysisError as exc:
+                    failed.setdefault(s, Reason.of(exc, f"the simulated {s} of run {p.run.name} ({p.run.path}): "))
+        per_run.append(values)
 
     # aligned and averaged signals per half
     rows = []
@@ -316,6 +355,7 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     u0 = float(np.mean([p.level for p in preps]))
     u_key = ("experiment", STEERING)
     average: MetricValues = {src: {} for src in SOURCES}
+    average_failed: dict[str, Reason] = {}  # the metrics of a signal's averages cannot be computed
     for s in signals:
         for src in SOURCES:
             if path == "averaged-input" and src == "simulation":
@@ -325,7 +365,12 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
             else:
                 y0 = float(np.mean([span_mean(p.run.t, r[(src, s)], p.entry)
                                     for p, r in zip(preps, rows, strict=True)]))
-            average[src][s] = average_metrics(h1, h2, u_key, (src, s), u0, y0, max_lag)
+            try:
+                average[src][s] = average_metrics(h1, h2, u_key, (src, s), u0, y0, max_lag)
+            except AnalysisError as exc:
+                average[src][s] = {}
+                side = "measured" if src == "experiment" else "simulated"
+                average_failed.setdefault(s, Reason.of(exc, f"the averaged {side} {s}: "))
 
     halves = (h1, h2)
     series = [_half_series(h, signals, confidence) for h in halves]
@@ -333,22 +378,44 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
             for s in signals}
 
     opposite = _opposite_signs(h1, signals)
+    n_runs = len(runs)
+
+    def name(i: int) -> str:
+        return runs[i].name
+
     checks = []
     for c in maneuver.criteria:
         for s, comparison, part in c.checks():
-            check = _check(c, s, comparison, part, per_run, average, halves, confidence)
+            # the runs of this check: every kept run, for average of metrics those with the signal's metrics
+            used = [k for k, i in enumerate(idx) if comparison != "average_of_metrics" or i not in gone[s]]
+            check = _check(c, s, comparison, part, [per_run[k] for k in used], average, halves, confidence)
+            problem = failed.get(s) or (average_failed.get(s) if comparison == "metrics_of_average" else None)
             if s in opposite:  # the numbers stay for inspection; there is no verdict
                 check.update(verdict=crit.ERROR, message=opposite[s])
+            elif problem is not None:
+                check.update(verdict=crit.ERROR, message=problem.text())
+            warnings: list[dict] = []
+            if check["verdict"] != crit.ERROR:
+                out_of = gone[s] if comparison == "average_of_metrics" else left_out
+                warnings = _left_out_warnings(out_of, len(used), n_runs, name, f" of the {s} metrics",
+                                              set(left_out))
+            check["warnings"] = [*check.get("warnings", []), *warnings]
             checks.append(check)
 
-    doc = {
-        "runs": [{
-            "name": p.run.name,
-            "path": p.run.path,
-            "points": _points_doc(p),
-            "metrics": {src: {s: {k: json_num(v) for k, v in per_run[i][src][s].items()}
+    kept = dict(zip(idx, range(len(idx)), strict=True))
+    docs = []
+    for i, r in enumerate(runs):
+        k = kept.get(i)
+        docs.append({
+            "name": r.name,
+            "path": r.path,
+            "points": _points_doc(preps[k]) if k is not None else None,
+            "left_out": {s: gone[s][i].message for s in signals if i in gone[s]},
+            "metrics": {src: {s: ({m: json_num(v) for m, v in per_run[k][src][s].items()} if k is not None else {})
                               for s in signals} for src in SOURCES},
-        } for i, p in enumerate(preps)],
+        })
+    doc = {
+        "runs": docs,
         "average": {src: {s: {k: json_num(v) for k, v in average[src][s].items()} for s in signals}
                     for src in SOURCES},
         "signals": {s: signal_doc(s) for s in [STEERING, *signals]},
@@ -419,8 +486,8 @@ def _mvw(preps, per_run, frame, halves, average, signal: str, confidence: float,
         # on the plot's axis: from the half's mean reference point in the frame (with one
         # interval the runs' second reference points scatter around it)
         shift = [p.refs[h] - f[h] - halves[h].reference for p, f in zip(preps, frame, strict=True)]
-        found = np.array([(m["experiment"][signal][f"extremum_time_{k}"] + d,
-                           m["experiment"][signal][f"extremum_value_{k}"])
+        found = np.array([(m["experiment"][signal].get(f"extremum_time_{k}", np.nan) + d,
+                           m["experiment"][signal].get(f"extremum_value_{k}", np.nan))
                           for m, d in zip(per_run, shift, strict=True)], float)
         ok = np.isfinite(found).all(axis=1)
         if ok.sum() < 2:
@@ -433,8 +500,8 @@ def _mvw(preps, per_run, frame, halves, average, signal: str, confidence: float,
             "t": {"mean": box.t.mean, "lower": box.t.lower, "upper": box.t.upper},
             "value": {"mean": box.value.mean, "lower": box.value.lower, "upper": box.value.upper},
             "n": int(ok.sum()),
-            "simulation": {"t": json_num(sim[f"extremum_time_{k}"]),
-                           "value": json_num(sim[f"extremum_value_{k}"])},
+            "simulation": {"t": json_num(sim.get(f"extremum_time_{k}", np.nan)),
+                           "value": json_num(sim.get(f"extremum_value_{k}", np.nan))},
         }
         accepted = _accepted(box, allowances)
         if accepted is not None:
@@ -491,7 +558,7 @@ def _check(c: Criterion, signal: str, comparison: str, part: str | None, per_run
         return {**head, **part_doc}
     key = lane_change_key(c.metric, part)
     values = {"runs": {src: [m[src][signal].get(key, float("nan")) for m in per_run] for src in SOURCES},
-              "average": {src: average[src][signal][key] for src in SOURCES}}
+              "average": {src: average[src][signal].get(key, float("nan")) for src in SOURCES}}
     result = crit.compare(comparison, values, allowance, c.metric, confidence,
                           message_display(c.metric, signal, LANE_CHANGE_METRICS))
     return {**head, **result.as_dict()}

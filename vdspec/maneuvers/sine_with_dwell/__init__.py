@@ -175,14 +175,21 @@ class SineWithDwell(ManeuverPlugin):
         """S7.11 on every run before anything is simulated: the zeroing range, BOS, the dwell, COS
         and the record's length after COS."""
         from vdspec.errors import Location
+        from vdspec.maneuvers.lane_change import left_out_text
         from vdspec.maneuvers.sine_with_dwell.pipeline import run_problems
         from vdspec.spec.checks import join
 
         if "steering_wheel_angle" not in maneuver.channels or not maneuver.analysis.get("A", 0) > 0:
             return
         runs_key = join(ctx.path_of(maneuver), "runs")
-        for run, exc in run_problems(maneuver, loaded):
-            ctx.error(runs_key, exc.message, exc.hint, loc=Location(str(run.path)))
+        problems = run_problems(maneuver, loaded)
+        remain = len(loaded) - len(problems)
+        for run, exc in problems:
+            if remain >= 2:  # the analysis leaves the run out (issue 12, item 6)
+                ctx.warning(runs_key, left_out_text(exc.message, remain, len(loaded)), exc.hint,
+                            loc=Location(str(run.path)))
+            else:
+                ctx.error(runs_key, exc.message, exc.hint, loc=Location(str(run.path)))
 
     def report(self, view, m):
         if m.get("error"):

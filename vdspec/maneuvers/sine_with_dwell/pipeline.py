@@ -14,12 +14,20 @@
    ``options.from_scalar`` A with the seed's interval + allowance (``vdspec.criteria.compare``);
    the check fails when one amplitude fails. The per-amplitude comparisons are the check's
    ``amplitudes``; ``validity`` is the highest amplitude up to which every check passes.
+
+Errors stay where they belong (issue 12, item 6): a run S7.11 cannot process (no static zeroing
+range, no BOS, no dwell, COS or a record too short after it) is left out of every check, named in
+a ``run-excluded`` warning of each and in ``runs[].left_out``; an amplitude whose averaged
+steering has no events ERRORs only its metrics of the average. The maneuver is an error only
+when fewer than two runs remain.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 
@@ -36,6 +44,7 @@ from vdspec.maneuvers import (
     run_failure,
     signal_doc,
 )
+from vdspec.maneuvers.sine_sweep.pipeline import Cut, _left_out_warnings, cut_runs
 from vdspec.maneuvers.sine_with_dwell.metrics import METRICS, RATIOS, SIGNAL_OF
 from vdspec.maneuvers.sine_with_dwell.signals import (
     Events,
@@ -91,19 +100,24 @@ def _where(run) -> str:
 
 def prepare(run, p: Processing, a, outputs) -> Prepared:
     """S7.11 on one measured run; ``AnalysisError`` naming the run and its file."""
-    t = run.t
-    dt = float(t[1] - t[0])
     try:
-        swa_f = phaseless(run.signals[STEERING], dt, p.steering_cutoff, p.order)
-        z = zeroing_range(t, swa_f, steering_rate(swa_f, dt, p.rate_window), p)
+        return _prepare(run, p, a, outputs)
     except AnalysisError as exc:
         raise run_failure(run, exc) from None
+
+
+def _prepare(run, p: Processing, a, outputs) -> Prepared:
+    """`prepare` with the error's own message (the caller names the run)."""
+    t = run.t
+    dt = float(t[1] - t[0])
+    swa_f = phaseless(run.signals[STEERING], dt, p.steering_cutoff, p.order)
+    z = zeroing_range(t, swa_f, steering_rate(swa_f, dt, p.rate_window), p)
     if z.steering_span > p.bos_threshold:
         why = (f"; the {p.zero_hold * 1000:g} ms check of S7.11.5.1 rejected {z.rejected} earlier "
                f"exceedance{'s' if z.rejected > 1 else ''} of {math.degrees(p.zero_rate):g} deg/s, the first at "
                f"{z.first_exceedance:.2f} s" if z.rejected else "")
         raise AnalysisError(
-            f"{_where(run)}: the steering-wheel angle moves by {math.degrees(z.steering_span):.1f} deg inside "
+            f"the steering-wheel angle moves by {math.degrees(z.steering_span):.1f} deg inside "
             f"the zeroing range [{z.start:.2f} s, {z.end:.2f} s]: it is not static pre-test data (S7.11.1, "
             f"S7.11.5){why}",
             hint=("at small amplitudes the opening steering rate stays above 75 deg/s for less than 200 ms; "
@@ -111,10 +125,7 @@ def prepare(run, p: Processing, a, outputs) -> Prepared:
                   "regulation's literal procedure), or leave this amplitude out") if z.rejected else
             "the record must start with at least 1 s of straight driving with the steering wheel held")
     swa = zero(swa_f, t, z)
-    try:
-        ev = find_events(t, swa, z.end, p)
-    except AnalysisError as exc:
-        raise run_failure(run, exc) from None
+    ev = find_events(t, swa, z.end, p)
     need = []
     if "yaw_rate" in outputs:
         t1, t175 = a["times"]["ratio_1s"], a["times"]["ratio_175s"]
@@ -126,7 +137,7 @@ def prepare(run, p: Processing, a, outputs) -> Prepared:
     when, what = max(need) if need else (ev.cos, "")
     if when > t[-1]:
         raise AnalysisError(
-            f"{_where(run)}: the record ends at {t[-1]:.2f} s, {t[-1] - ev.cos:.2f} s after the completion of "
+            f"the record ends at {t[-1]:.2f} s, {t[-1] - ev.cos:.2f} s after the completion of "
             f"steer (COS at {ev.cos:.3f} s); {what} needs it to last until {when:.2f} s",
             hint=f"record at least {when - ev.cos:g} s after the end of the steer")
     exp = {s: zero(phaseless(run.signals[s], dt, p.response_cutoff, p.order), t, z) for s in outputs}
@@ -342,8 +353,15 @@ def analyse(spec, maneuver, simulator) -> dict:
     runs = load_analysed_runs(maneuver, a["sample_time"], signals=sorted(wanted | {STEERING}),
                               prefetch=simulator.submit_run)
     outputs = [s for s in OUTPUTS if s in wanted or all(s in r.signals for r in runs)]
-    preps = [prepare(r, p, a, outputs) for r in runs]
-    sims = simulator.simulate_runs(runs)
+
+    def make(i: int) -> Prepared:
+        return _prepare(runs[i], p, a, outputs)
+
+    # a run S7.11 cannot process is left out of every check (an error when fewer than 2 remain)
+    found, left_out = cut_runs(maneuver, runs, cast("Callable[[int], Cut]", make))
+    idx = [i for i, x in enumerate(found) if x is not None]
+    preps = [x for x in cast("list[Prepared | None]", found) if x is not None]
+    sims = simulator.simulate_runs([runs[i] for i in idx])
     # an output no criterion needs is analysed only when the model gives it too
     outputs = [s for s in outputs if s in wanted or all(s in sim for sim in sims)]
     for prep, sim in zip(preps, sims, strict=True):
@@ -413,10 +431,25 @@ def analyse(spec, maneuver, simulator) -> dict:
             per_group = [{"runs": values_of[gi][c.metric]["runs"], "average": values_of[gi][c.metric]["average"]}
                          for gi in range(len(groups))]
             checks.append(judge(c, s, comparison, groups, per_group, registry, confidence, head))
+    for check in checks:  # every check judges every run kept: a run left out is named on each (on an
+        # ERROR too when it judged an amplitude: an amplitude left with one run is why it is not evaluated)
+        if check["amplitudes"]:
+            check["warnings"] = [*check.get("warnings", []),
+                                 *_left_out_warnings(left_out, len(preps), len(runs), lambda i: runs[i].name,
+                                                     "", set(left_out))]
 
     limits = a["limits"]
     runs_doc = []
-    for i, prep in enumerate(preps):
+    kept = dict(zip(idx, range(len(idx)), strict=True))
+    for j, run in enumerate(runs):
+        if j not in kept:  # left out: named, with its reason, and no numbers
+            runs_doc.append({"name": run.name, "path": run.path, "reference_time": None, "levels": {},
+                             "amplitude": None, "scalar": None, "events": None, "zeroing": None,
+                             "speed_at_bos": None, "metrics": metric_values(outputs), "regulation": {},
+                             "left_out": {s: left_out[j].message for s in outputs}})
+            continue
+        i = kept[j]
+        prep = preps[i]
         g = groups[prep.group]
         speed = prep.run.signals.get("speed")
         regulation = {src: {LIMITS[m][2]: _regulation(m, per_run[i][src][SIGNAL_OF[m]][m], g.level, limits)
@@ -431,7 +464,7 @@ def analyse(spec, maneuver, simulator) -> dict:
             "speed_at_bos": (json_num(np.interp(prep.events.bos, prep.run.t, speed)) if speed is not None else None),
             "metrics": {src: {s: {m: json_num(v) for m, v in ms.items()} for s, ms in per_run[i][src].items()}
                         for src in SOURCES},
-            "regulation": regulation})
+            "regulation": regulation, "left_out": {}})
     _clean(amplitudes)
     for c in checks:
         _clean(c.get("amplitudes", []))

@@ -224,6 +224,7 @@ class SteadyStateCircular(ManeuverPlugin):
     def check_runs(self, ctx, maneuver, loaded):
         """Every run's quasi-steady points, found before anything is simulated."""
         from vdspec.errors import AnalysisError, Location
+        from vdspec.maneuvers.lane_change import left_out_text
         from vdspec.maneuvers.steady_state_circular.pipeline import check_directions, prepare_run
         from vdspec.spec.checks import join
 
@@ -235,17 +236,24 @@ class SteadyStateCircular(ManeuverPlugin):
             ctx.warning(runs_key, f"maneuver {maneuver.id} has 2 runs; ISO 19364 asks for at least three "
                                   "physical runs per test, and with two the Student-t interval is 12.7 "
                                   "standard deviations wide", "add runs (three or more)")
-        preps = []
+        preps, problems = [], []
         for run in loaded:
             try:
                 preps.append(prepare_run(run, dict(maneuver.analysis)))
             except AnalysisError as exc:
-                ctx.error(runs_key, exc.message, exc.hint, loc=Location(str(run.path)))
+                problems.append((run, exc))
+        for run, problem in problems:  # the analysis leaves a bad run out while two remain (issue 12, item 6)
+            if len(preps) >= 2:
+                ctx.warning(runs_key, left_out_text(problem.message, len(preps), len(loaded)), problem.hint,
+                            loc=Location(str(run.path)))
+            else:
+                ctx.error(runs_key, problem.message, problem.hint, loc=Location(str(run.path)))
         try:
             check_directions(maneuver, preps)
         except AnalysisError as exc:
             ctx.error(runs_key, exc.message, exc.hint)
-        if preps and len(preps) == len(loaded):
+            return
+        if len(preps) >= 2:
             self._check_options(ctx, maneuver, preps)
 
     def _check_options(self, ctx, maneuver, preps):

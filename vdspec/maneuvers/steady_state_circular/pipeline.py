@@ -18,13 +18,18 @@ For every run:
    values, metrics of average: the common curves); cross-plot criteria (ISO 19364): every
    measured point of every run against the band around the simulated common curve, with the
    conditional validity range, the a_y up to which every measured point is inside.
+
+Errors stay where they belong (issue 12, item 6): a run whose zeros or points cannot be found is
+left out of every check (named in a ``run-excluded`` warning of each and in ``runs[].left_out``),
+unless fewer than two runs remain; a criterion's options that do not fit ERROR its own checks.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -32,6 +37,7 @@ from vdspec import criteria as crit
 from vdspec.data import Run
 from vdspec.errors import AnalysisError
 from vdspec.maneuvers import SOURCES, check_head, json_num, load_analysed_runs, metric_values, run_failure, signal_doc
+from vdspec.maneuvers.sine_sweep.pipeline import Cut, Reason, _left_out_warnings, cut_runs
 from vdspec.maneuvers.steady_state_circular import characteristics as ch
 from vdspec.maneuvers.steady_state_circular.characteristics import AY, BETA, SPEED, STEER, YAW
 
@@ -201,22 +207,25 @@ def _no_steady_hint(a: dict, info: dict) -> str:
 
 
 def prepare_all(maneuver, runs: list[Run]) -> list[RunPrep]:
-    """``prepare_run`` of every run; one error naming every bad run; all runs one direction."""
+    """``prepare_run`` of every run: the runs kept (`kept_runs`)."""
+    return kept_runs(maneuver, runs)[0]
+
+
+def kept_runs(maneuver, runs: Sequence[Run]) -> tuple[list[RunPrep], list[int], dict[int, Reason]]:
+    """``prepare_run`` of every run: the runs whose zeros and points are found, their indices into
+    ``runs`` and, per index, why each other run is left out; an error naming every run when fewer
+    than two remain (the sine sweep's `cut_runs`); all runs kept must turn one way."""
     a = dict(maneuver.analysis)
-    preps, errors = [], []
-    for r in runs:
-        try:
-            preps.append(prepare_run(r, a))
-        except AnalysisError as exc:
-            errors.append(exc)
-    if len(errors) == 1:
-        raise errors[0]
-    if errors:
-        hints = list(dict.fromkeys(e.hint for e in errors if e.hint))
-        raise AnalysisError(f"maneuver {maneuver.id}: {len(errors)} of {len(runs)} runs cannot be analysed:\n"
-                            + "\n".join(f"  {e.message}" for e in errors), hint="; ".join(hints) or None)
+
+    def make(i: int) -> RunPrep:
+        return _prepare(runs[i], a)
+
+    found, left_out = cut_runs(maneuver, runs, cast("Callable[[int], Cut]", make))
+    prepared = cast("list[RunPrep | None]", found)
+    idx = [i for i, p in enumerate(prepared) if p is not None]
+    preps = [p for p in prepared if p is not None]
     check_directions(maneuver, preps)
-    return preps
+    return preps, idx, left_out
 
 
 def check_directions(maneuver, preps: list[RunPrep]) -> None:
@@ -323,7 +332,7 @@ def analyse(spec, maneuver, simulator, registry) -> dict:
     signals = sorted({s for c in maneuver.criteria for s in c.signals})
     need = [STEER, AY, SPEED, *[s for s in signals if s not in (STEER, AY, SPEED)]]
     runs = load_analysed_runs(maneuver, dt, need)
-    preps = prepare_all(maneuver, runs)
+    preps, idx, left_out = kept_runs(maneuver, runs)
     # the zeroed, mirrored steering and speed drive the model (a sensor zero is no steering input)
     driven = [replace(p.run, signals={s: v * p.direction if s in ZEROED else v
                                       for s, v in p.run.signals.items()}) for p in preps]
@@ -380,21 +389,43 @@ def analyse(spec, maneuver, simulator, registry) -> dict:
                     check.update(display_unit=unit, display_scale=k)
                 checks.append(check)
 
+    # a run left out is named on every check (each uses every run kept)
+    for check in checks:
+        if check["verdict"] != crit.ERROR:
+            check["warnings"] = [*check.get("warnings", []),
+                                 *_left_out_warnings(left_out, len(preps), len(runs), lambda i: runs[i].name, "",
+                                                     set(left_out))]
+
     rng = _first_option(maneuver, "range", (0.5, 3.0))
     speed = _first_option(maneuver, "speed", 60 / 3.6)
-    cvs = {src: {"runs": [_cv_doc(characteristic_values(q[src], veh, rng, speed)) for q in pts],
+    kept = dict(zip(idx, range(len(idx)), strict=True))
+    # one column per run in the characteristic values (a run left out: no points)
+    cvs = {src: {"runs": [_cv_doc(characteristic_values(pts[kept[i]][src], veh, rng, speed)) if i in kept
+                          else {"points": 0} for i in range(len(runs))],
                  "common": _cv_doc(characteristic_values(common[src], veh, rng, speed))} for src in SOURCES}
-    return {
-        "runs": [{
+    docs = []
+    for i, r in enumerate(runs):
+        at = kept.get(i)
+        if at is None:  # left out: named, with its reason, and no numbers
+            docs.append({"name": r.name, "path": r.path, "reference_time": None, "levels": {},
+                         "metrics": metric_values(signals), "direction": None, "offsets": {},
+                         "quasi_steady": None, "points": None,
+                         "left_out": {s: left_out[i].message for s in signals}})
+            continue
+        p = preps[at]
+        docs.append({
             "name": p.raw.name, "path": p.raw.path, "reference_time": None, "levels": {},
-            "metrics": per_run[i],
+            "metrics": per_run[at],
             "direction": "positive" if p.direction > 0 else "negative (mirrored)",
             "offsets": {s: json_num(v) for s, v in p.offsets.items()},
             "quasi_steady": {"intervals": p.info["intervals"], "accepted": p.info["accepted"],
                              "time": json_num(p.info["quasi_steady_time"])},
-            "points": {"spans": [[json_num(x) for x in sp] for sp in pts[i]["experiment"].spans],
-                       **{src: _points_doc(pts[i][src], veh) for src in SOURCES}},
-        } for i, p in enumerate(preps)],
+            "points": {"spans": [[json_num(x) for x in sp] for sp in pts[at]["experiment"].spans],
+                       **{src: _points_doc(pts[at][src], veh) for src in SOURCES}},
+            "left_out": {},
+        })
+    return {
+        "runs": docs,
         "average": average,
         "signals": {s: signal_doc(s) for s in dict.fromkeys([STEER, AY, SPEED, *signals])},
         "series": {}, "mvw": {},
