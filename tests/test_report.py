@@ -354,7 +354,7 @@ def test_edz_plot_has_band_lines_window_box_and_excursions(page):
     assert 'class="span"' in yaw  # the exclusion window
     assert 'class="box"' in yaw  # the MVW
     assert "<polygon points=" in yaw  # the simulation peak diamond
-    assert 'class="points"' in yaw  # samples outside the band
+    assert 'class="rug"' in yaw  # samples outside the band: a strip along the bottom, not dots on the line
     swa = next(s for s in svgs(page) if 'id="plot-STEP-70-steering_wheel_angle"' in s)
     assert "simulation mean" not in swa
 

@@ -339,6 +339,7 @@ class _View:
         self.table_no = 0
         self.figure_no = 0
         self.checks: dict[str, tuple[JSONObject, JSONObject]] = {}  # node -> (maneuver, check)
+        self.placed: set[str] = set()  # checks whose anchor (id) an element of a maneuver section carries
         self.conf = _d(doc.get("project")).get("confidence")
         self._index()
 
@@ -561,7 +562,7 @@ class _View:
                     {"id": str(x), "href": "#" + self.a("re", x) if self.a.get("re", x) else None}
                     for x in _l(r.get("derived_from"))
                 ],
-                "criteria": [str(c) for c in _l(r.get("criteria"))],
+                "criteria": [self.crit_link(c) for c in _l(r.get("criteria"))],
                 "checks": [dict(self.check_link(n), verdict=_check_verdict(self.checks[n][1]))
                            for n in nodes],
                 "counts": {"PASS": vs.count("PASS"), "FAIL": vs.count("FAIL"), "ERROR": vs.count("ERROR")},
@@ -678,7 +679,7 @@ class _View:
         plugin = plugin_for(_s(m.get("type")))
         own = dict(plugin.report(self, m) or {}) if plugin is not None else {}
         hide = set(own.get("hide", ()))
-        return {
+        out = {
             "id": mid,
             "anchor": self.a("man", mid),
             "error": m.get("error"),
@@ -703,6 +704,142 @@ class _View:
             "error_checks": self._error_checks(m, checks) if m.get("error") else [],
             "n_checks": len(checks),
         }
+        out["index"] = self._check_index(m, checks)  # last: knows which checks have an anchor of their own
+        out["counts"] = {v: sum(c.get("verdict") == v for c in checks) for v in VERDICTS}
+        return out
+
+    # -- navigation: summary, check index, filter ---------------------------------------------
+    def check_tokens(self, c: Mapping) -> list[str]:
+        """The filter tokens of a check: its verdict, "warn" with warnings, "partial" when judged on
+        part of its declared range (a partial-coverage warning)."""
+        codes = [_s(_d(w).get("code")) for w in _l(c.get("warnings"))]
+        tok = [status_class(c.get("verdict"))[2:]]
+        if "partial-coverage" in codes:
+            tok.append("partial")
+        if codes:
+            tok.append("warn")
+        return tok
+
+    def req_tokens(self, r: Mapping) -> list[str]:
+        """The filter tokens of a requirement: its status, "partial" when some of its tests pass and
+        others do not, "warn" when it or one of its tests carries warnings."""
+        nodes = self.req_checks.get(_s(r.get("id")), [])
+        vs = {self.checks[n][1].get("verdict") for n in nodes}
+        tok = [status_class(self.req_status(r))[2:]]
+        if "PASS" in vs and vs - {"PASS", "N/A"}:
+            tok.append("partial")
+        if _l(r.get("warnings")) or any(_l(self.checks[n][1].get("warnings")) for n in nodes):
+            tok.append("warn")
+        return tok
+
+    def _check_index(self, m: Mapping, checks: Sequence[JSONObject]) -> list[dict]:
+        """One row per check of a maneuver: verdict, link to its numbers, what, numbers; the row is
+        the check's anchor when nothing else in the section carries it."""
+        rows = []
+        for c in checks:
+            node = _s(c.get("node"))
+            if node not in self.checks or self.checks[node][1] is not c:
+                continue  # a duplicate node (listed under traceability problems)
+            own = node not in self.placed
+            rows.append({
+                "node": node, "link": self.check_link(node), "id": self.a("check", node) if own else None,
+                "what": _what(c, m.get("type")), "numbers": self._check_numbers(m, c),
+                "verdict": _check_verdict(c), "v": " ".join(self.check_tokens(c)),
+                "q": " ".join([node, _what(c, m.get("type")), *[str(v) for v in _l(c.get("verifies"))]]).lower(),
+                "verifies": [self.req_link(v) for v in _l(c.get("verifies"))],
+            })
+        return rows
+
+    def summary(self) -> list[dict]:
+        """The requirements at a glance: status, the one-line reason and links to the tests."""
+        out = []
+        for r in self.reqs:
+            rid = _s(r.get("id"))
+            nodes = self.req_checks.get(rid, [])
+            status = self.req_status(r)
+            cs = [self.checks[n][1] for n in nodes]
+            bad = [n for n in nodes if self.checks[n][1].get("verdict") in ("FAIL", "ERROR")]
+            warned = sum(bool(_l(c.get("warnings"))) for c in cs)
+            if status == "WAIVED":
+                reason = f"waived: {_s(r.get('waived'))}" if r.get("waived") else "waived"
+            elif not nodes:
+                reason = "no test verifies it"
+            elif bad:
+                m, c = self.checks[bad[0]]
+                counts = ", ".join(f"{sum(x.get('verdict') == v for x in cs)} {v}" for v in ("FAIL", "ERROR")
+                                   if any(x.get("verdict") == v for x in cs))
+                reason = (f"{counts} of {len(cs)} tests; first: {_what(c, m.get('type'))} "
+                          f"({_s(m.get('id'))}): {self._check_numbers(m, c)}")
+            else:
+                reason = f"all {len(cs)} tests not invalid" if len(cs) > 1 else "its test is not invalid"
+            if warned:
+                reason += f" · {warned} with warnings"
+            mans: list[str] = []
+            for n in nodes:
+                mid = _s(self.checks[n][0].get("id"))
+                if mid not in mans:
+                    mans.append(mid)
+            out.append({
+                "id": rid, "title": r.get("title"), "href": "#" + self.a("req", rid),
+                "status": _verdict(status, r.get("warnings")), "reason": reason,
+                "v": " ".join(self.req_tokens(r)),
+                "q": " ".join([rid, _s(r.get("title")), *nodes]).lower(),
+                "failing": [dict(self.check_link(n), verdict=_check_verdict(self.checks[n][1]),
+                                 what=_what(self.checks[n][1], self.checks[n][0].get("type"))) for n in bad],
+                "maneuvers": [{"id": mid, "href": "#" + self.a("man", mid)} for mid in mans],
+                "n": len(nodes),
+            })
+        return out
+
+    def filters(self) -> list[dict]:
+        """The verdict filter's buttons with the number of requirements and checks of each."""
+        req_tok = [self.req_tokens(r) for r in self.reqs]
+        chk_tok = [self.check_tokens(c) for _, c in self.checks.values()]
+        words = [("pass", "PASS"), ("fail", "FAIL"), ("error", "ERROR"), ("na", "N/A"),
+                 ("not-covered", "NOT COVERED"), ("partial", "partial"), ("waived", "waived"),
+                 ("warn", "with warnings")]
+        always = {"pass", "fail", "error", "partial", "waived", "warn"}
+        out = []
+        for token, word in words:
+            nr = sum(token in t for t in req_tok)
+            nc = sum(token in t for t in chk_tok)
+            if token in always or nr or nc:
+                out.append({"token": token, "word": word, "reqs": nr, "checks": nc,
+                            "cls": f"v-{token}" if token not in ("partial", "warn") else ""})
+        return out
+
+    def criteria(self) -> list[dict]:
+        """Every criterion the results use: its anchor, the requirements citing it, its checks."""
+        names: list[str] = []
+        for r in self.reqs:
+            names += [str(x) for x in _l(r.get("criteria")) if str(x) not in names]
+        for _, c in self.checks.values():
+            if _s(c.get("criterion")) not in names:
+                names.append(_s(c.get("criterion")))
+        out = []
+        for name in names:
+            nodes = [n for n, (_, c) in self.checks.items() if _s(c.get("criterion")) == name]
+            vs = [self.checks[n][1].get("verdict") for n in nodes]
+            mans: list[str] = []
+            for n in nodes:
+                mid = _s(self.checks[n][0].get("id"))
+                if mid not in mans:
+                    mans.append(mid)
+            out.append({
+                "id": name, "anchor": self.a("crit", name),
+                "reqs": [self.req_link(r.get("id")) for r in self.reqs
+                         if name in [str(x) for x in _l(r.get("criteria"))]],
+                "status": _verdict(rollup(vs)) if nodes else None,
+                "counts": {v: vs.count(v) for v in VERDICTS if vs.count(v)},
+                "checks": [self.check_link(n) for n in nodes],
+                "maneuvers": [{"id": mid, "href": "#" + self.a("man", mid)} for mid in mans],
+                "title": next((_s(self.checks[n][1].get("title")) for n in nodes if self.checks[n][1].get("title")),
+                              ""),
+            })
+        return out
+
+    def crit_link(self, name: Any) -> dict:
+        return {"id": str(name), "href": "#" + self.a("crit", name)}
 
     def _runs(self, runs: Sequence[JSONObject], signals: Mapping, plugin=None) -> dict:
         if runs and all("span" in r for r in runs):  # frequency response: spans and bands
@@ -788,6 +925,7 @@ class _View:
         e, b, s = _d(c.get("experiment")), _d(c.get("bounds")), _d(c.get("simulation"))
         err, allow = _d(c.get("error")), _d(c.get("allowance"))
         u = pretty_unit(unit)
+        self.placed.add(_s(c.get("node")))
         return {
             "anchor": self.a("check", c.get("node")),
             "node": c.get("node"),
@@ -843,6 +981,7 @@ class _View:
 
     def _error_checks(self, m: Mapping, checks: Sequence[JSONObject]) -> list[dict]:
         """The checks of a maneuver that could not be analysed: one compact row each."""
+        self.placed.update(_s(c.get("node")) for c in checks)
         return [{
             "anchor": self.a("check", c.get("node")),
             "node": _s(c.get("node")),
@@ -945,8 +1084,7 @@ class _View:
                         fill=False, outline_dash="4 3", color=svg.OKABE_ITO["blue"]))
                 limit = limits.get(quantity)
                 vlines = [v for v in f_range if _finite(v)]
-                if _finite(limit):
-                    vlines.append(limit)
+                vmarks = [(float(limit), f"validity limit {fmt_num(limit)} Hz")] if _finite(limit) else []
                 self.figure_no += 1
                 pid = self.a("plot", f"{m.get('id')}-{s}-{quantity}")
                 title = f"{m.get('id')} · {signal_title(s)}: {quantity} of the transfer function"
@@ -954,15 +1092,18 @@ class _View:
                     x=f, title=title, id=pid,
                     desc=(f"{quantity.capitalize()} over frequency (logarithmic axis) of the experimental mean "
                           "with its interval, the allowance and the averaged simulation; dotted lines: the "
-                          "declared range and the validity limit"),
+                          "declared range; dash-dot line: the validity limit"
+                          + (f" at {fmt_num(limit)} Hz" if _finite(limit) else "")),
                     x_label="frequency in Hz (log)", y_label=f"{quantity} in {pretty_unit(unit)}" if unit else quantity,
                     lines=[svg.Line("experimental mean", mean),
                            svg.Line("averaged simulation", _l(cur.get(f"simulation_{quantity}")),
                                     color=svg.OKABE_ITO["vermillion"], dash="6 4")],
-                    bands=bands, spans=list(spans), vlines=vlines, xlog=True,
+                    bands=bands, spans=list(spans), vlines=vlines, vmarks=vmarks, xlog=True,
                     xlim=(float(f_range[0]), float(f_range[1])) if len(f_range) == 2 else None)
                 summaries = [{"link": self.check_link(_s(c.get("node"))), "verdict": _check_verdict(c),
-                              "text": _text(c.get("message"))} for c in cs]
+                              "anchor": self.a("check", c.get("node")), "text": _text(c.get("message"))}
+                             for c in cs]
+                self.placed.update(_s(c.get("node")) for c in cs)
                 per = signal_title(_s(_d(m.get("analysis")).get("input") or "steering_wheel_angle")).lower()
                 figs.append({
                     "no": self.figure_no, "anchor": pid + "-fig", "title": title,
@@ -970,7 +1111,7 @@ class _View:
                     "caption": (f"{quantity.capitalize()} of {signal_title(s)} per {per}"
                                 + (" (deg)" if quantity == "phase" else "")
                                 + f"; declared range {fmt_num(f_range[0])}–{fmt_num(f_range[1])} Hz"
-                                + (f", validity limit {fmt_num(limit)} Hz" if _finite(limit) else "")
+                                + (f", validity limit {fmt_num(limit)} Hz (dash-dot line)" if _finite(limit) else "")
                                 + ". Hatched: not judged."),
                     "summaries": summaries,
                 })
@@ -987,12 +1128,17 @@ class _View:
                     lines=[svg.Line("minimum coherence", _l(coh.get("min"))),
                            svg.Line(f"threshold {threshold:g}" if _finite(threshold) else "threshold",
                                     [threshold] * len(fc), color=svg.OKABE_ITO["vermillion"], dash="6 4")],
-                    vlines=[v for v in f_range if _finite(v)], ylim=(0.0, 1.0), xlog=True)
+                    vlines=[v for v in f_range if _finite(v)], spans=list(spans), ylim=(0.0, 1.0), xlog=True,
+                    # the frequency axis of the gain and phase plots above it
+                    xlim=(float(f_range[0]), float(f_range[1])) if len(f_range) == 2 else None)
                 figs.append({
                     "no": self.figure_no, "anchor": pid + "-fig", "title": title,
                     "svg": Markup(svg.render(plot)),
                     "caption": (f"Coherence of {signal_title(s)}; usable band "
-                                f"{fmt_num(band[0]) if band else '—'}–{fmt_num(band[1]) if band else '—'} Hz."),
+                                f"{fmt_num(band[0]) if band else '—'}–{fmt_num(band[1]) if band else '—'} Hz"
+                                + (f", over the declared range {fmt_num(f_range[0])}–{fmt_num(f_range[1])} Hz "
+                                   "as the gain and phase plots; hatched: below the threshold (not judged)"
+                                   if len(f_range) == 2 else "") + "."),
                     "summaries": [],
                 })
         return figs
@@ -1012,6 +1158,7 @@ class _View:
             ex = _l(e.get("exclude"))
             allow = _d(c.get("allowance"))
             width = e.get("allowance_width", allow.get("width"))
+            self.placed.add(_s(c.get("node")))
             rows.append({
                 "anchor": self.a("check", c.get("node")),
                 "node": c.get("node"),
@@ -1106,7 +1253,8 @@ def _figure_caption(signal: str, has_sim: bool, has_check: bool, mvw: Mapping, c
     elif has_check:
         parts.append("widened by the allowance (dotted outline); the hatched window is excluded from the check")
     if has_sim:
-        parts.append("averaged simulation (solid); samples where it leaves the band are marked")
+        parts.append("averaged simulation (solid); where it leaves the band is marked in the strip along the "
+                     "bottom of the plot")
     if mvw:
         parts.append(
             f"the box is the metric validity window of the {mvw.get('metric') or 'extremum'} "
@@ -1177,12 +1325,19 @@ def render_html(doc: Mapping) -> str:
     """The complete, self-contained HTML report of one results document."""
     _check_doc(doc)
     v = _View(doc)
+    for r in v.reqs:  # reserve the criteria's anchors before the maneuvers take ids
+        for name in _l(r.get("criteria")):
+            v.a("crit", name)
+    maneuvers = [v.maneuver(m) for m in v.maneuvers]
     context = {
         "h": v.header(),
+        "summary": v.summary(),
+        "filters": v.filters(),
+        "criteria": v.criteria(),
         "provenance": v.provenance(),
         "requirements": v.requirements(),
         "trace": v.trace(),
-        "maneuvers": [v.maneuver(m) for m in v.maneuvers],
+        "maneuvers": maneuvers,
         "problems": v.problems,
         "warnings": v.warnings(),
         "baseline": v.baseline(),

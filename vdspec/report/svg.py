@@ -111,6 +111,17 @@ class Points:
 
 
 @dataclass
+class Rug:
+    """Marked x intervals in a strip along the bottom of the plot (e.g. where the simulation
+    leaves the band): they show where without covering the curves."""
+
+    label: str
+    intervals: Sequence[tuple[float, float]]
+    color: str = OKABE_ITO["vermillion"]
+    height: float = 7.0
+
+
+@dataclass
 class Plot:
     """A line plot: one shared x vector, any number of layers, axes, ticks, legend."""
 
@@ -125,6 +136,7 @@ class Plot:
     spans: list[Span] = field(default_factory=list)
     boxes: list[Box] = field(default_factory=list)
     points: list[Points] = field(default_factory=list)
+    rugs: list[Rug] = field(default_factory=list)
     vlines: list[float] = field(default_factory=list)  # thin dotted reference lines (x = const)
     vmarks: list[tuple[float, str]] = field(default_factory=list)  # labelled dash-dot lines (x, label)
     width: int = 720
@@ -258,6 +270,41 @@ def _band_segments(
     return out
 
 
+#: polylines longer than this are thinned to what the pixels show (``_thin``)
+THIN_FROM = 64
+THIN_TOLERANCE = 0.25  # px: a dropped sample is at most this far from the drawn line
+
+
+def _thin(pts: list[tuple[float, float]], tol: float = THIN_TOLERANCE) -> list[tuple[float, float]]:
+    """Ramer-Douglas-Peucker in pixel coordinates: the fewest points whose polyline stays within
+    `tol` px of every sample (the line looks the same; the page gets smaller). Deterministic."""
+    n = len(pts)
+    if n <= THIN_FROM:
+        return pts
+    keep = [False] * n
+    keep[0] = keep[-1] = True
+    stack = [(0, n - 1)]
+    while stack:
+        a, b = stack.pop()
+        (ax, ay), (bx, by) = pts[a], pts[b]
+        dx, dy = bx - ax, by - ay
+        length = math.hypot(dx, dy)
+        far, far_d = -1, tol
+        for i in range(a + 1, b):
+            px, py = pts[i]
+            d = abs(dy * (px - ax) - dx * (py - ay)) / length if length > 0 else math.hypot(px - ax, py - ay)
+            if d > far_d:
+                far, far_d = i, d
+        if far >= 0:
+            keep[far] = True
+            stack += [(a, far), (far, b)]
+    return [p for p, k in zip(pts, keep, strict=True) if k]
+
+
+def _path(pts: Sequence[tuple[float, float]]) -> str:
+    return " ".join(f"{fmt_coord(x)},{fmt_coord(y)}" for x, y in pts)
+
+
 def _e(text: str) -> str:
     """Escape text for XML content and attribute values."""
     return escape(str(text), quote=True)
@@ -331,18 +378,27 @@ _CHAR_W = 6.6  # approximate advance of a 12 px sans-serif glyph
 
 
 #: a layer that can have a legend entry (its glyph is drawn per type)
-Layer = Band | Span | Line | Box | Points
+Layer = Band | Span | Line | Box | Points | Rug
 
 
 def _legend_items(plot: Plot) -> list[Layer]:
-    """Every labelled layer, in drawing order."""
+    """Every labelled layer, in drawing order; a label repeated by a layer of the same kind (two
+    hatched spans "not judged", the lines of several runs) is listed once."""
     items: list[Layer] = []
     items += [b for b in plot.bands if b.label]
     items += [s for s in plot.spans if s.label]
     items += [ln for ln in plot.lines if ln.label]
     items += [bx for bx in plot.boxes if bx.label]
     items += [p for p in plot.points if p.label]
-    return items
+    items += [r for r in plot.rugs if r.label and r.intervals]
+    seen: set[tuple[str, str]] = set()
+    out: list[Layer] = []
+    for obj in items:
+        key = (type(obj).__name__, obj.label)
+        if key not in seen:
+            seen.add(key)
+            out.append(obj)
+    return out
 
 
 def _legend_layout(items: Sequence[Layer], width: int, left: int) -> list[tuple[float, int]]:
@@ -390,6 +446,9 @@ def _glyph(obj: Layer, x: float, y: float, hatch_id: str) -> list[str]:
         )
     elif isinstance(obj, Points):
         out.append(_marker(obj, x + 12, y, obj.size + 1))
+    elif isinstance(obj, Rug):
+        out.append(f'<rect x="{fmt_coord(x)}" y="{fmt_coord(y + 1)}" width="24" height="5" fill="{obj.color}"/>')
+        out.append(f'<rect x="{fmt_coord(x + 4)}" y="{fmt_coord(y + 1)}" width="3" height="5" fill="#ffffff"/>')
     return out
 
 
@@ -427,6 +486,8 @@ def render(plot: Plot) -> str:
     o.append(
         f'<svg xmlns="http://www.w3.org/2000/svg" class="plot" id="{pid}" '
         f'viewBox="0 0 {plot.width} {plot.height}" width="{plot.width}" height="{plot.height}" '
+        # never narrower than 10/12 of its size: its 12 px text stays >= 10 px (the box around scrolls)
+        f'style="min-width:{math.ceil(plot.width * 10 / 12)}px" '
         f'role="img" aria-labelledby="{pid}-title {pid}-desc" '
         f'font-family="{_e(FONT)}" font-size="12">'
     )
@@ -496,15 +557,17 @@ def render(plot: Plot) -> str:
     # bands
     for b in plot.bands:
         for bseg in _band_segments(xs_eff, b.lower, b.upper):
-            up = " ".join(f"{fmt_coord(fr.px(x))},{fmt_coord(fr.py(hi))}" for x, _, hi in bseg)
-            dn = " ".join(f"{fmt_coord(fr.px(x))},{fmt_coord(fr.py(lo))}" for x, lo, _ in reversed(bseg))
+            up_pts = _thin([(fr.px(x), fr.py(hi)) for x, _, hi in bseg])
+            lo_thin = _thin([(fr.px(x), fr.py(lo)) for x, lo, _ in bseg])
+            up = _path(up_pts)
+            dn = _path(lo_thin[::-1])
             if b.fill:
                 o.append(
                     f'<polygon class="band" points="{up} {dn}" fill="{b.color}" '
                     f'fill-opacity="{b.opacity:.2f}" stroke="none"/>'
                 )
             if b.outline_dash:
-                lo_pts = " ".join(f"{fmt_coord(fr.px(x))},{fmt_coord(fr.py(lo))}" for x, lo, _ in bseg)
+                lo_pts = _path(lo_thin)
                 o.append(
                     f'<polyline points="{up}" fill="none" stroke="{b.color}" stroke-width="1" '
                     f'stroke-dasharray="{b.outline_dash}"/>'
@@ -533,14 +596,14 @@ def render(plot: Plot) -> str:
                 + (f'<text x="{fmt_coord(fr.px(float(v)) - 4)}" y="{fmt_coord(y0 + 12)}" text-anchor="end" '
                    if fr.px(float(v)) > fr.left + 0.75 * fr.w else
                    f'<text x="{fmt_coord(fr.px(float(v)) + 4)}" y="{fmt_coord(y0 + 12)}" ')
-                + f'fill="{OKABE_ITO["blue"]}" font-size="11">{_e(label)}</text></g>'
+                + f'fill="{OKABE_ITO["blue"]}">{_e(label)}</text></g>'
             )
 
     # lines
     for ln in plot.lines:
         dash = f' stroke-dasharray="{ln.dash}"' if ln.dash else ""
         for seg in _segments(xs_eff, ln.y):
-            pts = " ".join(f"{fmt_coord(fr.px(x))},{fmt_coord(fr.py(y))}" for x, y in seg)
+            pts = _path(_thin([(fr.px(x), fr.py(y)) for x, y in seg]))
             if len(seg) == 1:
                 X, Y = pts.split(",")
                 o.append(f'<circle cx="{X}" cy="{Y}" r="1.5" fill="{ln.color}"/>')
@@ -569,7 +632,7 @@ def render(plot: Plot) -> str:
             ty = below if (bx.text_below and below < fr.top + fr.h) or above <= fr.top + 10 else above
             o.append(
                 f'<text x="{fmt_coord(bx_x + bx_w / 2)}" y="{fmt_coord(ty)}" text-anchor="middle" '
-                f'fill="{TEXT}" font-size="11" font-weight="600">{_e(bx.text)}</text>'
+                f'fill="{TEXT}" font-weight="600">{_e(bx.text)}</text>'
             )
 
     # points
@@ -581,6 +644,18 @@ def render(plot: Plot) -> str:
         ]
         if marks:
             o.append(f'<g class="points">{"".join(marks)}</g>')
+
+    # rugs: a strip of marked intervals along the bottom edge of the grid
+    for rug in plot.rugs:
+        rects = []
+        for r0, r1 in rug.intervals:
+            if not (_finite(r0) and _finite(r1)) or r1 < xlo or r0 > xhi:
+                continue
+            xa, xb = fr.px(fr.clamp_x(float(r0))), fr.px(fr.clamp_x(float(r1)))
+            rects.append(f'<rect x="{fmt_coord(xa)}" y="{fmt_coord(y1 - rug.height)}" '
+                         f'width="{fmt_coord(max(xb - xa, 1.5))}" height="{fmt_coord(rug.height)}"/>')
+        if rects:
+            o.append(f'<g class="rug" fill="{rug.color}">{"".join(rects)}</g>')
 
     o.append("</g>")
     # axes, tick labels, axis labels
@@ -670,6 +745,7 @@ class Excursions:
     t: list[float]
     y: list[float]  # SI
     samples: int  # evaluated samples (finite, outside the exclusion window)
+    intervals: list[tuple[float, float]] = field(default_factory=list)  # runs of outside samples, +- half a step
 
 
 def excursions(
@@ -684,8 +760,9 @@ def excursions(
     xs: list[float] = []
     ys: list[float] = []
     n = 0
+    runs: list[list[int]] = []  # [first, last] sample index of each run of outside samples
     # tolerant of series of unequal length (a malformed document): the samples all of them have
-    for ti, s, lo, hi in zip(t, sim, lower, upper, strict=False):
+    for i, (ti, s, lo, hi) in enumerate(zip(t, sim, lower, upper, strict=False)):
         if not (_finite(ti) and _finite(s) and _finite(lo) and _finite(hi)):
             continue
         if ex is not None and ex[0] <= ti <= ex[1]:
@@ -694,7 +771,14 @@ def excursions(
         if s < lo or s > hi:
             xs.append(float(ti))
             ys.append(float(s))
-    return Excursions(xs, ys, n)
+            if runs and runs[-1][1] == i - 1:
+                runs[-1][1] = i
+            else:
+                runs.append([i, i])
+    ts = [float(v) for v in t if _finite(v)]
+    half = (abs(ts[-1] - ts[0]) / (len(ts) - 1) / 2.0) if len(ts) > 1 else 0.0
+    intervals = [(float(t[a]) - half, float(t[b]) + half) for a, b in runs]  # type: ignore[arg-type]
+    return Excursions(xs, ys, n, intervals)
 
 
 def edz_plot(
@@ -745,6 +829,7 @@ def edz_plot(
     spans: list[Span] = []
     boxes: list[Box] = []
     points: list[Points] = []
+    rugs: list[Rug] = []
     notes: list[str] = []
 
     ex = _finite_pair(exclude)
@@ -844,16 +929,7 @@ def edz_plot(
         hi = _widen(band[1], w, +1.0)
         exc = excursions(t, sim, lo, hi, ex)
         if exc.t:
-            points.append(
-                Points(
-                    "simulation outside band",
-                    exc.t,
-                    [v * k for v in exc.y],
-                    color=OKABE_ITO["yellow"],
-                    shape="circle",
-                    size=2.2,
-                )
-            )
+            rugs.append(Rug("simulation outside band", exc.intervals))
             notes.append(
                 f"The simulation is outside the band at {len(exc.t)} of {exc.samples} evaluated samples, "
                 f"first at {fmt_tick(exc.t[0], 2)} {x_unit}."
@@ -892,6 +968,7 @@ def edz_plot(
         spans=spans,
         boxes=boxes,
         points=points,
+        rugs=rugs,
         vlines=[0.0],
         vmarks=vmarks,
         width=width,

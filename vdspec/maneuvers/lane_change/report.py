@@ -190,7 +190,8 @@ def _figures(view, m: Mapping, checks: Sequence[JSONObject], signals: Mapping, r
             if ec:
                 parts.append("widened by the EDZ check's allowance (dotted outline)")
             if has_sim:
-                parts.append("averaged simulation (solid); samples where it leaves the band are marked")
+                parts.append("averaged simulation (solid); where it leaves the band is marked in the strip "
+                             "along the bottom of the plot")
             else:
                 parts.append("the measured input, no simulation")
             if boxes:
