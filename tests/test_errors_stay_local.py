@@ -315,7 +315,8 @@ def test_sine_with_dwell_run_too_short_is_left_out_of_every_check_and_named(spec
         (w,) = _excluded(c)
         assert w["message"].startswith("run swd_a2.0_run02 left out: the record ends at 3.99 s"), node
         assert "the yaw rate at COS + 1.75 s (S5.2.2) needs it to last until" in w["message"]
-        assert w["message"].endswith("; the interval is from the other 11 of 12 runs")
+        # each amplitude's interval is from that amplitude's runs (here 2 of 3 at 2.0), not from 11
+        assert w["message"].endswith("; each amplitude's interval is from its runs among the other 11 of 12 runs")
     _same_numbers(checks, _without(spec, "SWD-80", "swd_a2.0_run02"))
     assert [len(a["runs"]) for a in m["amplitudes"]] == [3, 2, 3, 3]
     left = next(r for r in m["runs"] if r["name"] == "swd_a2.0_run02")

@@ -288,9 +288,8 @@ def test_a_run_too_short_after_cos_and_the_run_is_named(tmp_path):
         assert {k: v for k, v in c.items() if k != "warnings"} == {k: v for k, v in w.items() if k != "warnings"}
         (excluded,) = [x for x in c["warnings"] if x["code"] == "run-excluded"]
         assert [x for x in c["warnings"] if x is not excluded] == w["warnings"]
-        # (its tail, "the interval is from the other 9 of 10 runs", is not asserted: each
-        # amplitude's interval is from that amplitude's runs)
-        assert excluded["message"].startswith(f"run swd_a2_run08 left out: {reason}; ")
+        assert excluded["message"] == (f"run swd_a2_run08 left out: {reason}; each amplitude's interval is "
+                                       "from its runs among the other 9 of 10 runs")
     assert {c["verdict"] for c in m["checks"]} == {"PASS"}
 
 

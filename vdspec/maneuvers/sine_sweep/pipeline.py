@@ -505,11 +505,11 @@ def _value(func, f, H, options) -> float:
 
 
 def _left_out_warnings(gone: dict[int, Reason], n_used: int, n_runs: int, name, what: str = "",
-                       everywhere=()) -> list[dict]:
+                       everywhere=(), scope: str = "the interval is from") -> list[dict]:
     """One run-excluded warning per run left out of a check (`what`: of which part, unless the run
-    is left out of everything, `everywhere`)."""
+    is left out of everything, `everywhere`; `scope`: what comes from the other runs)."""
     return [{"code": EXCLUDED, "message": f"run {name(i)} left out{'' if i in everywhere else what}: "
-                                          f"{r.message}; the interval is from the other {n_used} of {n_runs} runs"}
+                                          f"{r.message}; {scope} the other {n_used} of {n_runs} runs"}
             for i, r in sorted(gone.items())]
 
 

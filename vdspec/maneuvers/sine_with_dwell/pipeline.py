@@ -436,7 +436,8 @@ def analyse(spec, maneuver, simulator) -> dict:
         if check["amplitudes"]:
             check["warnings"] = [*check.get("warnings", []),
                                  *_left_out_warnings(left_out, len(preps), len(runs), lambda i: runs[i].name,
-                                                     "", set(left_out))]
+                                                     "", set(left_out),
+                                                     scope="each amplitude's interval is from its runs among")]
 
     limits = a["limits"]
     runs_doc = []
