@@ -5,14 +5,19 @@
     requirements/x.yaml::STEP-70::C-GAIN::yaw_rate::average_of_metrics
 
 The hierarchy is real (spec file > maneuver > criterion > signal > comparison), so any prefix of
-that node id selects. Loading, simulating and processing a spec happens once per session, on the
-first item that needs it; an item only reads its numbers. A broken spec is a collection error
-with its location, never a traceback.
+that node id selects. Loading, simulating and processing a spec happens once per session, in a
+session-level step before the first item runs (its time is reported in the terminal summary and
+as a JUnit testsuite property, not charged to an item); an item only reads its numbers. A broken
+spec is a collection error with its location, never a traceback. Which documents are collected
+(``--vd-spec``, the ini option ``vd_spec``, test paths) is the rule of docs/pytest.md.
 """
 
 from __future__ import annotations
 
+import glob
+import os
 import re
+import time
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,6 +40,8 @@ class _Session:
     shared: dict | None = None  # on an xdist worker: the controller's results documents
     shared_path: str | None = None  # on the controller: the file they are passed in
     output_error: VdspecError | None = None  # --vd-json / --vd-report could not be written
+    evaluated: list[tuple[str, float]] = field(default_factory=list)  # (spec node id, seconds) in this process
+    recorded: int = 0  # how many of them are JUnit testsuite properties already
 
 
 _SESSION = pytest.StashKey[_Session]()
@@ -60,6 +67,9 @@ def pytest_addoption(parser):
                     help="neither read nor write the simulation cache")
     group.addoption("--vd-cache-dir", metavar="DIR", default=None,
                     help="simulation cache folder (default: .vdspec-cache beside each spec)")
+    parser.addini("vd_spec", type="linelist", default=[],
+                  help="vdspec: requirements documents (paths or globs, relative to the ini file) collected "
+                       "beside the ordinary tests when no test paths are given")
 
 
 def _check_execution_options(config) -> None:
@@ -91,23 +101,66 @@ def pytest_configure(config):
     _check_execution_options(config)
     config.addinivalue_line("markers", "requirement(id): the requirement an item verifies")
     config.addinivalue_line("markers", "maneuver(id): the maneuver an item belongs to")
+    from _pytest.config import Config
+
+    explicit = config.args_source == Config.ArgsSource.ARGS  # test paths given (command line or addopts)
     specs = [Path(p) for p in config.getoption("vd_spec")]
+    # docs/pytest.md, "Which documents are collected": the documents of --vd-spec on the command line,
+    # given without test paths, are all that is collected; otherwise they, and those of --vd-spec in
+    # addopts, join the collection; the ini option vd_spec joins the default collection like testpaths
+    only_specs = bool(specs) and not explicit and _on_command_line(config)
+    if not explicit and not only_specs:
+        specs += [p for p in _ini_specs(config) if p not in specs]
     # a requirements document named as a test path (or a node id in it) needs no --vd-spec
     for arg in config.args:
         path = Path(arg.split("::")[0])
         if path.suffix in (".yaml", ".yml") and path.is_file() and _is_spec(path) and path not in specs:
             specs.append(path)
     state = _state(config)
-    state.specs = {p.resolve(): p for p in specs}
+    state.specs = {}
+    for p in specs:
+        state.specs.setdefault(p.resolve(), p)
     state.files = []
     if specs:
-        from _pytest.config import Config
-
-        explicit = config.args_source == Config.ArgsSource.ARGS
-        args = list(config.args) if explicit else []
+        args = [] if only_specs else list(config.args)
         named = {Path(a.split("::")[0]).resolve() for a in args}
-        args += [str(p) for p in specs if p.resolve() not in named]
+        args += [str(p) for p in state.specs.values() if p.resolve() not in named]
         config.args[:] = args
+
+
+def _on_command_line(config) -> bool:
+    """Whether --vd-spec was given on the command line itself (not through addopts)."""
+    return any(a == "--vd-spec" or a.startswith("--vd-spec=") for a in map(str, config.invocation_params.args))
+
+
+_MAGIC = re.compile(r"[*?[]")  # a glob, not a plain path
+
+
+def _ini_specs(config) -> list[Path]:
+    """The documents of the ini option vd_spec: paths or globs relative to the ini file's folder."""
+    patterns = config.getini("vd_spec")
+    if not patterns:
+        return []
+    base = config.inipath.parent if config.inipath else config.rootpath
+    where = _shown(config.inipath) if config.inipath else "-o vd_spec"
+    out: list[Path] = []
+    for pattern in patterns:
+        full = os.path.join(base, os.path.expanduser(pattern))
+        found = sorted(Path(m) for m in glob.glob(full, recursive=True)) if _MAGIC.search(pattern) else [Path(full)]
+        found = [f for f in found if f.is_file()]
+        if not found:
+            raise pytest.UsageError(f"vdspec: {where}: vd_spec pattern {pattern!r} matches no file "
+                                    f"(patterns are relative to {_shown(base)})")
+        out += [f for f in found if f not in out]
+    return out
+
+
+def _shown(path: Path) -> str:
+    """A path as the user would write it: relative to the working folder where it lies below it."""
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd().resolve())) or "."
+    except ValueError:
+        return str(path)
 
 
 def _is_spec(path: Path) -> bool:
@@ -157,12 +210,21 @@ class SpecFile(pytest.File):
             if self._error is not None:  # a bug already reported by the first item: not again
                 raise self._error
             try:
-                self._doc = _controller_results(self.config, self.path) or _validate(self.config, self.spec)
+                doc = _controller_results(self.config, self.path)
+                if doc is None:
+                    start = time.perf_counter()
+                    doc = _validate(self.config, self.spec)
+                    _state(self.config).evaluated.append((self.nodeid, time.perf_counter() - start))
+                self._doc = doc
             except Exception as exc:
                 self._error = exc
                 raise
             self._checks = {c["node"]: c for m in self._doc["maneuvers"] for c in m["checks"]}
         return self._doc
+
+    def view(self) -> _ReportView | None:
+        """The HTML report of this document, rendered once per process (None if it cannot be)."""
+        return _view_of(self)
 
     def check(self, node: str) -> dict:
         self.results()
@@ -207,9 +269,15 @@ class SignalNode(pytest.Collector):
     def collect(self):
         for signal, comparison, part in self.criterion.checks():
             if signal == self.name:
+                kw: dict[str, Any] = {}
+                ident: Any = getattr(self, "id", None)  # pytest >= 9.2: node ids are structured (NodeId)
+                if part and hasattr(ident, "with_params"):
+                    # "comparison[part]" as pytest's own parametrised items are: name plus params, so
+                    # the id equals NodeId.parse of its text, the form --lf/--ff/--sw and xdist read back
+                    kw["nodeid"] = ident.child(comparison).with_params(part)
                 yield CheckItem.from_parent(self, name=comparison + (f"[{part}]" if part else ""),
                                             criterion=self.criterion, signal=signal,
-                                            comparison=comparison, part=part)
+                                            comparison=comparison, part=part, **kw)
 
 
 class CoverageNode(pytest.Collector):
@@ -242,6 +310,7 @@ class CoverageItem(pytest.Item):
         _add_marker(self, "", self.name)
 
     def runtest(self):
+        _link_report(self, "req", self.name)
         raise CoverageGap(str(self.problem))
 
     def repr_failure(self, excinfo, style=None):
@@ -293,11 +362,13 @@ class CheckItem(pytest.Item):
         check = self.spec_file.check(self.node)
         if check["verdict"] == "ERROR":
             self.user_properties.append(("verdict", "ERROR"))
+            _link_report(self, "check", self.node)
             raise CheckFailed(check)
 
     def runtest(self):
         check = self.spec_file.check(self.node)
         self.user_properties.append(("verdict", check["verdict"]))
+        _link_report(self, "check", self.node)
         for w in check.get("warnings") or ():
             self.user_properties.append(("warning", f"{w['code']}: {w['message']}"))
         if check["verdict"] == "N/A":
@@ -437,6 +508,173 @@ def _targets(option: str | None, files: list[SpecFile], suffix: str) -> list[tup
     return [(f, out / f"{f.path.stem}{suffix}") for f in files]
 
 
+# -- the HTML report seen from the items: anchors (JUnit links) and fragments (pytest-html) -----------
+
+
+_TAG = re.compile(r"<(table|figure)\b[^>]*>.*?</\1>", re.S)
+_ID = re.compile(r'\bid="([^"]+)"')
+_HREF = re.compile(r'\bhref="#([^"]+)"')
+
+
+def _anchor_base(kind: str, key: str) -> str:
+    """The id the report gives (kind, key) when nothing else took it."""
+    from vdspec.report.html import anchor_base
+
+    return anchor_base(kind, key)
+
+
+class _ReportView:
+    """The rendered report of one results document, read (never changed): which element ids exist,
+    and the tables and figures that hold or link to a given id."""
+
+    def __init__(self, doc: dict, html: str):
+        self.doc = doc
+        self.html = html
+        self.ids = set(_ID.findall(html))
+        self._parts: list[tuple[str, str, set[str], set[str]]] | None = None
+        checks = [(m["id"], c) for m in doc["maneuvers"] for c in m["checks"]]
+        bases: dict[str, int] = {}
+        for _, c in checks:
+            b = _anchor_base("check", c["node"])
+            bases[b] = bases.get(b, 0) + 1
+        self.anchors: dict[tuple[str, str], str] = {}
+        self._plots = {c["node"]: _anchor_base("plot", f"{mid}-{c['signal']}") for mid, c in checks}
+        for mid, c in checks:
+            own = _anchor_base("check", c["node"])
+            for cand in ([own] if bases[own] == 1 else []) + [
+                    _anchor_base("table", f"{mid}-{c['criterion']}-{c['comparison']}"), _anchor_base("man", mid)]:
+                if cand in self.ids:  # the check's own cell or row, else its table, else its maneuver
+                    self.anchors[("check", c["node"])] = cand
+                    break
+        for r in doc.get("requirements") or ():
+            cand = _anchor_base("req", r["id"])
+            if cand in self.ids:
+                self.anchors[("req", r["id"])] = cand
+
+    @classmethod
+    def of(cls, doc: dict) -> _ReportView | None:
+        from vdspec.report import render_html
+
+        try:
+            return cls(doc, render_html(doc))
+        except Exception:  # noqa: BLE001 - the report's own problem: written (and reported) at session end
+            return None
+
+    def fragments(self, node: str) -> tuple[list[str], list[str]]:
+        """The tables that hold the check's anchor and the figures that show or link to it."""
+        if self._parts is None:
+            self._parts = [(m.group(1), m.group(0), set(_ID.findall(m.group(0))), set(_HREF.findall(m.group(0))))
+                           for m in _TAG.finditer(self.html)]
+        wanted = {_anchor_base("check", node)}
+        own = self.anchors.get(("check", node))
+        if own is not None and own.startswith("check-"):
+            wanted.add(own)
+        whole = [(tag, text, ids, links) for tag, text, ids, links in self._parts
+                 if text.count(f"<{tag}") == text.count(f"</{tag}>")]  # not cut short by a nested one
+        tables = [text for tag, text, ids, _ in whole if tag == "table" and wanted & ids]
+        figures = [text for tag, text, ids, links in whole if tag == "figure" and wanted & (ids | links)]
+        if not figures and node in self._plots:  # no figure of its own: the plots of its maneuver's signal
+            plot = self._plots[node]
+            figures = [text for tag, text, ids, _ in whole if tag == "figure"
+                       and any(i == f"{plot}-fig" or i.startswith(f"{plot}-") for i in ids)]
+        return tables, figures
+
+
+def _report_path(config, spec_file) -> str | None:
+    """Where --vd-report writes the report of this document (None without --vd-report)."""
+    files = _state(config).files
+    for f, path in _targets(config.getoption("vd_report"), files, ".html"):
+        if f is spec_file or Path(f.path) == Path(spec_file.path):
+            return path.as_posix()
+    return None
+
+
+def _link_report(item, kind: str, key: str) -> None:
+    """The JUnit property vdspec_report = <report path>#<anchor> of an item (with --vd-report)."""
+    if any(name == "vdspec_report" for name, _ in item.user_properties):
+        return
+    spec_file = _spec_file(item)
+    path = _report_path(item.config, spec_file)
+    view = spec_file.view() if path is not None else None
+    anchor = view.anchors.get((kind, key)) if view is not None else None
+    if path is not None and anchor is not None:
+        item.user_properties.append(("vdspec_report", f"{path}#{anchor}"))
+
+
+def _wants_view(config) -> bool:
+    return bool(config.getoption("vd_report") or _html_extras(config) is not None)
+
+
+def _html_extras(config):
+    """pytest-html's extras module when pytest-html (4 or later) writes a report in this session."""
+    if not config.pluginmanager.hasplugin("html") or not getattr(config.option, "htmlpath", None):
+        return None
+    import importlib
+
+    try:
+        return importlib.import_module("pytest_html.extras")
+    except ImportError:
+        return None
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtestloop(session):
+    """The session step: evaluate every document with a selected check before the first item runs,
+    so no item's duration carries the simulation (docs/pytest.md, "Evaluation time")."""
+    config = session.config
+    if config.getoption("collectonly") or (
+            session.testsfailed and not config.getoption("continue_on_collection_errors")):
+        return None  # pytest stops before running anything
+    files: list[SpecFile] = []
+    linked = _wants_view(config)  # a coverage item's link needs the rendered report, so its document too
+    for item in session.items:
+        if isinstance(item, CheckItem) or (linked and isinstance(item, CoverageItem)):
+            spec_file = _spec_file(item)
+            if spec_file not in files:
+                files.append(spec_file)
+    for f in files:
+        try:
+            f.results()
+        except Exception:  # noqa: BLE001 - kept on the file; its items report it as their error
+            continue
+        if _wants_view(config):
+            f.view()
+    _record_evaluation(config)
+    return None
+
+
+def _record_evaluation(config) -> None:
+    """The evaluation times of this process as JUnit testsuite properties."""
+    try:
+        from _pytest.junitxml import xml_key
+    except ImportError:  # pragma: no cover - pytest without junitxml
+        return
+    xml = config.stash.get(xml_key, None)
+    if xml is None:
+        return
+    state = _state(config)
+    for nodeid, seconds in state.evaluated[state.recorded:]:
+        xml.add_global_property(f"vdspec_evaluation_seconds:{nodeid}", f"{seconds:.3f}")
+    state.recorded = len(state.evaluated)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    # the report that carries the verdict: the call's, or the setup's of a check not evaluated
+    if not isinstance(item, CheckItem) or not (
+            call.when == "call" or (call.when == "setup" and call.excinfo is not None)):
+        return
+    extras = _html_extras(item.config)
+    view = item.spec_file.view() if extras is not None else None
+    if view is None:
+        return
+    report = outcome.get_result()
+    tables, figures = view.fragments(item.node)
+    report.extras = list(getattr(report, "extras", [])) + [
+        extras.html(f'<div class="vdspec-extra">{text}</div>') for text in tables + figures]
+
+
 class _Detached:
     """A spec validated outside collection: on an xdist controller, which collects nothing."""
 
@@ -446,12 +684,38 @@ class _Detached:
         self.config = config
         self.path = path
         self.spec = load_spec(path)
+        self.nodeid = _rel_nodeid(config, path)
         self._doc: dict | None = None
 
     def results(self) -> dict:
         if self._doc is None:
+            start = time.perf_counter()
             self._doc = _validate(self.config, self.spec)
+            _state(self.config).evaluated.append((self.nodeid, time.perf_counter() - start))
         return self._doc
+
+    def view(self) -> _ReportView | None:
+        return _view_of(self)
+
+
+def _view_of(f) -> _ReportView | None:
+    """The report view of a SpecFile or _Detached, once its results exist; rendered at most once."""
+    doc = f._doc
+    if doc is None:
+        return None
+    cached = getattr(f, "_vdspec_view", None)
+    if cached is None or cached[0] is not doc:
+        cached = (doc, _ReportView.of(doc))
+        f._vdspec_view = cached
+    return cached[1]
+
+
+def _rel_nodeid(config, path: Path) -> str:
+    """A file's node id: its path relative to the rootdir, as pytest writes it."""
+    try:
+        return Path(path).resolve().relative_to(config.rootpath.resolve()).as_posix()
+    except ValueError:
+        return Path(path).as_posix()
 
 
 # -- pytest-xdist: the controller simulates, the workers read its results -------------------------
@@ -501,6 +765,7 @@ def pytest_sessionstart(session):
             continue  # the workers report it at collection
         files.append(detached)
     state.files = files
+    _record_evaluation(config)
     fd, name = tempfile.mkstemp(prefix="vdspec-results-", suffix=".json")
     with open(fd, "w", encoding="utf-8") as f:
         json.dump(docs, f)
@@ -537,7 +802,14 @@ def pytest_sessionfinish(session, exitstatus):
         for f, path in _targets(config.getoption("vd_report"), files, ".html"):
             from vdspec.report import write_html
 
-            write_html(f.results(), path)
+            doc = f.results()
+            view = f.view()
+            if view is not None and view.doc is doc:  # rendered for the items' links: the same page
+                from vdspec.files import write_atomic
+
+                write_atomic(path, view.html, "HTML report")
+            else:
+                write_html(doc, path)
     except VdspecError as exc:
         state.output_error = exc
         session.exitstatus = pytest.ExitCode.USAGE_ERROR
@@ -562,6 +834,9 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
         terminalreporter.write_line(f"all {s['checks']} checks of the document: {s['passed']} not invalid, "
                                     f"{s['failed']} invalid, {s['errors']} not evaluated, "
                                     f"{s.get('with_warnings', 0)} with warnings")
+        seconds = dict(state.evaluated).get(f.nodeid)
+        if seconds is not None:
+            terminalreporter.write_line(f"evaluation (simulation + analysis, before the first item): {seconds:.2f} s")
     for opt, label in (("vd_json", "results JSON"), ("vd_report", "report")):
         for _, path in _targets(config.getoption(opt), state.files,
                                 ".json" if opt == "vd_json" else ".html"):

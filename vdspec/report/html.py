@@ -257,8 +257,14 @@ def _l(obj: Any) -> list[Any]:
     return list(obj) if isinstance(obj, (list, tuple)) else []
 
 
+def anchor_base(kind: str, key: Any) -> str:
+    """The HTML id of (kind, key) in the report, ``check-STEP-70-C-GAIN-yaw_rate-...``: characters
+    other than letters, digits, ``_``, ``.`` and ``-`` become ``-`` (a repeat gets ``-2``, ...)."""
+    return f"{kind}-" + (re.sub(r"[^A-Za-z0-9_.-]+", "-", str(key)).strip("-") or "x")
+
+
 class _Anchors:
-    """Stable, unique, URL-safe HTML ids for (kind, key) pairs."""
+    """Stable, unique, URL-safe HTML ids for (kind, key) pairs (`anchor_base`)."""
 
     def __init__(self) -> None:
         self._ids: dict[tuple[str, str], str] = {}
@@ -267,7 +273,7 @@ class _Anchors:
     def __call__(self, kind: str, key: Any) -> str:
         k = (kind, str(key))
         if k not in self._ids:
-            base = f"{kind}-" + (re.sub(r"[^A-Za-z0-9_.-]+", "-", str(key)).strip("-") or "x")
+            base = anchor_base(kind, key)
             cand, i = base, 2
             while cand in self._used:
                 cand, i = f"{base}-{i}", i + 1
