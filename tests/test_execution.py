@@ -462,15 +462,13 @@ def test_bad_pytest_execution_options_are_one_usage_error(pytester, tmp_path):
 
 
 def test_a_maneuver_that_fails_with_runs_queued_does_not_stall_the_next(tmp_path):
-    """STEP fails its analysis (one run has no step) after every run was submitted; its queued
-    runs are cancelled, and STEP-B's runs must still be simulated."""
+    """STEP fails its analysis (five of six runs have no step: one alone would only be left out,
+    issue 12 item 6) after every run was submitted; its queued runs are cancelled, and STEP-B's
+    runs must still be simulated. The runs are broken after the document was loaded, so that
+    the failure comes from the analysis, not from vdspec check."""
     import numpy as np
 
     spec = python_project(tmp_path / "p", n_runs=6)
-    run = tmp_path / "p" / "runs" / "run06.csv"
-    rows = np.loadtxt(run, delimiter=",", skiprows=1)
-    rows[:, 1] = 0.0  # no steering step
-    np.savetxt(run, rows, delimiter=",", header="t,SWA,YawRate,Ay,vx", comments="", fmt="%.5f")
     import synthetic
 
     synthetic.write_runs(tmp_path / "p" / "runs_b", n_runs=3)
@@ -478,7 +476,13 @@ def test_a_maneuver_that_fails_with_runs_queued_does_not_stall_the_next(tmp_path
     block = text[text.index("  - id: STEP"):]
     spec.write_text(text + block.replace("id: STEP", "id: STEP-B", 1).replace("runs/run*", "runs_b/run*")
                     .replace("id: C-", "id: B-"))
-    doc = _run(spec, cache=False, workers=1)
+    loaded = load_spec(spec)
+    for i in range(2, 7):
+        run = tmp_path / "p" / "runs" / f"run{i:02d}.csv"
+        rows = np.loadtxt(run, delimiter=",", skiprows=1)
+        rows[:, 1] = 0.0  # no steering step
+        np.savetxt(run, rows, delimiter=",", header="t,SWA,YawRate,Ay,vx", comments="", fmt="%.5f")
+    doc = validate(loaded, ExecutionSettings.resolve(loaded, cache=False, workers=1))
     first, second = doc["maneuvers"]
     assert first["error"] and "run06" in first["error"]
     assert second["error"] is None

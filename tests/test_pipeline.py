@@ -84,7 +84,8 @@ def test_true_model_reproduces_the_measured_gain(tmp_path):
     assert gain["verdict"] == "PASS"
 
 
-def test_a_run_without_a_step_is_an_error_naming_the_run(tmp_path):
+def test_a_run_without_a_step_is_left_out_and_named(tmp_path):
+    """Issue 12 item 6: the run is left out of every check, named on each; the others judged."""
     spec = synthetic.make_project(tmp_path / "p")
     path = spec.parent / "runs" / "run02.csv"
     frame = pd.read_csv(path)
@@ -92,6 +93,11 @@ def test_a_run_without_a_step_is_an_error_naming_the_run(tmp_path):
     frame.to_csv(path, index=False)
     doc = validate(load_spec(spec))
     m = doc["maneuvers"][0]
-    assert "run02" in m["error"]
-    assert {c["verdict"] for c in m["checks"]} == {"ERROR"}
-    assert all("run02" in c["message"] for c in m["checks"])
+    assert m["error"] is None
+    assert "ERROR" not in {c["verdict"] for c in m["checks"]}
+    for c in m["checks"]:
+        excluded = [w for w in c["warnings"] if w["code"] == "run-excluded"]
+        assert len(excluded) == 1 and excluded[0]["message"].startswith("run run02 left out: ")
+        assert excluded[0]["message"].endswith("the interval is from the other 4 of 5 runs")
+    run02 = next(r for r in m["runs"] if r["name"] == "run02")
+    assert run02["reference_time"] is None and run02["left_out"]
