@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats as _stats
 
 from vdspec.errors import AnalysisError
 
@@ -34,6 +33,15 @@ class ValidityWindow:
 
     t: Interval
     value: Interval
+
+
+def t_quantile(p: float, df) -> float:
+    """Student-t quantile: the numbers of ``scipy.stats.t.ppf(p, df)`` from
+    ``scipy.special.stdtrit``, which costs a fraction of importing scipy.stats."""
+    from scipy.special import stdtrit
+
+    q = stdtrit(df, p)
+    return -q if p == 0 else q  # stdtrit gives +inf at p = 0, where ppf gives -inf
 
 
 def _check_confidence(confidence: float) -> None:
@@ -68,7 +76,7 @@ def t_interval(values, confidence: float = 0.95, what: str = "values") -> Interv
     n = int(v.size)
     mean = float(v.mean())
     std = float(v.std(ddof=1))
-    half = float(_stats.t.ppf(0.5 * (1.0 + confidence), n - 1) * std / np.sqrt(n))
+    half = float(t_quantile(0.5 * (1.0 + confidence), n - 1) * std / np.sqrt(n))
     return Interval(mean=mean, lower=mean - half, upper=mean + half, half_width=half, std=std, n=n)
 
 
@@ -89,7 +97,7 @@ def edz(matrix, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray, np.nd
                             hint="add runs to the maneuver")
     mean = m.mean(axis=0)
     std = m.std(axis=0, ddof=1)
-    half = _stats.t.ppf(0.5 * (1.0 + confidence), n - 1) * std / np.sqrt(n)
+    half = t_quantile(0.5 * (1.0 + confidence), n - 1) * std / np.sqrt(n)
     return mean, mean - half, mean + half
 
 

@@ -17,13 +17,13 @@ from __future__ import annotations
 import csv
 import difflib
 import io
+import itertools
 import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pandas as pd
 
 from vdspec.data.logs import MDF_SUFFIXES, PARQUET_SUFFIXES, mdf_names, parquet_names, read_mdf, read_parquet
 from vdspec.errors import DataError, Location
@@ -334,7 +334,7 @@ def _read_text_header(path: Path, whole: bool = False) -> _TextHeader:
     head_lines = text[pos : pos + 64 * 1024].split("\n")[: 4 * _SNIFF_LINES]
     if len(text) > pos + 64 * 1024:
         head_lines = head_lines[:-1]  # possibly cut
-    samples = [ln for ln in head_lines if not _is_skipped(ln)][:_SNIFF_LINES]
+    samples = list(itertools.islice((ln for ln in head_lines if not _is_skipped(ln)), _SNIFF_LINES))
     commented = _commented_header(last_comment, header)
     if commented is not None:  # '# t,SWA,YawRate' above the first data line: that is the header
         names_line, header_no = commented
@@ -411,6 +411,8 @@ def _read_text(
             "a row with more or fewer fields than the header is a broken export: fix or remove the "
             "line (quote a field that contains the delimiter)",
         )
+    import pandas as pd
+
     try:
         frame = pd.read_csv(
             io.StringIO(body),

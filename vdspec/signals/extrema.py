@@ -39,7 +39,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal as _signal
 
 from vdspec.errors import AnalysisError
 from vdspec.signals.steady_state import check_record
@@ -188,8 +187,10 @@ def find_extrema(t, y, noise: float | None = None, prominence: float = 10.0,
     if threshold <= 0 or n < 3:  # a constant signal has no extrema
         return Extrema(empty, empty, empty.astype(np.int8), empty.astype(np.int64), empty,
                        float(threshold), sigma)
-    imax, pmax = _signal.find_peaks(y, prominence=threshold)
-    imin, pmin = _signal.find_peaks(-y, prominence=threshold)
+    from scipy.signal import find_peaks
+
+    imax, pmax = find_peaks(y, prominence=threshold)
+    imin, pmin = find_peaks(-y, prominence=threshold)
     prom = np.zeros(n)
     prom[imax] = pmax["prominences"]
     prom[imin] = pmin["prominences"]

@@ -10,7 +10,6 @@ the magnitude response is squared (-6 dB at the cutoff).
 from __future__ import annotations
 
 import numpy as np
-from scipy import signal
 
 from vdspec.errors import AnalysisError
 
@@ -22,6 +21,8 @@ def lowpass(y: np.ndarray, dt: float, cutoff: float, order: int = 2) -> np.ndarr
         raise AnalysisError(f"filter cutoff {cutoff:g} Hz must lie between 0 and the Nyquist "
                             f"frequency {nyquist:g} Hz of the {dt:g} s grid",
                             hint="lower analysis.lowpass.cutoff or the options.sample_time")
+    from scipy import signal
+
     sos = signal.butter(int(order), cutoff / nyquist, output="sos")
     y = np.asarray(y, dtype=float)
     padlen = min(3 * (2 * len(sos) + 1) * 2, y.size - 1)

@@ -26,11 +26,10 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from scipy import signal as _signal
-from scipy import stats as _stats
 
 from vdspec.errors import AnalysisError
 from vdspec.signals.steady_state import UNIFORM_RTOL, check_record
+from vdspec.stats import t_quantile
 
 __all__ = [
     "average_transfer",
@@ -380,7 +379,7 @@ def gain_phase_intervals(Hs, confidence: float = 0.95, small_angle_limit: float 
                             hint="e.g. 30 deg")
     H = _as_runs(Hs, need=2)
     n = H.shape[0]
-    coef = _stats.t.ppf(0.5 * (1.0 + confidence), n - 1) / math.sqrt(n)
+    coef = t_quantile(0.5 * (1.0 + confidence), n - 1) / math.sqrt(n)
     mean = average_transfer(H)
     h_gain = coef * np.hypot(H.real.std(axis=0, ddof=1), H.imag.std(axis=0, ddof=1))
     gain = np.abs(mean)
@@ -416,9 +415,11 @@ def _welch(t, u, y, nperseg, overlap, window):
                             hint="e.g. overlap=0.5 (50 %)")
     kw = dict(fs=fs, window=window, nperseg=nperseg, noverlap=int(overlap * nperseg),
               detrend=False)
-    f, pxx = _signal.csd(u, u, **kw)
-    _, pyy = _signal.csd(y, y, **kw)
-    _, pxy = _signal.csd(u, y, **kw)
+    from scipy.signal import csd
+
+    f, pxx = csd(u, u, **kw)
+    _, pyy = csd(y, y, **kw)
+    _, pxy = csd(u, y, **kw)
     return f, pxx.real, pyy.real, pxy
 
 

@@ -30,9 +30,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import stats as _stats
 
 from vdspec.errors import AnalysisError
+from vdspec.stats import t_quantile
 
 #: Relative deviation of the sample interval tolerated by the uniform-sampling check.
 UNIFORM_RTOL = 1e-6
@@ -168,7 +168,7 @@ def accepted_starts(y: np.ndarray, n1: int, step: int, confidence: float,
     var_a = np.maximum((q_a - s_a * mu_a) / (n1 - 1), 0.0)
     var_b = np.maximum((q_b - s_b * mu_b) / (n1 - 1), 0.0)
     n = n1 if n_eff is None else n_eff
-    c = _stats.t.ppf(confidence, n - 1)  # eq. 4.1 (one-sided)
+    c = t_quantile(confidence, n - 1)  # eq. 4.1 (one-sided)
     half_a = c * np.sqrt(var_a / n)  # eq. 4.2
     half_b = c * np.sqrt(var_b / n)
     # A (numerically) constant half has zero width: then the means must agree to rounding.

@@ -56,10 +56,10 @@ from dataclasses import dataclass, field
 from typing import cast
 
 import numpy as np
-from scipy import stats as _stats
 
 from vdspec.errors import AnalysisError
 from vdspec.signals.steady_state import effective_count
+from vdspec.stats import t_quantile
 
 STEER = "steering_wheel_angle"
 AY = "lateral_acceleration"
@@ -131,7 +131,7 @@ def test_intervals(t: np.ndarray, signals: dict[str, np.ndarray], window: float,
     if starts[-1] != n - 2 * n1:
         starts = np.append(starts, n - 2 * n1)
     n_eff = effective_count(dt, n1, independent)  # values per half (module doc)
-    c = _stats.t.ppf(confidence, n_eff - 1)  # eq. 4.1, one-sided
+    c = t_quantile(confidence, n_eff - 1)  # eq. 4.1, one-sided
     ok = np.ones(starts.size, bool)
     slopes = {}
     too_fast = {}
