@@ -40,6 +40,11 @@ defaults:
   unsettled: error                     # an unsettled final-value window: error (the checks that
                                        # use the steady value ERROR) or warn (they keep their
                                        # verdict with an "unsettled" warning)
+  acceptance:                          # run acceptance gates (seed 4.3.1 after ISO 7401): a run
+    ramp_rise_time: 0.15 s             # that fails one is left out of every check (runs[].rejected);
+    speed: 2 km/h                      # steering 10-90 % rise time; speed samples within +- this
+    test_speed: 0 km/h                 # of the test speed (0 km/h: the run's speed entering the step);
+    initial_yaw_rate: 0.5 deg/s        # mean yaw rate before the step; acceptance: off = no gate
 metrics:
   steady_state_gain:
     title: Steady-state gain (steady response per steady steering-wheel angle)

@@ -131,6 +131,8 @@ def test_valid_spec_into_dataclasses():
         "lowpass": {"cutoff": 0.0, "order": 2},
         "steady_state": {"window": 0.5, "increment": 0.1, "confidence": 0.9},
         "settle_tolerance": 0.02, "unsettled": "error",
+        "acceptance": {"ramp_rise_time": 0.15, "speed": pytest.approx(2 / 3.6), "test_speed": 0.0,
+                       "initial_yaw_rate": pytest.approx(0.5 * 3.141592653589793 / 180)},
     }
 
     gain, rise, overshoot, edz = m.criteria
@@ -176,6 +178,8 @@ def test_defaults_without_options_and_analysis(tmp_path):
         "sample_time": 0.01, "window": (-1.0, 4.0), "steady_after": 1.0, "lowpass": {"cutoff": 0.0, "order": 2},
         "steady_state": {"window": 1.0, "increment": 0.1, "confidence": 0.95},
         "settle_tolerance": 0.02, "unsettled": "error",
+        "acceptance": {"ramp_rise_time": 0.15, "speed": pytest.approx(2 / 3.6), "test_speed": 0.0,
+                       "initial_yaw_rate": pytest.approx(0.5 * 3.141592653589793 / 180)},
     }
 
 
@@ -548,7 +552,10 @@ def test_step_catalog_entry():
     assert step.defaults == {"sample_time": 0.01, "window": (-1.0, 4.0), "steady_after": 1.0,
                              "lowpass": {"cutoff": 0.0, "order": 2},
                              "steady_state": {"window": 1.0, "increment": 0.1, "confidence": 0.95},
-                             "settle_tolerance": 0.02, "unsettled": "error"}
+                             "settle_tolerance": 0.02, "unsettled": "error",
+                             "acceptance": {"ramp_rise_time": 0.15, "speed": pytest.approx(2 / 3.6),
+                                            "test_speed": 0.0,
+                                            "initial_yaw_rate": pytest.approx(0.5 * 3.141592653589793 / 180)}}
     assert step.metrics["rise_time"].options == {"low": pytest.approx(0.1), "high": pytest.approx(0.9)}
     assert step.metrics["response_time"].options == {"level": pytest.approx(0.9)}
     assert step.metrics["settling_time"].options == {"band": pytest.approx(0.05)}

@@ -71,6 +71,8 @@ def _analysis(entry: CatalogEntry, docs: Mapping[str, tuple[str, tuple[str, ...]
         if isinstance(default, Mapping):
             sub = _analysis(entry, docs, f"{name}.", default)
             props[key] = {**sub, "type": ["object", "null"]}
+            if key in loader.SWITCHABLE:  # 'acceptance: off'
+                props[key] = {"anyOf": [props[key], {"const": False, "description": "off: switched off"}]}
         else:
             doc, choices = docs.get(name, ("", ()))
             props[key] = _setting(default, doc, choices)

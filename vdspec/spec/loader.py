@@ -1032,6 +1032,11 @@ def _plain(value: Any) -> Any:
     return value
 
 
+#: groups of analysis settings that may be switched off as a whole (``acceptance: off``): the value
+#: is then False, and the plug-in skips what the group configures
+SWITCHABLE = frozenset({"acceptance"})
+
+
 def _merge(ctx: Context, view: _View, defaults_text: Mapping[str, Any], result: dict[str, Any]) -> None:
     """Deep-merge user analysis settings over the catalog defaults, converting to SI."""
     for key, value in view.data.items():
@@ -1045,6 +1050,9 @@ def _merge(ctx: Context, view: _View, defaults_text: Mapping[str, Any], result: 
                       hint + f"{where}: {', '.join(defaults_text)}", key=True)
             continue
         default = defaults_text[key]
+        if isinstance(default, Mapping) and key in SWITCHABLE and value is False:
+            result[key] = False  # 'acceptance: off' (YAML reads off as false)
+            continue
         if isinstance(default, Mapping):
             if not isinstance(value, MarkedDict):
                 ctx.error(p, f"expected a mapping, got {_what(value)}",

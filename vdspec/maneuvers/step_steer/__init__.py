@@ -28,6 +28,23 @@ def _step_inputs(rng, run):
     return t, swa, np.full(t.size, (80.0 + rng.uniform(-1, 1)) / 3.6)
 
 
+def _check_acceptance(ctx, path: str, a) -> None:
+    """The acceptance limits (``analysis.acceptance``): positive, the test speed not negative."""
+    from vdspec.maneuvers.step_steer.acceptance import limits
+    from vdspec.spec.checks import join
+
+    settings = limits(a)
+    if settings is None:
+        return
+    for key, example in (("ramp_rise_time", "0.15 s"), ("speed", "2 km/h"), ("initial_yaw_rate", "0.5 deg/s")):
+        if not settings[key] > 0.0:
+            ctx.error(join(path, f"acceptance.{key}"), f"the acceptance limit {key} must be positive",
+                      f"e.g. acceptance: {{{key}: {example}}}, or acceptance: off for no gates")
+    if not settings["test_speed"] >= 0.0:
+        ctx.error(join(path, "acceptance.test_speed"), "the test speed must not be negative",
+                  "e.g. acceptance: {test_speed: 70 km/h}; 0 km/h = each run's speed entering the step")
+
+
 class StepSteer(ManeuverPlugin):
     type = "iso7401-step"
     docs = HERE / "README.md"
@@ -48,6 +65,15 @@ class StepSteer(ManeuverPlugin):
         Setting("unsettled", "an unsettled final-value window: error = the checks that use the steady value "
                              "ERROR; warn = they keep their verdict with an 'unsettled' warning",
                 choices=UNSETTLED_MODES),
+        Setting("acceptance.ramp_rise_time", "acceptance gate (seed 4.3.1, ISO 7401): a run counts only if its "
+                                             "steering-wheel angle rises from 10 % to 90 % of the step within this; "
+                                             "acceptance: off = no gate"),
+        Setting("acceptance.speed", "acceptance gate: every speed sample (initial steady span to the end of the "
+                                    "final-value window) within +- this of the test speed"),
+        Setting("acceptance.test_speed", "the test speed of the speed gate; 0 km/h = each run's own speed entering "
+                                         "the step (its mean over the steering's initial steady span)"),
+        Setting("acceptance.initial_yaw_rate", "acceptance gate: the initial yaw rate (its mean over the steering's "
+                                               "initial steady span) within +- this"),
     )
 
     def metrics(self):
@@ -85,6 +111,28 @@ class StepSteer(ManeuverPlugin):
         if not 0.0 <= tol < 1.0:
             ctx.error(join(path, "settle_tolerance"), f"settle_tolerance {100 * tol:g} % must be a share of the "
                       "step from 0 % (the t-test alone) to below 100 %", "e.g. settle_tolerance: 2 %")
+        _check_acceptance(ctx, path, a)
+
+    def check_runs(self, ctx, maneuver, loaded):
+        """The step of every run and its acceptance gates, before anything is simulated: a run the
+        analysis leaves out is a warning while at least two runs remain, else an error."""
+        from vdspec.errors import Location
+        from vdspec.maneuvers.lane_change import left_out_text
+        from vdspec.maneuvers.step_steer.pipeline import run_problems
+        from vdspec.spec.checks import join
+
+        if "steering_wheel_angle" not in maneuver.channels:
+            return
+        runs_key = join(ctx.path_of(maneuver), "runs")
+        problems = run_problems(maneuver, loaded)
+        remain = len(loaded) - len(problems)
+        for run, exc in problems:
+            if remain >= 2:  # the analysis leaves the run out (issue 12, item 6; issue 10, item 5)
+                ctx.warning(runs_key, left_out_text(exc.message, remain, len(loaded)), exc.hint,
+                            loc=Location(str(run.path)))
+            else:
+                ctx.error(runs_key, f"{exc.message}; {remain} of {len(loaded)} runs remain and an interval "
+                          "needs at least 2", exc.hint, loc=Location(str(run.path)))
 
     def example(self):
         return Example(

@@ -19,8 +19,10 @@ For every run:
    (``NOT_APPLICABLE``) or FAIL (``_peak_time_outcome``; README, "Responses without overshoot").
 
 A run whose step cannot be found (step 1) is left out of every check, named in a ``run-excluded``
-warning and in its ``runs[].left_out`` (issue 12, item 6; the sine sweep's ``cut_runs``); fewer
-than two runs left is the maneuver's error. The settledness test counts independent values, not
+warning and in its ``runs[].left_out`` (issue 12, item 6; the sine sweep's ``cut_runs``), and so
+is a run rejected by an acceptance gate (``acceptance.py``: steering ramp, speed, initial yaw
+rate; seed 4.3.1; issue 10, item 5), its failed conditions in ``runs[].rejected``; fewer than two
+runs left is the maneuver's error. The settledness test counts independent values, not
 samples (``settle.py``), so that the same run sampled at another rate settles alike (item 9).
 """
 
@@ -49,6 +51,7 @@ from vdspec.maneuvers import (
     span_mean,
 )
 from vdspec.maneuvers.sine_sweep.pipeline import _left_out_warnings, cut_runs
+from vdspec.maneuvers.step_steer.acceptance import STEP_GATES, Failure, judge, rejection
 from vdspec.maneuvers.step_steer.metrics import METRICS, aperiodic
 from vdspec.maneuvers.step_steer.settle import Settledness, describe, settledness
 from vdspec.maneuvers.step_steer.signals import reference_time, step_levels
@@ -116,6 +119,30 @@ def _prepare(run: Run, analysis: dict) -> RunPrep:
                    Spans((levels.initial_start - t_ref, levels.initial_end - t_ref), (steady_after, end)))
 
 
+def _accepted(i: int, run: Run, analysis: dict, rejected: dict[int, list[Failure]]) -> RunPrep:
+    """`_prepare` of run ``i`` and its acceptance gates (`acceptance.STEP_GATES`); a rejected run's
+    failures go into ``rejected`` and its `AnalysisError` names them (`cut_runs` leaves it out)."""
+    prep = _prepare(run, analysis)
+    failures = judge(STEP_GATES, prep, analysis)
+    if failures:
+        rejected[i] = failures
+        raise rejection(failures)
+    return prep
+
+
+def run_problems(maneuver: Maneuver, runs: list[Run]) -> list[tuple[Run, AnalysisError]]:
+    """For `vdspec check`: every run the analysis will leave out (no step found, or rejected by an
+    acceptance gate), with its error naming the run."""
+    analysis = dict(maneuver.analysis)
+    problems = []
+    for i, r in enumerate(runs):
+        try:
+            _accepted(i, r, analysis, {})
+        except AnalysisError as exc:
+            problems.append((r, run_failure(r, exc)))
+    return problems
+
+
 def _metric_value(criterion_metric: str, options: dict, t, y, u, spans: Spans) -> float:
     definition = METRICS[criterion_metric]
     y0, yss = span_mean(t, y, spans.initial), span_mean(t, y, spans.final)
@@ -134,7 +161,10 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     runs = load_analysed_runs(maneuver, dt, prefetch=simulator.submit_run)
     # a run whose step cannot be found is left out of every check (named in a run-excluded
     # warning and in runs[].left_out); fewer than two runs left: the maneuver's error
-    slots, left_out = cut_runs(maneuver, runs, lambda i: _prepare(runs[i], analysis))
+    # and so is a run that fails an acceptance gate (acceptance.py: its conditions and values in
+    # the reason, runs[].rejected)
+    rejected: dict[int, list[Failure]] = {}
+    slots, left_out = cut_runs(maneuver, runs, lambda i: _accepted(i, runs[i], analysis, rejected))
     preps = [p for p in slots if p is not None]
     _check_directions(maneuver, preps)
     sims = simulator.simulate_runs([p.run for p in preps])
@@ -219,9 +249,12 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     docs, kept = [], iter(enumerate(preps))
     for i, r in enumerate(runs):
         if i in left_out:  # left out of everything: no levels, no metrics, the reason per signal
-            docs.append({"name": r.name, "path": r.path, "reference_time": None,
-                         "levels": {"initial": None, "final": None}, "metrics": metric_values(signals),
-                         "left_out": {s: left_out[i].message for s in signals}})
+            doc = {"name": r.name, "path": r.path, "reference_time": None,
+                   "levels": {"initial": None, "final": None}, "metrics": metric_values(signals),
+                   "left_out": {s: left_out[i].message for s in signals}}
+            if i in rejected:
+                doc["rejected"] = [f.as_dict() for f in rejected[i]]
+            docs.append(doc)
             continue
         k, p = next(kept)
         docs.append({"name": p.run.name, "path": p.run.path, "reference_time": p.reference_time,
