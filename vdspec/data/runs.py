@@ -17,6 +17,7 @@ the time column's median step); a larger gap is an error naming its time and lin
 from __future__ import annotations
 
 import os
+import threading
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
@@ -229,11 +230,57 @@ def cut_window(run: Run, start: float, end: float, name: str) -> Run:
                window=(float(start), float(end)))
 
 
+#: Bytes of samples `vdspec check` (``load_spec``) may keep for the analysis to take instead of
+#: reading the file again (issue 9: "every CSV is read twice"); past it, files are read twice.
+HAND_ON_BUDGET = 256 * 2**20
+_handed: dict[tuple, Run] = {}
+_handed_bytes = 0
+_handed_lock = threading.Lock()
+
+
+def _hand_on_key(path: Path, channels: Mapping[str, ChannelMap], sample_time: float) -> tuple | None:
+    """What makes two reads of a file the same run: the file as it is now (size, mtime, inode),
+    the channel mapping and the grid. None when the file cannot be stat'ed (the read will say why)."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    mapping = tuple((s, cm.column, cm.unit, cm.time, cm.scale, cm.offset) for s, cm in channels.items())
+    return (os.fspath(path), st.st_size, st.st_mtime_ns, st.st_ino, float(sample_time), mapping)
+
+
+def hand_on(path: Path, channels: Mapping[str, ChannelMap], sample_time: float) -> Run:
+    """`load_run`, read once for a session: the first read of a file (the run checks of
+    ``load_spec``) is kept, within `HAND_ON_BUDGET`, and the second (the analysis) takes it
+    instead of reading the file again. A file changed in between is read again (the key holds
+    its size and mtime); a run's arrays are read-only, so sharing it is safe."""
+    global _handed_bytes
+    key = _hand_on_key(path, channels, sample_time)
+    if key is not None:
+        with _handed_lock:
+            run = _handed.pop(key, None)
+            if run is not None:
+                _handed_bytes -= _run_bytes(run)
+                return run
+    run = load_run(path, channels, sample_time)
+    if key is not None:
+        size = _run_bytes(run)
+        with _handed_lock:
+            if _handed_bytes + size <= HAND_ON_BUDGET:
+                _handed[key] = run
+                _handed_bytes += size
+    return run
+
+
+def _run_bytes(run: Run) -> int:
+    return run.t.nbytes + sum(v.nbytes for v in run.signals.values())
+
+
 def load_sources(path: Path, channels: Mapping[str, ChannelMap], sample_time: float,
                  windows: Sequence[tuple[float, float]] = (), name: str | None = None) -> list[Run]:
     """The runs of one file: the whole record, or one run per window (the file read once),
-    named ``<name>@<start>s``."""
-    whole = load_run(path, channels, sample_time)
+    named ``<name>@<start>s``. The file is read once per session (`hand_on`)."""
+    whole = hand_on(path, channels, sample_time)
     if name is not None and name != whole.name:
         whole = replace(whole, name=name)
     if not windows:
