@@ -158,6 +158,33 @@ def test_round_trip_exact(tmp_path_factory, values, style):
     np.testing.assert_array_equal(y, np.array(values, dtype=float))
 
 
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.from_regex(r"-?[0-9]{1,12}\.[0-9]{6,25}", fullmatch=True), min_size=2, max_size=20),
+       st.booleans())
+def test_long_decimals_are_correctly_rounded_on_both_parsers(tmp_path_factory, cells, with_gap):
+    """More digits than a float64 holds: every cell reads as Python's (correctly rounded) float(),
+    on the numpy path and on pandas' (a file with an empty cell), so that which parser read a file
+    never moves a number."""
+    lines = ["t,y"] + [f"{i},{c}" for i, c in enumerate(cells)]
+    if with_gap:
+        lines.append(f"{len(cells)},")  # an empty cell: pandas reads the file
+    p = write(tmp_path_factory.mktemp("dig") / "run.csv", "\n".join(lines) + "\n")
+    y = read_table(p, ["y"])["y"]
+    np.testing.assert_array_equal(y[:len(cells)], np.array([float(c) for c in cells]))
+    assert np.isnan(y[len(cells):]).all()
+
+
+def test_plain_numbers_need_no_pandas(tmp_path):
+    """A file of plain numbers is read without importing pandas (issue 9: import cost)."""
+    import subprocess
+
+    p = write(tmp_path / "run.csv", "t;y\n0;1,5\n0,01;2,25\n")
+    code = ("import sys; from vdspec.data.readers import read_table; "
+            f"print(read_table({str(p)!r}, ['y'])['y'].tolist(), 'pandas' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["[1.5,", "2.25]", "False"]
+
+
 # --------------------------------------------------------------------------------------------
 # text errors
 # --------------------------------------------------------------------------------------------

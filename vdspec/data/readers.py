@@ -367,6 +367,22 @@ def _commented_header(comment: tuple[str, int] | None, first: str) -> tuple[str,
     return names_line, comment[1]
 
 
+def _plain_numbers(body: str, sep: str, decimal: str, usecols: list[int]) -> np.ndarray | None:
+    """The used columns of `body` as float64, one column per entry of `usecols`, when every cell
+    of them is a plain number (numpy's C parser, correctly rounded; 'nan' and 'inf' included);
+    None otherwise: pandas then reads the text, empty cells as NaN, and names a cell that is not
+    a number. The common case costs no pandas import (issue 9)."""
+    if '"' in body:  # quoted fields: pandas
+        return None
+    text = body.replace(",", ".") if decimal == "," else body
+    try:
+        values = np.loadtxt(io.StringIO(text), dtype=np.float64, delimiter=None if sep == r"\s+" else sep,
+                            usecols=usecols, ndmin=2, comments=None, quotechar=None)
+    except ValueError:
+        return None
+    return values if values.shape[1] == len(usecols) else None
+
+
 def _read_text(
     path: Path, columns: list[str]
 ) -> tuple[dict[str, np.ndarray], Callable[[int], int]]:
@@ -411,6 +427,9 @@ def _read_text(
             "a row with more or fewer fields than the header is a broken export: fix or remove the "
             "line (quote a field that contains the delimiter)",
         )
+    fast = _plain_numbers(body, head.sep, head.decimal, usecols)
+    if fast is not None:
+        return {col: fast[:, usecols.index(index[col])].copy() for col in columns}, physical
     import pandas as pd
 
     try:
