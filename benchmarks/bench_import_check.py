@@ -94,6 +94,47 @@ def loaded_modules(args: list[str], env: dict[str, str]) -> set[str]:
     return set(done.stderr.splitlines()[-1].split())
 
 
+def _environment(bytecode_cache: bool) -> tuple[dict[str, str], str | None]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [env.get("PYTHONPATH")])])
+    cache = None
+    if bytecode_cache:
+        cache = tempfile.mkdtemp(prefix="vdspec-pyc-")
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = cache
+    return env, cache
+
+
+def timings(repeat: int, env: dict[str, str]) -> dict[str, list[float]]:
+    """Sorted CPU seconds of every command of `COMMANDS`, after one warm-up run of each."""
+    for _, cmd in COMMANDS.values():  # warm-up: the bytecode cache, the OS file cache
+        cpu_seconds(cmd, env)
+    return {key: sorted(cpu_seconds(cmd, env) for _ in range(repeat)) for key, (_, cmd) in COMMANDS.items()}
+
+
+def measure(repeat: int = 3) -> list[dict]:
+    """The figures (b)/(a) and (c)/(a) for ``benchmarks/run.py``."""
+    env, cache = _environment(True)
+    try:
+        times = timings(repeat, env)
+    finally:
+        if cache is not None:
+            shutil.rmtree(cache, ignore_errors=True)
+    a = times["a"]
+    figures = []
+    for key, target in (("b", None), ("c", 1.5)):
+        v = times[key]
+        ratio = v[0] / a[0]
+        figures.append({
+            "figure": f"{COMMANDS[key][0]}, CPU / import numpy, fmpy", "value": v[0], "unit": "s",
+            "min": v[0], "median": v[len(v) // 2], "anchor": COMMANDS["a"][0], "anchor_value": a[0],
+            "anchor_median": a[len(a) // 2], "ratio": ratio,
+            "target": "(context)" if target is None else f"<= {target}x",
+            "ok": True if target is None else ratio <= target,
+        })
+    return figures
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
@@ -101,19 +142,12 @@ def main() -> None:
     ap.add_argument("--no-bytecode-cache", action="store_true",
                     help="do not add a bytecode cache (keep PYTHONDONTWRITEBYTECODE if set)")
     args = ap.parse_args()
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [env.get("PYTHONPATH")])])
-    cache = None
-    if not args.no_bytecode_cache:
-        cache = tempfile.mkdtemp(prefix="vdspec-pyc-")
-        env.pop("PYTHONDONTWRITEBYTECODE", None)
-        env["PYTHONPYCACHEPREFIX"] = cache
+    env, cache = _environment(not args.no_bytecode_cache)
     try:
-        for _, cmd in COMMANDS.values():  # warm-up: the bytecode cache, the OS file cache
-            cpu_seconds(cmd, env)
+        measured = timings(args.repeat, env)
         best = {}
-        for key, (label, cmd) in COMMANDS.items():
-            times = sorted(cpu_seconds(cmd, env) for _ in range(args.repeat))
+        for key, (label, _) in COMMANDS.items():
+            times = measured[key]
             best[key] = times[0]
             print(f"({key}) {label:<44} CPU min {times[0]:6.3f} s  median {times[len(times) // 2]:6.3f} s")
         print(f"bytecode cache: {'off (environment as is)' if cache is None else 'on'}; "

@@ -1,0 +1,80 @@
+"""Every figure of issue 9's table, each as a ratio against its anchor measured in the same run.
+
+    .venv/bin/python benchmarks/run.py [--repeat 3] [--only NAME ...]
+
+Calls ``measure(repeat)`` of each benchmark module below (each also runs alone and says in its
+docstring what it times and against what) and prints one table: the figure, its min (and median)
+over the repeats, the anchor, the ratio and the target, OK or MISS. docs/performance.md records
+the output and how to read it. No assertion and no exit status from the figures: numbers for
+people, never a timed test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parent))
+
+#: module name -> what it measures (the rows of issue 9's table, in its order)
+MODULES = {
+    "bench_run": "vdspec run CPU vs bare FMPy",
+    "bench_import_check": "import vdspec.cli and vdspec check vs import numpy, fmpy",
+    "bench_step_analysis": "step-steer analysis throughput",
+    "bench_spectral": "sine-sweep analysis throughput",
+    "bench_lane_change": "lane-change analysis throughput",
+    "bench_scaling": "10x runs and 10x sample rate",
+    "bench_report": "HTML report size",
+}
+
+
+def _number(x: float) -> str:
+    return f"{x:.3g}" if abs(x) < 1000 else f"{x:,.0f}"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--only", nargs="*", default=None, help=f"module names of: {', '.join(MODULES)}")
+    args = parser.parse_args()
+    rows = []
+    for name, what in MODULES.items():
+        if args.only and name not in args.only:
+            continue
+        started = time.perf_counter()
+        try:
+            module = importlib.import_module(name)
+            measure = module.measure
+        except (ImportError, AttributeError) as exc:
+            print(f"{name}: not measured ({exc})", flush=True)
+            continue
+        figures = measure(args.repeat)
+        print(f"{name} ({what}): {len(figures)} figure(s) in {time.perf_counter() - started:.0f} s", flush=True)
+        rows.extend(figures)
+    print()
+    print(f"{'figure':<70} {'min':>10} {'median':>10} {'unit':<22} {'anchor':>10}  {'ratio':>7}  target")
+    for f in rows:
+        median = f.get("median", f["value"])
+        print(f"{f['figure'][:70]:<70} {_number(f['value']):>10} {_number(median):>10} {f['unit'][:22]:<22} "
+              f"{_number(f['anchor_value']):>10}  {f['ratio']:>6.2f}x  {f['target']}  "
+              f"{'OK' if f['ok'] else 'MISS'}")
+    print()
+    for f in rows:
+        print(f"  {f['figure']}: anchor = {f['anchor']}")
+    print(f"\nrepeats: {args.repeat} (min and median over them); machine: {_machine()}")
+
+
+def _machine() -> str:
+    import os
+    import platform
+
+    return f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+
+
+if __name__ == "__main__":
+    main()
