@@ -312,3 +312,21 @@ def test_pytest_html_gets_each_items_table_and_plot(step_run):
     gain = [e["content"] for r in tests["spec.yaml::STEP::C-GAIN::yaw_rate::average_of_metrics"]
             for e in r["extras"]]
     assert 'id="check-STEP-C-GAIN-yaw_rate-average_of_metrics"' in gain[0]  # the table holding its column
+
+
+def test_vdspec_modules_are_not_assertion_rewritten_but_tests_are(tmp_path):
+    """pytest marks every module of a plug-in's distribution for assertion rewriting; the plugin
+    takes vdspec's out (issue 9: ~0.2-1 s per session), test files keep theirs."""
+    (tmp_path / "test_loaders.py").write_text(
+        "import vdspec.results, vdspec.report.html\n"
+        "from _pytest.assertion.rewrite import AssertionRewritingHook\n"
+        "def test_loaders():\n"
+        "    assert not isinstance(vdspec.results.__loader__, AssertionRewritingHook)\n"
+        "    assert not isinstance(vdspec.report.html.__loader__, AssertionRewritingHook)\n"
+        "    assert isinstance(__loader__, AssertionRewritingHook)\n"
+        "def test_tests_keep_rewriting():\n"
+        "    x = [1, 2]\n"
+        "    assert x == [1, 3]\n")
+    done = _pytest(tmp_path, "-q", "-p", "no:cacheprovider", "test_loaders.py")
+    assert "1 failed, 1 passed" in done.stdout, done.stdout + done.stderr
+    assert "At index 1 diff: 2 != 3" in done.stdout  # rewritten: pytest explains the assert

@@ -17,6 +17,7 @@ from __future__ import annotations
 import glob
 import os
 import re
+import sys
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -25,10 +26,31 @@ from typing import Any
 
 import pytest
 
-from vdspec.criteria import VERDICT_MEANING
-from vdspec.errors import VdspecError
-from vdspec.plugins import part_title, plugin_for
-from vdspec.spec.model import node_id
+
+def _unmark_for_rewrite() -> None:
+    """Leave vdspec's modules out of pytest's assertion rewriting (issue 9). pytest marks every
+    module of a plug-in's distribution, i.e. all of vdspec, which has no assert for pytest to
+    explain; rewriting it costs ~1 s of CPU per session where bytecode is not cached
+    (PYTHONDONTWRITEBYTECODE). Test files and conftests are rewritten as always. Uses pytest's
+    private ``_must_rewrite`` set of the rewriting import hook; where that changes nothing does
+    (tests/test_pytest_modes.py checks the effect)."""
+    for finder in sys.meta_path:
+        marked = getattr(finder, "_must_rewrite", None)
+        if isinstance(marked, set) and "vdspec" in marked:
+            marked.discard("vdspec")
+            cache = getattr(finder, "_marked_for_rewrite_cache", None)
+            if isinstance(cache, dict):
+                for name in [n for n in cache if n == "vdspec" or n.startswith("vdspec.")]:
+                    del cache[name]
+
+
+_unmark_for_rewrite()
+
+# after the unmarking, so that these are not rewritten either
+from vdspec.criteria import VERDICT_MEANING  # noqa: E402
+from vdspec.errors import VdspecError  # noqa: E402
+from vdspec.plugins import part_title, plugin_for  # noqa: E402
+from vdspec.spec.model import node_id  # noqa: E402
 
 
 @dataclass
