@@ -159,3 +159,31 @@ def test_the_same_runs_in_mdf_or_parquet_give_the_same_results(tmp_path, fmt):
                 # the same samples; MDF's epoch time stamps are exact to float64's resolution
                 # there (2.4e-5 of a 0.01 s sample), which bounds the interpolated values' change
                 assert vb == pytest.approx(va, rel=np.spacing(EPOCH) / 0.01, abs=1e-12)
+
+
+def test_a_recorded_unit_of_another_factor_is_kept_for_a_warning(tmp_path):
+    """rad/s recorded, deg/s mapped: the same dimension, so the run is read as mapped, and the run
+    keeps both units for check's warning (an MDF file says what it holds)."""
+    path = _two_rasters(tmp_path / "log.mf4")
+    assert load_run(path, _mapping(), 0.01).recorded_units == {}
+    run = load_run(path, {**_mapping(), "yaw_rate": cm("yaw_rate", "YawRate", "rad/s")}, 0.01)
+    assert run.recorded_units == {"yaw_rate": ("deg/s", "rad/s")}
+    from vdspec.data.plausibility import plausibility_warnings
+
+    (found, message, hint), = [w for w in plausibility_warnings([run]) if "records" in w[1]]
+    assert found is run
+    assert message == ("run log: the file records yaw_rate in 'deg/s', the mapping reads it as 'rad/s': every "
+                       "value is taken 57.3 times larger than the file says")
+    assert hint == "if the file is right, map yaw_rate with unit: deg/s"
+
+
+def test_check_warns_about_a_recorded_unit_of_another_factor(tmp_path, capsys):
+    spec = synthetic.make_project(tmp_path / "p")
+    _convert(tmp_path / "p", "mf4")
+    text = spec.read_text()
+    assert "{column: YawRate, unit: deg/s}" in text
+    spec.write_text(text.replace("{column: YawRate, unit: deg/s}", "{column: YawRate, unit: rad/s}"))
+    assert main(["check", str(spec)]) == 0  # a warning, not an error
+    printed = capsys.readouterr()
+    assert (printed.out + printed.err).count("the file records yaw_rate in 'deg/s', the mapping reads it as "
+                                             "'rad/s': every value is taken 57.3 times larger") == 5

@@ -12,6 +12,10 @@ by `vdspec check` (and so carried into the results' ``warnings`` and the report)
   runs of one maneuver, also over a sine-with-dwell's amplitudes) and ``k``: a run whose ratio
   differs from the median of the runs by more than ``FAMILY_FACTOR`` is out of family, named
   with the factor (one run's steering 57 times too small: rad data declared deg).
+* **Recorded units.** An MDF file records each channel's unit; one of the mapping's dimension but
+  another factor (rad/s recorded, deg/s mapped) reads every value off by that factor: a warning
+  naming the run, the channel's signal, both units and the factor (another dimension is an
+  error of the reader, ``vdspec.data.runs``).
 * **Sign convention.** The steering-wheel angle and the yaw rate have the same sign in a turn
   (ISO 8855: left is positive for both); a run where they are mostly opposite is flagged.
 
@@ -46,6 +50,15 @@ def likely_mistake(factor: float) -> str:
         if abs(math.log(up / f)) < math.log(1.15):
             return f"{what} (a factor of {f:.4g})"
     return ""
+
+
+def _unit_factor_text(run, signal: str, recorded: str, mapped: str) -> str:
+    from vdspec.units import parse_unit
+
+    factor = parse_unit(mapped).scale / parse_unit(recorded).scale  # read / what the file means
+    return (f"run {run.name}: the file records {signal} in {recorded!r}, the mapping reads it as {mapped!r}: "
+            f"every value is taken {max(factor, 1 / factor):.4g} times {'larger' if factor > 1 else 'smaller'} "
+            "than the file says")
 
 
 def _amplitude(y: np.ndarray) -> float:
@@ -88,6 +101,9 @@ def plausibility_warnings(runs: Sequence) -> list[tuple[Any, str, str]]:
     found: list[tuple[Any, str, str]] = []
     ratios = [_ratios(run) for run in runs]
     for run, mine in zip(runs, ratios, strict=True):
+        for signal, (recorded, mapped) in getattr(run, "recorded_units", {}).items():
+            found.append((run, _unit_factor_text(run, signal, recorded, mapped),
+                          f"if the file is right, map {signal} with unit: {recorded}"))
         k = mine.get("a_y / (v r)")
         if k is not None and not KINEMATIC_BAND[0] <= abs(k) <= KINEMATIC_BAND[1]:
             why = likely_mistake(abs(k))

@@ -16,11 +16,12 @@ the time column's median step); a larger gap is an error naming its time and lin
 
 from __future__ import annotations
 
+import math
 import os
 import threading
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -50,6 +51,8 @@ class Run:
     signals: dict[str, np.ndarray]    # vdspec signal name -> SI values on t (no "time" key)
     clock_start: float = 0.0          # t = 0 on the file's clock (s): the run is re-zeroed there
     window: tuple[float, float] | None = None  # cut from the record: [start, end], s from its start
+    recorded_units: dict[str, tuple[str, str]] = field(default_factory=dict)  # signal -> (the unit the
+                                      # file records, the mapping's) where they differ by a factor (MDF)
 
     @property
     def sample_time(self) -> float:
@@ -124,8 +127,9 @@ def load_run(path: Path, channels: Mapping[str, ChannelMap], sample_time: float)
     for g in groups.values():
         columns.extend(cm.column for _, cm in g.signals)
     try:
+        recorded: dict[str, tuple[str, str]] = {}
         if is_timed(path):
-            data, groups = _own_time_stamps(path, channels, common, groups)
+            data, groups, recorded = _own_time_stamps(path, channels, common, groups)
             line_of = None
         else:
             data, line_of = read_table_lines(path, columns)
@@ -201,7 +205,7 @@ def load_run(path: Path, channels: Mapping[str, ChannelMap], sample_time: float)
         y = np.interp(grid, t - t0, v)
         y.setflags(write=False)
         signals[signal] = y
-    return Run(name=path.stem, path=path, t=grid, signals=signals, clock_start=t0)
+    return Run(name=path.stem, path=path, t=grid, signals=signals, clock_start=t0, recorded_units=recorded)
 
 
 def cut_window(run: Run, start: float, end: float, name: str) -> Run:
@@ -289,7 +293,8 @@ def load_sources(path: Path, channels: Mapping[str, ChannelMap], sample_time: fl
 
 
 def _own_time_stamps(path: Path, channels: Mapping[str, ChannelMap], common: ChannelMap | None,
-                     groups: dict[str, _TimeGroup]) -> tuple[dict[str, np.ndarray], dict[str, _TimeGroup]]:
+                     groups: dict[str, _TimeGroup]
+                     ) -> tuple[dict[str, np.ndarray], dict[str, _TimeGroup], dict[str, tuple[str, str]]]:
     """An MDF file: every signal on the time stamps of its own channel group (``"<column> (time)"``).
     The mapped time channel only has to exist (as a channel or as the master of several groups,
     ``time[0]``, ``time[1]``, ...): its groups' time stamps are those of their channels. Units the
@@ -307,29 +312,32 @@ def _own_time_stamps(path: Path, channels: Mapping[str, ChannelMap], common: Cha
     timed = read_timed(path, [cm.column for s, cm in channels.items() if s != "time"])
     data: dict[str, np.ndarray] = {}
     own: dict[str, _TimeGroup] = {}
+    recorded: dict[str, tuple[str, str]] = {}
     for signal, cm in channels.items():
         if signal == "time":
             continue
         t, v, unit = timed[cm.column]
-        _check_recorded_unit(path, signal, cm, unit)
+        if _check_recorded_unit(path, signal, cm, unit):
+            recorded[signal] = (unit.strip(), cm.unit)
         key = f"{cm.column} (time)"
         data[key], data[cm.column] = t, v
         own.setdefault(key, _TimeGroup(key)).signals.append((signal, cm))
-    return data, own
+    return data, own, recorded
 
 
-def _check_recorded_unit(path: Path, signal: str, cm: ChannelMap, recorded: str) -> None:
+def _check_recorded_unit(path: Path, signal: str, cm: ChannelMap, recorded: str) -> bool:
     """The unit a file records for a channel against the mapping's: another dimension is an
-    error (deg/s recorded, m/s^2 mapped). A unit the file writes that vdspec does not know is
-    not judged."""
+    error (deg/s recorded, m/s^2 mapped); the same dimension by another factor (rad/s recorded,
+    deg/s mapped) returns True, for `vdspec.data.plausibility.recorded_unit_warnings`. A unit the
+    file writes that vdspec does not know is not judged."""
     from vdspec.units import UnitSyntaxError, parse_unit
 
     if not recorded.strip() or not cm.unit:
-        return
+        return False
     try:
         got, mapped = parse_unit(recorded.strip()), parse_unit(cm.unit)
     except UnitSyntaxError:
-        return
+        return False
     if got.dimension != mapped.dimension:
         raise DataError(
             f"channel '{cm.column}' ({signal}) is recorded in {recorded!r}, but the mapping says "
@@ -337,6 +345,8 @@ def _check_recorded_unit(path: Path, signal: str, cm: ChannelMap, recorded: str)
             Location(str(path)),
             f"map the channel that holds the {signal.replace('_', ' ')}, or correct the mapping's 'unit:'",
         )
+    return not (math.isclose(got.scale, mapped.scale, rel_tol=1e-9) and math.isclose(got.offset, mapped.offset,
+                                                                                     abs_tol=1e-12))
 
 
 def _where(index: int, line_of) -> str:
