@@ -133,3 +133,74 @@ def test_a_gap_is_an_error_naming_time_and_line(tmp_path):
     assert msg.startswith("time column 't' has a gap of 0.51 s at sample index 100, line 102 (t = 0.99 s after")
     assert "51 times its median step of 0.01 s" in msg and exc.value.location.line == 102
     assert "cut the run at the gap" in exc.value.hint
+
+
+PREAMBLE = "Vehicle: compact car, test 12\nDriver: A. Tester\nDate;2026-05-12\n"
+
+
+def test_header_line_skips_an_exports_preamble(tmp_path):
+    from vdspec.spec.model import TextFormat
+
+    path = tmp_path / "r.csv"
+    path.write_text(PREAMBLE + "t;SWA;YawRate\n0,00;1,0;2,0\n% a note\n0,01;1,5;2,5\n0,02;x;3,0\n")
+    layout = TextFormat(header_line=4, comment="%")
+    assert channel_names(path, layout) == ["t", "SWA", "YawRate"]  # sniffed as ever: ';', decimal comma
+    data, line_of = read_table_lines(path, ["t", "YawRate"], layout)
+    np.testing.assert_array_equal(data["YawRate"], [2.0, 2.5, 3.0])
+    assert [line_of(k) for k in range(3)] == [5, 7, 8]  # the file's own lines, the comment counted
+    with pytest.raises(DataError) as exc:  # a bad cell is named at its own line
+        read_table_lines(path, ["SWA"], layout)
+    assert "non-numeric value 'x' at line 8" in exc.value.message
+    with pytest.raises(DataError) as exc:
+        channel_names(path, TextFormat(header_line=20))
+    assert exc.value.message == "the file has 8 lines, so it has no header line 20 (csv.header_line)"
+    path.write_text("\n" + "t,SWA\n0,1\n")
+    with pytest.raises(DataError, match=r"the header line 1 \(csv.header_line\) is blank"):
+        channel_names(path, TextFormat(header_line=1))
+
+
+def test_another_comment_prefix(tmp_path):
+    from vdspec.spec.model import TextFormat
+
+    path = tmp_path / "r.csv"
+    path.write_text("% t,SWA\n0,1\n  % skipped\n0.01,2\n")
+    percent = TextFormat(comment="%")
+    assert channel_names(path, percent) == ["t", "SWA"]  # a header written as a '%' comment
+    np.testing.assert_array_equal(read_table_lines(path, ["SWA"], percent)[0]["SWA"], [1.0, 2.0])
+    assert channel_names(path) == ["% t", "SWA"]  # with '#' comments the first line is the header
+
+
+def test_a_spec_reads_exports_with_a_preamble(tmp_path):
+    plain = synthetic.make_project(tmp_path / "plain")
+    spec = synthetic.make_project(tmp_path / "export")
+    for run in sorted((tmp_path / "export" / "runs").glob("*.csv")):
+        run.write_text(PREAMBLE + run.read_text())
+    assert main(["check", str(spec)]) == 2  # the preamble's first line taken as the header
+    text = spec.read_text()
+    spec.write_text(text.replace("    channels:", "    csv: {header_line: 4}\n    channels:", 1))
+    assert main(["check", str(spec)]) == 0
+    docs = []
+    for s in (plain, spec):
+        out = s.parent / "r.json"
+        main(["run", str(s), "--json", str(out), "--html", str(s.parent / "r.html"), "--executor", "serial",
+              "--no-cache"])
+        docs.append(json.loads(out.read_text()))
+    assert docs[0]["summary"] == docs[1]["summary"]
+    assert [c["verdict"] for c in docs[0]["maneuvers"][0]["checks"]] == \
+        [c["verdict"] for c in docs[1]["maneuvers"][0]["checks"]]
+
+
+@pytest.mark.parametrize("csv, message", [
+    ("{header_line: 0}", "maneuvers[0].csv.header_line: expected the number of the line that names the columns "
+                         "(1 = the first line), got the number 0"),
+    ("{header_line: four}", "got the text 'four'"),
+    ("{comment: ''}", "maneuvers[0].csv.comment: expected the text that starts a comment line, without blanks"),
+    ("{delimiter: ';'}", "maneuvers[0].csv.delimiter: unknown key 'delimiter'"),
+    ("[4]", "maneuvers[0].csv: expected a mapping, got a list"),
+])
+def test_bad_csv_settings_are_located_errors(tmp_path, capsys, csv, message):
+    spec = synthetic.make_project(tmp_path)
+    spec.write_text(spec.read_text().replace("    channels:", f"    csv: {csv}\n    channels:", 1))
+    assert main(["check", str(spec)]) == 2
+    printed = capsys.readouterr()
+    assert message in printed.out + printed.err

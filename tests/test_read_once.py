@@ -26,9 +26,9 @@ def reads(monkeypatch):
     seen: list[Path] = []
     real = runs_module.load_run
 
-    def counted(path, channels, sample_time):
+    def counted(path, channels, sample_time, *layout):
         seen.append(Path(path))
-        return real(path, channels, sample_time)
+        return real(path, channels, sample_time, *layout)
 
     monkeypatch.setattr(runs_module, "load_run", counted)
     monkeypatch.setattr(runs_module, "_handed", {})

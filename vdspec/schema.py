@@ -133,6 +133,9 @@ def document_schema() -> dict:
         "channels": {"type": ["object", "null"], "propertyNames": {"enum": list(SIGNALS)},
                      "additionalProperties": channel},
         "analysis": {"type": ["object", "null"]},
+        "csv": _closed({"header_line": {"type": "integer", "minimum": 1},
+                        "comment": {"type": "string", "minLength": 1, "pattern": "^\\S+$"}},
+                       (), loader.CSV_KEYS, null=True),
         "criteria": {"type": ["array", "null"], "items": criterion},
     }, ("id", "type", "runs", "channels", "criteria"), loader.MANEUVER_KEYS)
     maneuver["allOf"] = [{"if": {"properties": {"type": {"const": t}}, "required": ["type"]},

@@ -20,6 +20,7 @@ import io
 import itertools
 import re
 from collections.abc import Callable
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +28,7 @@ import numpy as np
 
 from vdspec.data.logs import MDF_SUFFIXES, PARQUET_SUFFIXES, mdf_names, parquet_names, read_mdf, read_parquet
 from vdspec.errors import DataError, Location
+from vdspec.spec.model import PLAIN, TextFormat
 
 TEXT_SUFFIXES = (".csv", ".txt", ".tsv")
 MAT_SUFFIXES = (".mat",)
@@ -40,6 +42,7 @@ SUPPORTED_TEXT = (
 H5PY_MISSING = (
     "this is a MATLAB v7.3 (HDF5) file; install h5py (pip install h5py) or save it with -v7"
 )
+
 
 # how many data lines after the header are looked at to sniff delimiter and decimal mark
 _SNIFF_LINES = 200
@@ -59,16 +62,17 @@ class MissingColumnError(DataError):
 # --------------------------------------------------------------------------------------------
 
 
-def channel_names(path: Path) -> list[str]:
+def channel_names(path: Path, layout: TextFormat = PLAIN) -> list[str]:
     """The column / variable names `path` offers, in file order.
 
-    Text files: the header line (the first line that is neither blank nor a ``#`` comment).
-    MAT files: numeric vector variables; fields of (nested) scalar structs as ``"s.field"``.
+    Text files: the header line (the first line that is neither blank nor a ``#`` comment, or as
+    `layout` says). MAT files: numeric vector variables; fields of (nested) scalar structs as
+    ``"s.field"``.
     """
     path = Path(path)
     kind = _file_kind(path)
     if kind == "text":
-        return list(_read_text_header(path).names)
+        return list(_read_text_header(path, layout=layout).names)
     if kind == "hdf5":
         return _h5_names(path)
     if kind == "mdf":
@@ -78,17 +82,18 @@ def channel_names(path: Path) -> list[str]:
     return _mat_names(path)
 
 
-def read_table(path: Path, columns: list[str]) -> dict[str, np.ndarray]:
+def read_table(path: Path, columns: list[str], layout: TextFormat = PLAIN) -> dict[str, np.ndarray]:
     """Read the named columns of `path` as float64 arrays (one entry per distinct name).
 
     Text columns all have the file's number of data rows; empty cells and NA tokens
-    (``NaN``, ``NA``, ...) become NaN. MAT variables may differ in length.
+    (``NaN``, ``NA``, ...) become NaN. MAT variables may differ in length. `layout`: the layout of
+    a text file (other formats ignore it).
     """
-    return read_table_lines(path, columns)[0]
+    return read_table_lines(path, columns, layout)[0]
 
 
 def read_table_lines(
-    path: Path, columns: list[str]
+    path: Path, columns: list[str], layout: TextFormat = PLAIN
 ) -> tuple[dict[str, np.ndarray], Callable[[int], int] | None]:
     """:func:`read_table`, plus a function mapping a sample index to its line in a text file.
 
@@ -98,7 +103,7 @@ def read_table_lines(
     columns = list(dict.fromkeys(columns))
     kind = _file_kind(path)
     if kind == "text":
-        return _read_text(path, columns)
+        return _read_text(path, columns, layout)
     if kind == "hdf5":
         return _read_h5(path, columns), None
     if kind == "mdf":  # the values only; load_run takes each channel's own time stamps (read_timed)
@@ -219,30 +224,30 @@ def _decode(raw: bytes) -> str:
         return raw.decode("cp1252", errors="replace")
 
 
-def _is_skipped(line: str) -> bool:
+def _is_skipped(line: str, comment: str = "#") -> bool:
     stripped = line.strip()
-    return not stripped or stripped.startswith("#")
+    return not stripped or stripped.startswith(comment)
 
 
-# a blank, whitespace-only or '#' comment line anywhere in a text
-_SKIPPED_LINE = re.compile(r"^[ \t\r\f\v]*(?:#|$)", re.MULTILINE)
+@lru_cache(maxsize=8)
+def _skipped_line(comment: str) -> re.Pattern[str]:
+    """A blank, whitespace-only or comment line anywhere in a text."""
+    return re.compile(rf"^[ \t\r\f\v]*(?:{re.escape(comment)}|$)", re.MULTILINE)
 
 
-_LINE_START_SUSPECTS = np.frombuffer(b"#\n\r \t\f\v", dtype=np.uint8)
-
-
-def _has_skipped_lines(body: str) -> bool:
+def _has_skipped_lines(body: str, comment: str = "#") -> bool:
     """Whether `body` holds blank or comment lines.
 
-    Vectorised pre-check (the byte after every newline); only when some line starts with
-    '#' or whitespace is the text searched line by line.
+    Vectorised pre-check (the byte after every newline); only when some line starts with the
+    comment's first character or whitespace is the text searched line by line.
     """
     if not body:
         return False
     raw = np.frombuffer(body.encode("utf-8", errors="surrogatepass"), dtype=np.uint8)
     starts = np.flatnonzero(raw[:-1] == 10) + 1
-    suspects = np.isin(raw[starts], _LINE_START_SUSPECTS).any() or raw[0] in _LINE_START_SUSPECTS
-    return bool(suspects) and _SKIPPED_LINE.search(body) is not None
+    suspect = np.frombuffer(comment.encode("utf-8")[:1] + b"\n\r \t\f\v", dtype=np.uint8)
+    suspects = np.isin(raw[starts], suspect).any() or raw[0] in suspect
+    return bool(suspects) and _skipped_line(comment).search(body) is not None
 
 
 def _ragged_row(body: str, sep: str, columns: int) -> tuple[int, int] | None:
@@ -293,8 +298,9 @@ def _split_header(header: str, sep: str) -> list[str]:
     return [f.strip() for f in fields]
 
 
-def _read_text_header(path: Path, whole: bool = False) -> _TextHeader:
-    """Find and parse the header. Reads only the head of the file unless `whole`."""
+def _read_text_header(path: Path, whole: bool = False, layout: TextFormat = PLAIN) -> _TextHeader:
+    """Find and parse the header (where `text` says, or the first line that is no comment).
+    Reads only the head of the file unless `whole`."""
     try:
         with open(path, "rb") as fh:
             raw = fh.read() if whole else fh.read(256 * 1024)
@@ -309,6 +315,7 @@ def _read_text_header(path: Path, whole: bool = False) -> _TextHeader:
     text = _decode(raw)
     if not complete:  # the last line may be cut
         text = text[: text.rfind("\n") + 1]
+    comment = layout.comment
     pos, line_no, header = 0, 0, None
     last_comment: tuple[str, int] | None = None  # the comment line just before the header
     while pos < len(text):
@@ -316,7 +323,11 @@ def _read_text_header(path: Path, whole: bool = False) -> _TextHeader:
         end = len(text) if end < 0 else end
         line_no += 1
         line = text[pos:end]
-        if not _is_skipped(line):
+        if layout.header_line is not None:
+            found = line_no == layout.header_line
+        else:
+            found = not _is_skipped(line, comment)
+        if found:
             header = line
             pos_header = pos
             pos = end + 1
@@ -324,18 +335,24 @@ def _read_text_header(path: Path, whole: bool = False) -> _TextHeader:
         last_comment = (line, line_no) if line.strip() else None
         pos = end + 1
     if header is None and not complete:
-        return _read_text_header(path, whole=True)
+        return _read_text_header(path, whole=True, layout=layout)
+    if header is None and layout.header_line is not None:
+        raise DataError(f"the file has {line_no} lines, so it has no header line {layout.header_line} "
+                        "(csv.header_line)", _loc(path), "give the line that names the columns, counting from 1")
     if header is None:
         raise DataError(
             "the file has no header line (it is empty or holds only comments)",
             _loc(path),
             "the first non-comment line must name the columns, e.g. 't,SWA,YawRate'",
         )
+    if layout.header_line is not None and not header.strip():
+        raise DataError(f"the header line {layout.header_line} (csv.header_line) is blank", _loc(path, line_no),
+                        "give the line that names the columns, counting from 1")
     head_lines = text[pos : pos + 64 * 1024].split("\n")[: 4 * _SNIFF_LINES]
     if len(text) > pos + 64 * 1024:
         head_lines = head_lines[:-1]  # possibly cut
-    samples = list(itertools.islice((ln for ln in head_lines if not _is_skipped(ln)), _SNIFF_LINES))
-    commented = _commented_header(last_comment, header)
+    samples = list(itertools.islice((ln for ln in head_lines if not _is_skipped(ln, comment)), _SNIFF_LINES))
+    commented = None if layout.header_line is not None else _commented_header(last_comment, header, comment)
     if commented is not None:  # '# t,SWA,YawRate' above the first data line: that is the header
         names_line, header_no = commented
         sep, decimal = _sniff(names_line, [header, *samples])
@@ -348,14 +365,14 @@ def _read_text_header(path: Path, whole: bool = False) -> _TextHeader:
 _NUMBER = re.compile(r"^[+-]?(\d+([.,]\d*)?|[.,]\d+)([eE][+-]?\d+)?$|^(nan|NaN|NA|inf|-inf)?$")
 
 
-def _commented_header(comment: tuple[str, int] | None, first: str) -> tuple[str, int] | None:
+def _commented_header(comment: tuple[str, int] | None, first: str, prefix: str = "#") -> tuple[str, int] | None:
     """The header when it was written as a comment (``# t,SWA,YawRate``, as numpy.savetxt and
     many loggers write it): the line right above the first non-comment line, when that line is
     all numbers and the comment, without its '#', has as many names, none of them a number.
     Returns (the names' line, its 1-based number) or None."""
     if comment is None:
         return None
-    names_line = comment[0].strip().lstrip("#").strip().rstrip("\r")
+    names_line = comment[0].strip()[len(prefix):].strip().rstrip("\r")
     row = first.rstrip("\r")
     sep, _ = _sniff(names_line, [row])
     fields = row.split() if sep == r"\s+" else row.split(sep)
@@ -384,9 +401,9 @@ def _plain_numbers(body: str, sep: str, decimal: str, usecols: list[int]) -> np.
 
 
 def _read_text(
-    path: Path, columns: list[str]
+    path: Path, columns: list[str], layout: TextFormat = PLAIN
 ) -> tuple[dict[str, np.ndarray], Callable[[int], int]]:
-    head = _read_text_header(path, whole=True)
+    head = _read_text_header(path, whole=True, layout=layout)
     names = head.names
     index: dict[str, int] = {}
     for col in columns:
@@ -404,9 +421,9 @@ def _read_text(
     body = head.text[head.body_start :].rstrip("\r\n")
     first_data_line = head.header_line + 1
     line_of: list[int] | None = None  # data row -> physical line, when lines were dropped
-    if _has_skipped_lines(body):
+    if _has_skipped_lines(body, layout.comment):
         kept = [(first_data_line + k, ln) for k, ln in enumerate(body.split("\n"))
-                if not _is_skipped(ln)]
+                if not _is_skipped(ln, layout.comment)]
         line_of = [n for n, _ in kept]
         body = "\n".join(ln for _, ln in kept)
 

@@ -28,7 +28,7 @@ import numpy as np
 
 from vdspec.data.readers import MissingColumnError, is_timed, read_table_lines, read_timed
 from vdspec.errors import DataError, Location
-from vdspec.spec.model import ChannelMap, Maneuver
+from vdspec.spec.model import PLAIN, ChannelMap, Maneuver, TextFormat
 
 # grid points within this fraction of a step past the shared end still count (float noise)
 _GRID_TOL = 1e-6
@@ -84,13 +84,13 @@ class _TimeGroup:
         self.signals: list[tuple[str, ChannelMap]] = []
 
 
-def load_run(path: Path, channels: Mapping[str, ChannelMap], sample_time: float) -> Run:
+def load_run(path: Path, channels: Mapping[str, ChannelMap], sample_time: float, layout: TextFormat = PLAIN) -> Run:
     """Read one measurement file and return it as a :class:`Run` (see module docstring).
 
     ``channels["time"]`` maps the common time column; a ChannelMap with ``.time`` set is
     sampled on that column instead. Every time column is in the unit of ``channels["time"]``
     (seconds when there is no ``"time"`` mapping, which is allowed only when every channel
-    has its own time column).
+    has its own time column). ``layout``: how a text file is laid out (the maneuver's ``csv:``).
     """
     path = Path(path)
     try:
@@ -132,7 +132,7 @@ def load_run(path: Path, channels: Mapping[str, ChannelMap], sample_time: float)
             data, groups, recorded = _own_time_stamps(path, channels, common, groups)
             line_of = None
         else:
-            data, line_of = read_table_lines(path, columns)
+            data, line_of = read_table_lines(path, columns, layout)
     except MissingColumnError as exc:
         # point back at the mapping too
         owners = [cm for cm in channels.values() if cm.column == exc.column]
@@ -242,7 +242,8 @@ _handed_bytes = 0
 _handed_lock = threading.Lock()
 
 
-def _hand_on_key(path: Path, channels: Mapping[str, ChannelMap], sample_time: float) -> tuple | None:
+def _hand_on_key(path: Path, channels: Mapping[str, ChannelMap], sample_time: float,
+                 layout: TextFormat) -> tuple | None:
     """What makes two reads of a file the same run: the file as it is now (size, mtime, inode),
     the channel mapping and the grid. None when the file cannot be stat'ed (the read will say why)."""
     try:
@@ -250,23 +251,23 @@ def _hand_on_key(path: Path, channels: Mapping[str, ChannelMap], sample_time: fl
     except OSError:
         return None
     mapping = tuple((s, cm.column, cm.unit, cm.time, cm.scale, cm.offset) for s, cm in channels.items())
-    return (os.fspath(path), st.st_size, st.st_mtime_ns, st.st_ino, float(sample_time), mapping)
+    return (os.fspath(path), st.st_size, st.st_mtime_ns, st.st_ino, float(sample_time), mapping, layout)
 
 
-def hand_on(path: Path, channels: Mapping[str, ChannelMap], sample_time: float) -> Run:
+def hand_on(path: Path, channels: Mapping[str, ChannelMap], sample_time: float, layout: TextFormat = PLAIN) -> Run:
     """`load_run`, read once for a session: the first read of a file (the run checks of
     ``load_spec``) is kept, within `HAND_ON_BUDGET`, and the second (the analysis) takes it
     instead of reading the file again. A file changed in between is read again (the key holds
     its size and mtime); a run's arrays are read-only, so sharing it is safe."""
     global _handed_bytes
-    key = _hand_on_key(path, channels, sample_time)
+    key = _hand_on_key(path, channels, sample_time, layout)
     if key is not None:
         with _handed_lock:
             run = _handed.pop(key, None)
             if run is not None:
                 _handed_bytes -= _run_bytes(run)
                 return run
-    run = load_run(path, channels, sample_time)
+    run = load_run(path, channels, sample_time, layout)
     if key is not None:
         size = _run_bytes(run)
         with _handed_lock:
@@ -281,10 +282,11 @@ def _run_bytes(run: Run) -> int:
 
 
 def load_sources(path: Path, channels: Mapping[str, ChannelMap], sample_time: float,
-                 windows: Sequence[tuple[float, float]] = (), name: str | None = None) -> list[Run]:
+                 windows: Sequence[tuple[float, float]] = (), name: str | None = None,
+                 layout: TextFormat = PLAIN) -> list[Run]:
     """The runs of one file: the whole record, or one run per window (the file read once),
     named ``<name>@<start>s``. The file is read once per session (`hand_on`)."""
-    whole = hand_on(path, channels, sample_time)
+    whole = hand_on(path, channels, sample_time, layout)
     if name is not None and name != whole.name:
         whole = replace(whole, name=name)
     if not windows:
@@ -432,7 +434,7 @@ def load_runs(maneuver: Maneuver, sample_time: float, max_workers: int = 1,
         return runs
 
     def sources(p: Path, n: str) -> list[Run]:
-        return load_sources(p, maneuver.channels, sample_time, windows.get(p, ()), n)
+        return load_sources(p, maneuver.channels, sample_time, windows.get(p, ()), n, getattr(maneuver, "csv", PLAIN))
 
     if workers == 1:
         return [r for p, n in zip(paths, names, strict=True) for r in announced(sources(p, n))]

@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from vdspec.errors import DataError, Location, Problem, VdspecError
+from vdspec.spec.model import PLAIN
 from vdspec.units import (
     SIGNALS,
     format_dimension,
@@ -790,7 +791,7 @@ def check_runs(ctx: Context, m, channel_names=None, min_runs: int = 2) -> None:
     complete: list[Path] = []  # readable runs that have every mapped column
     for run in m.runs:
         try:
-            names = list(channel_names(run))
+            names = list(channel_names(run, getattr(m, "csv", PLAIN)))
         except DataError as exc:
             ctx.error(runs_key, f"cannot read run {run.name}: {exc.message}", exc.hint)
             continue
@@ -848,7 +849,8 @@ def check_run_content(ctx: Context, m, runs: Sequence[Path]) -> None:
     windows = getattr(m, "windows", {}) or {}
     for run in runs:
         try:
-            loaded.extend(load_sources(run, m.channels, sample_time, windows.get(run, ())))
+            loaded.extend(load_sources(run, m.channels, sample_time, windows.get(run, ()),
+                                       layout=getattr(m, "csv", PLAIN)))
         except DataError as exc:
             ctx.error(runs_key, f"{_shown(ctx, run)}: {exc.message}", exc.hint,
                       loc=exc.location or Location(str(run)))

@@ -35,6 +35,7 @@ from vdspec.spec import checks
 from vdspec.spec.checks import Context, did_you_mean, join
 from vdspec.spec.model import (
     COMPARISONS,
+    PLAIN,
     Allowance,
     ChannelMap,
     Criterion,
@@ -46,6 +47,7 @@ from vdspec.spec.model import (
     RealEvent,
     Requirement,
     Spec,
+    TextFormat,
 )
 from vdspec.spec.yaml_loader import (
     MarkedDict,
@@ -127,8 +129,10 @@ MANEUVER_KEYS = {"id": "id: STEP-70", "type": "type: TYPE",
                  "channels": "channels: {time: {column: t, unit: s}, "
                              "steering_wheel_angle: {column: SWA, unit: deg}}",
                  "analysis": "analysis: {steady_state: {window: 1 s}}",
+                 "csv": "csv: {header_line: 3, comment: '%'}",
                  "criteria": "criteria: [{id: C-GAIN, verifies: [REQ-1], metric: steady_state_gain, "
                              "signals: [yaw_rate], allowance: 5 %}]"}
+CSV_KEYS = {"header_line": "header_line: 3", "comment": "comment: '%'"}
 CHANNEL_KEYS = {"column": "column: YawRate", "unit": "unit: deg/s", "time": "time: t_yaw"}
 CRITERION_KEYS = {"id": "id: C-GAIN", "title": "title: Steady-state gains",
                   "verifies": "verifies: [REQ-1]", "metric": "metric: steady_state_gain",
@@ -919,6 +923,7 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
         ctx.bad.add(view.p("runs"))
 
     channels = _channels(ctx, view)
+    layout = _csv_layout(ctx, view)
     analysis = _analysis(ctx, view, entry, options, explicit)
     plugin = plugin_for(mtype) if entry is not None else None
     registry = plugin.metrics() if plugin is not None else {}  # metric names are per type
@@ -945,7 +950,33 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
         analysis=analysis,
         criteria=criteria,
         loc=view.data.loc,
+        csv=layout,
     ), view.path)
+
+
+def _csv_layout(ctx: Context, man: _View) -> TextFormat:
+    """``csv: {header_line: N, comment: PREFIX}``: how the maneuver's text files are laid out
+    where sniffing is not enough (docs/data.md, "Delimited text")."""
+    view = man.mapping("csv", MANEUVER_KEYS["csv"])
+    if view is None:
+        return PLAIN
+    view.check_keys(CSV_KEYS)
+    header_line, comment = PLAIN.header_line, PLAIN.comment
+    if "header_line" in view:
+        value = view.get("header_line")
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            ctx.error(view.p("header_line"), f"expected the number of the line that names the columns (1 = the "
+                      f"first line), got {_what(value)}", f"e.g. {CSV_KEYS['header_line']}")
+        else:
+            header_line = value
+    if "comment" in view:
+        value = view.get("comment")
+        if not isinstance(value, str) or not value.strip() or value != value.strip():
+            ctx.error(view.p("comment"), f"expected the text that starts a comment line, without blanks, got "
+                      f"{_what(value)}", f"e.g. {CSV_KEYS['comment']} (quoted: YAML reads a bare # as a comment)")
+        else:
+            comment = value
+    return TextFormat(header_line, comment)
 
 
 def _typed(example: str) -> str:

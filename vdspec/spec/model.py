@@ -84,6 +84,23 @@ class ChannelMap:
 
 
 @dataclass(frozen=True)
+class TextFormat:
+    """How a delimited text file is laid out, where sniffing is not enough (a maneuver's ``csv:``).
+
+    ``header_line``: the 1-based line that names the columns; the lines above it are skipped
+    whatever they hold (an export's preamble), and a header written as a comment is not looked
+    for. None: the first line that is neither blank nor a comment (or a comment line of names
+    right above the first data row). ``comment``: the prefix of comment lines, skipped anywhere
+    (after leading blanks)."""
+
+    header_line: int | None = None
+    comment: str = "#"
+
+
+PLAIN = TextFormat()
+
+
+@dataclass(frozen=True)
 class ModelVariable:
     """A vdspec signal mapped to a variable of the model under test."""
 
@@ -156,6 +173,7 @@ class Maneuver:
     # runs cut from long records: file -> its windows (s from the record's start); a file with
     # windows is as many runs as it has windows (docs/data.md, "Runs from windows of a log")
     windows: Mapping[Path, tuple[tuple[float, float], ...]] = field(default_factory=dict)
+    csv: TextFormat = PLAIN                # the layout of its text files (``csv:``; docs/data.md)
 
     @property
     def run_count(self) -> int:
