@@ -11,6 +11,22 @@ Accuracy: the linear single-track model of tests/test_spectral.py (closed form, 
 max over 0.2-2 Hz of the gain error (relative) and the phase error (deg), against the closed
 form and against the exact sampled-data system (the estimator alone). No assertion: numbers for
 people, not a timed test.
+
+`measure()` (also printed first when run alone; benchmarks/run.py imports it), issue 9's figure
+"sine-sweep analysis (FFT and H1 with coherence)":
+
+    value = (sum over runs of N_i x C) / CPU seconds
+
+N_i = time points of run i on the analysis grid, C = number of channels mapped in the maneuver
+(``len(maneuver.channels)``, the time column included: 5 for SWEEP-80); CPU seconds
+(time.process_time, min of the repeats) = the plug-in's whole analysis, ``pipeline.analyse``
+from the loaded runs to the maneuver's results dict, measured and simulated both, with the files
+already read (``load_analysed_runs`` patched to return the runs read beforehand) and the
+simulations already computed (a stand-in Simulator returning the outputs simulated beforehand).
+Example: requirements/compact_car.yaml, maneuver SWEEP-80 (24 runs); also 10x the runs (the same
+runs repeated: the cost should be linear). Anchor: one numpy rfft pass over the same channel
+arrays (every run's C arrays, each its own length), measured in the same run.
+Target: >= 10 M channel-samples/s/core.
 """
 
 from __future__ import annotations
@@ -45,6 +61,9 @@ from vdspec.signals.spectral import (  # noqa: E402
 )
 
 N_RUNS = 24
+SPEC = ROOT / "requirements" / "compact_car.yaml"
+MANEUVER = "SWEEP-80"
+TARGET = 10e6  # channel-samples/s/core
 
 
 def make_runs(noise: bool, seed: int = 0):
@@ -138,10 +157,100 @@ def accuracy() -> None:
                 errors(f, H, k, band=(0.1, 2.5)))
 
 
+class _Simulations:
+    """Stands in for the `Simulator`: the outputs simulated beforehand, one per run in order."""
+
+    def __init__(self, sims):
+        self.sims = sims
+
+    def submit_run(self, run):
+        return None
+
+    def simulate_runs(self, runs):
+        assert len(runs) == len(self.sims)
+        return self.sims
+
+
+def example():
+    """(spec, maneuver, runs, simulations) of SWEEP-80: its files read and its runs simulated once."""
+    from vdspec.execution import ExecutionSettings, Simulator
+    from vdspec.maneuvers import load_analysed_runs
+    from vdspec.spec import load_spec
+
+    spec = load_spec(SPEC)
+    maneuver = next(m for m in spec.maneuvers if m.id == MANEUVER)
+    signals = sorted({s for c in maneuver.criteria for s in c.signals})
+    runs = load_analysed_runs(maneuver, float(maneuver.analysis["sample_time"]), signals)
+    with Simulator(spec, ExecutionSettings.resolve(spec, workers=1)) as simulator:
+        sims = simulator.simulate_runs(runs)
+    return spec, maneuver, runs, sims
+
+
+def _cpu(fn, repeat: int) -> list[float]:
+    out = []
+    for _ in range(repeat):
+        start = time.process_time()
+        fn()
+        out.append(time.process_time() - start)
+    return out
+
+
+def measure(repeat: int = 3) -> list[dict]:
+    """Issue 9's sine-sweep figure (module docstring) for the example's runs and 10x them."""
+    from dataclasses import replace
+    from unittest import mock
+
+    from vdspec.maneuvers.sine_sweep import pipeline
+
+    spec, maneuver, runs, sims = example()
+    n_channels = len(maneuver.channels)
+    out = []
+    for times in (1, 10):
+        rs = [replace(r, name=f"{r.name}.{k}") for k in range(times) for r in runs]
+        ss = sims * times
+        samples = sum(r.t.size for r in rs) * n_channels
+        arrays = [a for r in rs for a in (r.t, *r.signals.values())]  # the time column and every signal
+
+        def analysis(rs=rs, ss=ss):
+            with mock.patch.object(pipeline, "load_analysed_runs", lambda *_a, **_k: rs):
+                pipeline.analyse(spec, maneuver, _Simulations(ss))
+
+        def anchor(arrays=arrays):
+            for a in arrays:
+                np.fft.rfft(a)
+
+        analysis()  # warm: imports, first-call costs
+        cpu = _cpu(analysis, repeat)
+        base = _cpu(anchor, max(repeat, 5))
+        value = samples / min(cpu)
+        anchor_value = samples / min(base)
+        out.append({
+            "figure": f"sine-sweep analysis (FFT and H1 with coherence), {MANEUVER} "
+                      f"{len(rs)} runs x {n_channels} channels",
+            "value": value, "unit": "channel-samples/s/core",
+            "anchor": "one numpy rfft pass over the same channel arrays",
+            "anchor_value": anchor_value, "ratio": value / anchor_value,
+            "target": ">= 10 M channel-samples/s/core", "ok": value >= TARGET,
+            "min": min(cpu), "median": float(np.median(cpu)), "cpu_s": cpu,
+            "samples": samples,
+        })
+    return out
+
+
+def print_figures(figures: list[dict]) -> None:
+    for d in figures:
+        print(f"{d['figure']}: {d['value'] / 1e6:.2f} M {d['unit']} (CPU min {d['min'] * 1e3:.1f} ms, "
+              f"median {d['median'] * 1e3:.1f} ms); anchor {d['anchor']}: {d['anchor_value'] / 1e6:.1f} M, "
+              f"ratio {d['ratio']:.3f}; target {d['target']}: {'ok' if d['ok'] else 'NOT MET'}")
+    if len(figures) == 2:
+        print(f"  10x runs, CPU time ratio {figures[1]['min'] / figures[0]['min']:.2f}x")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
+    print_figures(measure(args.repeat))
     timing(args.repeat)
     accuracy()
 

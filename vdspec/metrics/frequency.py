@@ -49,13 +49,13 @@ def _check(f, H) -> tuple[np.ndarray, np.ndarray]:
     if f.size < 2:
         raise AnalysisError(f"a frequency response needs at least 2 frequencies, got {f.size}",
                             hint="check the usable band: it holds fewer than 2 bins")
-    bad = int(np.count_nonzero(~np.isfinite(f))) + int(np.count_nonzero(~np.isfinite(H)))
-    if bad:
+    if not (np.isfinite(f).all() and np.isfinite(H).all()):
+        bad = int(np.count_nonzero(~np.isfinite(f))) + int(np.count_nonzero(~np.isfinite(H)))
         raise AnalysisError(
             f"f and H must be finite, but {bad} value(s) are NaN/inf",
             hint="restrict f and H to the usable band (where the input spectrum is not zero): "
             "sel = (f >= f_lo) & (f <= f_hi)")
-    if np.any(np.diff(f) <= 0):
+    if (f[1:] <= f[:-1]).any():
         raise AnalysisError("f must be strictly increasing",
                             hint="pass the frequency grid of transfer_functions()")
     return f, H

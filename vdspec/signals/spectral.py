@@ -14,6 +14,8 @@ Chain of one sine-sweep maneuver (its page in docs/maneuvers.md):
    output follows the input (coherence >= 0.9 in the seed).
 
 `h1_estimate` is the Welch estimator ``H1 = Pxy / Pxx`` for one long (random-steer) run.
+`InputSpectra` holds one run's input spectra (its FFT and its Welch segment FFTs), computed once
+for all of the run's outputs; the one-run functions above are built on it.
 
 Arrays are plain numpy in SI (s, Hz, signal units); H is complex, output unit per input unit.
 Phases are in deg (ISO 7401 and the seed quote phases and the 15 deg allowance in deg), unwrapped
@@ -22,6 +24,7 @@ along frequency. Undefined values are NaN (e.g. H where the input spectrum is ex
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 
@@ -32,6 +35,7 @@ from vdspec.signals.steady_state import UNIFORM_RTOL, check_record
 from vdspec.stats import t_quantile
 
 __all__ = [
+    "InputSpectra",
     "average_transfer",
     "coherence",
     "common_length",
@@ -89,10 +93,10 @@ def effective_span(t, u, min_lobe: float = 0.2) -> tuple[float, float]:
             f"the steering-wheel angle crosses zero only once (at {c[0]:.4g} s), so there is no "
             "complete lobe between two zero crossings to bound the sweep",
             hint="record the whole sweep, from straight ahead before it to straight ahead after")
-    lobe = np.searchsorted(c, t, side="right") - 1  # lobe j lies between c[j] and c[j + 1]
-    inside = (lobe >= 0) & (lobe < c.size - 1)
-    peaks = np.zeros(c.size - 1)
-    np.maximum.at(peaks, lobe[inside], np.abs(u[inside]))
+    edges = np.searchsorted(t, c, side="left")  # lobe j: the samples c[j] <= t < c[j + 1]
+    a = np.append(np.abs(u[: edges[-1]]), 0.0)  # (a 0 to end on: an empty last lobe)
+    peaks = np.maximum.reduceat(a, edges[:-1])
+    peaks[edges[:-1] == edges[1:]] = 0.0  # a lobe without samples
     top = float(peaks.max())
     if top == 0.0:
         raise AnalysisError(
@@ -106,6 +110,15 @@ def _sample_time(t) -> float:
     t = np.asarray(t, dtype=float)
     check_record(t, np.zeros_like(t), name="t")  # 1-D, finite, increasing, uniform
     return float((t[-1] - t[0]) / (t.size - 1))
+
+
+def _output(t: np.ndarray, y, name: str = "y") -> np.ndarray:
+    """``y`` as a float array, checked against the run's ``t`` that `check_record` has already
+    checked (1-D, ``t``'s length, finite); anything else fails with check_record's message."""
+    y = np.asarray(y, dtype=float)
+    if y.ndim == 1 and y.size == t.size and np.isfinite(y).all():
+        return y
+    return check_record(t, y, name=name)[1]
 
 
 def cut_run(t, span: tuple[float, float], *signals, margin: float = 1.0):
@@ -129,8 +142,9 @@ def cut_run(t, span: tuple[float, float], *signals, margin: float = 1.0):
     m = int(round(margin / dt))
     i0 = max(int(np.searchsorted(t, t0 + 1e-9 * dt, side="right")) - 1, 0)
     i1 = min(int(np.searchsorted(t, t1 - 1e-9 * dt, side="left")), t.size - 1)
-    idx = np.arange(i0 - m, i1 + m + 1)
-    ok = (idx >= 0) & (idx < t.size)
+    start = i0 - m
+    idx = np.arange(start, i1 + m + 1)
+    lo, hi = max(start, 0), min(i1 + m + 1, t.size)  # the recorded part of the cut
     t_cut = t[i0] + dt * (idx - i0)
     out = []
     for k, y in enumerate(signals):
@@ -139,7 +153,7 @@ def cut_run(t, span: tuple[float, float], *signals, margin: float = 1.0):
             raise AnalysisError(f"signal {k} has shape {y.shape}, but t has {t.shape}",
                                 hint="pass signals sampled on t")
         z = np.zeros(idx.size)
-        z[ok] = y[idx[ok]]
+        z[lo - start:hi - start] = y[lo:hi]
         out.append(z)
     return t_cut, out
 
@@ -280,18 +294,10 @@ def transfer_function(t, u, y, n_fft: int | None = None, window=None):
 
     ``window``: None (rectangular), ``"sweep"`` (`sweep_window` from the run's own span), an
     array of the run's length, or a callable ``(t, u) -> array``; the same window multiplies
-    input and output. ``n_fft`` defaults to the run's length.
+    input and output. ``n_fft`` defaults to the run's length. Several outputs of one run:
+    `InputSpectra` (U computed once).
     """
-    t, u = check_record(t, u, name="u")
-    _, y = check_record(t, y, name="y")
-    dt = float((t[-1] - t[0]) / (t.size - 1))
-    w = _window_values(window, t, u)
-    n = t.size if n_fft is None else int(n_fft)
-    U = np.fft.rfft(zero_pad(u * w, n))
-    Y = np.fft.rfft(zero_pad(y * w, n))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        H = np.where(U != 0, Y / np.where(U != 0, U, 1.0), np.nan)
-    return np.fft.rfftfreq(n, dt), H
+    return InputSpectra(t, u, n_fft=n_fft, window=window).transfer(y)
 
 
 def transfer_functions(runs: Sequence, n_fft: int | None = None, window=None,
@@ -326,6 +332,8 @@ def unwrapped_phase(H) -> np.ndarray:
     """Phase of ``H`` in deg, unwrapped along the last axis (frequency) over the finite bins;
     the first finite bin lies in (-180, 180]. NaN where H is NaN."""
     H = np.asarray(H, dtype=complex)
+    if H.ndim == 1 and H.size and np.isfinite(H).all():  # one curve, every bin finite
+        return np.degrees(np.unwrap(np.angle(H)))
     out = np.full(H.shape, np.nan)
     flat_h, flat_o = H.reshape(-1, H.shape[-1]), out.reshape(-1, H.shape[-1])
     for row_h, row_o in zip(flat_h, flat_o, strict=True):
@@ -398,29 +406,125 @@ def gain_phase_intervals(Hs, confidence: float = 0.95, small_angle_limit: float 
 
 # --------------------------------------------------------------------------- Welch: H1, coherence
 
-def _welch(t, u, y, nperseg, overlap, window):
-    """One core for H1 and coherence: Pxx, Pyy, Pxy by scipy.signal.csd (which welch also
-    uses), the same window and segments for all three; no detrending (as MATLAB)."""
-    t, u = check_record(t, u, name="u")
-    _, y = check_record(t, y, name="y")
-    fs = (t.size - 1) / (t[-1] - t[0])
-    if nperseg is None:
-        nperseg = int(t.size // 4.5)  # MATLAB: 8 segments at 50 % overlap
-    nperseg = int(nperseg)
-    if not 8 <= nperseg <= t.size:
-        raise AnalysisError(f"nperseg must be between 8 and the run's {t.size} samples, got "
-                            f"{nperseg}", hint="e.g. nperseg = 2048 (20.48 s at 100 Hz)")
-    if not 0.0 <= overlap < 1.0:
-        raise AnalysisError(f"overlap must be a fraction in [0, 1), got {overlap!r}",
-                            hint="e.g. overlap=0.5 (50 %)")
-    kw = dict(fs=fs, window=window, nperseg=nperseg, noverlap=int(overlap * nperseg),
-              detrend=False)
-    from scipy.signal import csd
+@functools.lru_cache(maxsize=16)
+def _segment_window(window, nperseg: int) -> tuple[np.ndarray, float]:
+    """``scipy.signal.get_window(window, nperseg)`` (DFT-even, as csd takes it) and its power
+    ``sum(w^2)``, summed as scipy's ShortTimeFFT does (for its density scaling)."""
+    from scipy.signal import get_window
 
-    f, pxx = csd(u, u, **kw)
-    _, pyy = csd(y, y, **kw)
-    _, pxy = csd(u, y, **kw)
-    return f, pxx.real, pyy.real, pxy
+    w = get_window(window, nperseg)
+    w.setflags(write=False)
+    return w, sum(w.real**2 + w.imag**2)
+
+
+class InputSpectra:
+    """One run's input ``u`` with its spectra computed once for all the run's outputs ``y``:
+
+    * the FFT of the windowed, zero-padded input for ``H = Y / U`` (`transfer`, seed eq. 4.5;
+      ``n_fft`` and ``window`` as in `transfer_function`);
+    * the windowed Welch segment FFTs of the input and its density Pxx, from which every output's
+      Pyy and Pxy follow (`spectra`; `h1`, `coherence` as `h1_estimate`, `coherence`, seed eq.
+      4.4; ``nperseg``, ``overlap`` and ``segment_window`` as their ``nperseg``, ``overlap`` and
+      ``window``).
+
+    The Welch arithmetic is scipy.signal.csd's (scipy >= 1.15, ShortTimeFFT): the window scaled
+    to a one-sided density (``1 / sqrt(fs sum(w^2))``), segments of ``nperseg`` samples every
+    ``nperseg - int(overlap nperseg)`` from the first sample, no detrending (as MATLAB), the
+    per-segment products ``conj(X) Y`` doubled except at 0 Hz and Nyquist, then their mean over
+    the segments; tests/test_spectral.py compares it with csd and scipy.signal.coherence. Each
+    part is formed for the first output that needs it, after that output is checked (so errors
+    come in the order of the one-run functions).
+    """
+
+    def __init__(self, t, u, *, n_fft: int | None = None, window=None, nperseg: int | None = None,
+                 overlap: float = 0.5, segment_window="hann"):
+        self.t, self.u = check_record(t, u, name="u")
+        self.n = self.t.size if n_fft is None else int(n_fft)
+        self._window = window
+        self._settings = (nperseg, overlap, segment_window)
+        self._fft: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # f, window, U
+        self._U: np.ndarray | None = None  # the input's segment FFTs
+
+    def transfer(self, y) -> tuple[np.ndarray, np.ndarray]:
+        """``(f, H)`` of the output ``y`` (sampled on the run's t): ``H = Y / U`` on
+        ``f = k / (n_fft dt)``, NaN where U is exactly 0."""
+        t = self.t
+        y = _output(t, y)
+        if self._fft is None:
+            w = _window_values(self._window, t, self.u)
+            U = np.fft.rfft(zero_pad(self.u * w, self.n))
+            self._fft = (np.fft.rfftfreq(self.n, float((t[-1] - t[0]) / (t.size - 1))), w, U)
+        f, w, U = self._fft
+        Y = np.fft.rfft(y * w, self.n)  # zero-padded to n (U's zero_pad checked n >= t.size)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            H = Y / U
+        H[U == 0] = np.nan
+        return f, H
+
+    def _input(self) -> np.ndarray:
+        if self._U is not None:
+            return self._U
+        t = self.t
+        nperseg, overlap, window = self._settings
+        fs = (t.size - 1) / (t[-1] - t[0])
+        if nperseg is None:
+            nperseg = int(t.size // 4.5)  # MATLAB: 8 segments at 50 % overlap
+        nperseg = int(nperseg)
+        if not 8 <= nperseg <= t.size:
+            raise AnalysisError(f"nperseg must be between 8 and the run's {t.size} samples, got "
+                                f"{nperseg}", hint="e.g. nperseg = 2048 (20.48 s at 100 Hz)")
+        if not 0.0 <= overlap < 1.0:
+            raise AnalysisError(f"overlap must be a fraction in [0, 1), got {overlap!r}",
+                                hint="e.g. overlap=0.5 (50 %)")
+        from scipy import fft
+
+        noverlap = int(overlap * nperseg)
+        self.nperseg, self.hop = nperseg, nperseg - noverlap
+        self.count = (t.size - noverlap) // self.hop  # whole segments only
+        w, power = _segment_window(window, nperseg)
+        self.win = w * (1 / np.sqrt(power / (1 / fs)))
+        self.f = fft.rfftfreq(nperseg, 1 / fs)
+        self._U = self._segments(self.u)
+        self.pxx = self._density(self._U)
+        return self._U
+
+    def _segments(self, x: np.ndarray) -> np.ndarray:
+        """Windowed segment FFTs of ``x``, bins x segments (the layout csd averages over)."""
+        from scipy import fft
+
+        x = np.ascontiguousarray(x)
+        step = x.strides[0]
+        seg = np.lib.stride_tricks.as_strided(x, (self.count, self.nperseg), (self.hop * step, step),
+                                              writeable=False)
+        return np.ascontiguousarray(fft.rfft(seg * self.win, axis=-1).T)
+
+    def _density(self, X: np.ndarray, Y: np.ndarray | None = None) -> np.ndarray:
+        """Mean over segments of ``|X|^2`` (Y None) or ``conj(X) Y``, one-sided (doubled)."""
+        P = X.real**2 + X.imag**2 if Y is None else Y * X.conj()
+        P[1:-1 if self.nperseg % 2 == 0 else None] *= 2
+        return P.mean(axis=-1)
+
+    def spectra(self, y) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(f, Pxx, Pyy, Pxy)`` of the output ``y`` (sampled on the run's t): Welch densities
+        in signal unit^2 / Hz, Pxy complex."""
+        y = _output(self.t, y)
+        U = self._input()
+        Y = self._segments(y)
+        return self.f, self.pxx, self._density(Y), self._density(U, Y)
+
+    def h1(self, y) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """`h1_estimate` of the output ``y``: ``(f, H1, coherence)``."""
+        f, pxx, pyy, pxy = self.spectra(y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            h1 = np.where(pxx > 0, pxy / np.where(pxx > 0, pxx, 1.0), np.nan)
+            coh = np.abs(pxy) ** 2 / (pxx * pyy)
+        return f, h1, coh
+
+    def coherence(self, y) -> tuple[np.ndarray, np.ndarray]:
+        """`coherence` of the output ``y``: ``(f, C)``."""
+        f, pxx, pyy, pxy = self.spectra(y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return f, np.abs(pxy) ** 2 / (pxx * pyy)
 
 
 def h1_estimate(t, u, y, nperseg: int | None = None, overlap: float = 0.5,
@@ -429,22 +533,17 @@ def h1_estimate(t, u, y, nperseg: int | None = None, overlap: float = 0.5,
 
     Returns ``(f, H1, coherence)``; coherence as in `coherence`. ``nperseg`` defaults to
     MATLAB's 8 segments at 50 % overlap; the resolution is ``fs / nperseg``. NaN where Pxx is 0.
+    Several outputs of one run: `InputSpectra` (the input's spectrum computed once).
     """
-    f, pxx, pyy, pxy = _welch(t, u, y, nperseg, overlap, window)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        h1 = np.where(pxx > 0, pxy / np.where(pxx > 0, pxx, 1.0), np.nan)
-        coh = np.abs(pxy) ** 2 / (pxx * pyy)
-    return f, h1, coh
+    return InputSpectra(t, u, nperseg=nperseg, overlap=overlap, segment_window=window).h1(y)
 
 
 def coherence(t, u, y, nperseg: int | None = None, overlap: float = 0.5, window: str = "hann"):
     """Magnitude-squared coherence ``|Gxy|^2 / (Gxx Gyy)`` (seed eq. 4.4), Welch-averaged as
     MATLAB ``mscohere``; equal to ``scipy.signal.coherence`` with the same window, segments and
     ``detrend=False``. MATLAB's default window is Hamming: pass ``window="hamming"`` for it.
-    Returns ``(f, C)``; NaN where an auto spectrum is 0."""
-    f, pxx, pyy, pxy = _welch(t, u, y, nperseg, overlap, window)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return f, np.abs(pxy) ** 2 / (pxx * pyy)
+    Returns ``(f, C)``; NaN where an auto spectrum is 0. Several outputs: `InputSpectra`."""
+    return InputSpectra(t, u, nperseg=nperseg, overlap=overlap, segment_window=window).coherence(y)
 
 
 def grid_step(f) -> float:
@@ -505,9 +604,9 @@ def usable_band(f, coherence, threshold: float = 0.9,
         raise AnalysisError(f"f_range must be (low, high) with low < high, got {f_range!r}",
                             hint="e.g. f_range=(0.2, 2.0) Hz")
     best, best_overlap = None, -1.0
+    declared = (f >= lo) & (f <= hi)
     for a, b in bands:
-        sel = np.flatnonzero((np.arange(f.size) >= a) & (np.arange(f.size) <= b)
-                             & (f >= lo) & (f <= hi))
+        sel = a + np.flatnonzero(declared[a:b + 1])
         if sel.size:
             width = f[sel[-1]] - f[sel[0]]
             if width > best_overlap:

@@ -7,7 +7,8 @@ For every run:
 2. per analysed signal, H1 = Pxy / Pxx of the measured and of the simulated output against the
    measured input (`h1_estimate`: Welch, Hann segments of `analysis.segment`, overlap
    `analysis.overlap`, the same segment length for every run so that all share one grid) and the
-   measured coherence of the same segments;
+   measured coherence of the same segments; the input's spectrum is computed once per run
+   (`InputSpectra`) and reused for every output;
 3. the run's usable band: the coherent band (>= `analysis.coherence_threshold`) overlapping the
    declared `analysis.f_range`.
 
@@ -37,7 +38,7 @@ from vdspec import criteria as crit
 from vdspec.errors import AnalysisError
 from vdspec.maneuvers import load_analysed_runs, metric_unit, signal_doc
 from vdspec.maneuvers.sine_sweep.pipeline import COVERAGE, EXCLUDED, Cut, frequency_results, spectra
-from vdspec.signals.spectral import h1_estimate
+from vdspec.signals.spectral import InputSpectra
 from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -68,11 +69,16 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     nperseg = max(int(round(float(analysis["segment"]) / dt)), 8)
     overlap = float(analysis["overlap"])
 
-    def transfer(c: Cut, y):
+    inputs: dict[int, tuple[Cut, InputSpectra]] = {}  # the input's spectra, once per run
+
+    def transfer(c: Cut, y, coherence: bool = True):
         if c.t.size < nperseg:  # this run's frequency response only: the others go on
             raise AnalysisError(f"the run ({c.t.size * dt:g} s) is shorter than one H1 segment "
                                 f"({analysis['segment']:g} s)", hint="shorten analysis.segment")
-        f, H, C = h1_estimate(c.t, c.u, y, nperseg, overlap)
+        held = inputs.get(id(c))
+        if held is None or held[0] is not c:
+            held = inputs[id(c)] = (c, InputSpectra(c.t, c.u, nperseg=nperseg, overlap=overlap))
+        f, H, C = held[1].h1(y)  # the coherence comes with H1's spectra
         return f, H, f, C
 
     # transfer functions of the frequency criteria's signals (of all signals if there are only

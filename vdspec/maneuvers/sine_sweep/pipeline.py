@@ -53,16 +53,14 @@ from vdspec.maneuvers import (
 )
 from vdspec.metrics.frequency import validity_limit
 from vdspec.signals.spectral import (
+    InputSpectra,
     average_transfer,
-    coherence,
     common_length,
     cut_run,
     effective_span,
     gain_phase_intervals,
     grid_step,
-    h1_estimate,
     sweep_window,
-    transfer_function,
     unwrapped_phase,
 )
 from vdspec.spec.model import Allowance, Criterion, Maneuver, Spec
@@ -141,18 +139,41 @@ def _window(analysis: dict, c: Cut):
     return lambda t, u: sweep_window(t, c.span, flank=flank)
 
 
-def _transfer(analysis: dict, c: Cut, y: np.ndarray, n_fft: int, nperseg: int):
-    """(f, H, f_coh, coherence) of one run and signal; `nperseg` is the coherence's segment
-    length, common to all runs so that their coherences share one grid."""
-    if analysis["estimator"] == "h1":
-        dt = float(c.t[1] - c.t[0])
-        nperseg = max(int(round(float(analysis["h1"]["segment"]) / dt)), 8)
-        nperseg = min(nperseg, c.t.size)
-        f, H, C = h1_estimate(c.t, c.u, y, nperseg, float(analysis["h1"]["overlap"]))
-        return f, H, f, C
-    f, H = transfer_function(c.t, c.u, y, n_fft, _window(analysis, c))
-    fc, C = coherence(c.t, c.u, y, nperseg)
-    return f, H, fc, C
+class Estimator:
+    """The `transfer` of `spectra` for the sine sweep: ``(f, H, f_coh, coherence)`` of one run
+    and signal, by FFT ratio (eq. 4.5) or H1, and the measured coherence (eq. 4.4). Each run's
+    input spectra (`InputSpectra`) are computed once and reused for all its outputs, measured and
+    simulated; ``coherence=False`` (a simulation) skips the coherence. `nperseg` is the
+    coherence's segment length, common to all runs so that their coherences share one grid."""
+
+    def __init__(self, analysis: dict, n_fft: int, nperseg: int):
+        self.analysis, self.n_fft, self.nperseg = analysis, n_fft, nperseg
+        self._inputs: dict[int, tuple[Cut, InputSpectra]] = {}  # id(cut) -> (cut, its input)
+
+    def _input(self, c: Cut) -> InputSpectra:
+        held = self._inputs.get(id(c))
+        if held is not None and held[0] is c:
+            return held[1]
+        a = self.analysis
+        if a["estimator"] == "h1":
+            dt = float(c.t[1] - c.t[0])
+            nperseg = min(max(int(round(float(a["h1"]["segment"]) / dt)), 8), c.t.size)
+            spectra = InputSpectra(c.t, c.u, nperseg=nperseg, overlap=float(a["h1"]["overlap"]))
+        else:
+            spectra = InputSpectra(c.t, c.u, n_fft=self.n_fft, window=_window(a, c), nperseg=self.nperseg)
+        self._inputs[id(c)] = (c, spectra)
+        return spectra
+
+    def __call__(self, c: Cut, y: np.ndarray, coherence: bool = True):
+        spectra = self._input(c)
+        if self.analysis["estimator"] == "h1":
+            f, H, C = spectra.h1(y)
+            return f, H, f, C
+        f, H = spectra.transfer(y)
+        if not coherence:
+            return f, H, None, None
+        fc, C = spectra.coherence(y)
+        return f, H, fc, C
 
 
 def run_band(fc: np.ndarray, C: np.ndarray, threshold: float, f_range: tuple[float, float]) -> tuple[float, float]:
@@ -224,8 +245,7 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
 
     # MATLAB's default segmentation (8 segments at 50 % overlap) of the shortest cut run, for all
     nperseg = max(int(min(c.t.size for c in kept) / 4.5), 8)
-    f, responses = spectra(cuts, signals, lambda c, y: _transfer(analysis, c, y, n_fft, nperseg),
-                           threshold, f_range, left_out)
+    f, responses = spectra(cuts, signals, Estimator(analysis, n_fft, nperseg), threshold, f_range, left_out)
     return frequency_results(maneuver, spec.project.confidence, registry, runs, cuts, signals, STEERING,
                              f, responses, f_range, threshold, str(analysis.get("coverage", COVERAGE[0])),
                              left_out, run_extra=lambda cu: {"span": list(cu.span)})
@@ -235,8 +255,9 @@ def spectra(cuts: Sequence[Cut | None], signals, transfer, threshold: float, f_r
             left_out: dict[int, Reason] | None = None):
     """Per signal its `Response`: the transfer functions (measured and simulated, one row per
     member run), the measured coherence and usable band of each member, and the judged band.
-    `transfer(cut, y) -> (f, H, f_coh, C)` is the estimator (FFT ratio or H1), the same for
-    measurement and simulation. A run is left out of a signal (`Response.left_out`) when it has
+    `transfer(cut, y, coherence) -> (f, H, f_coh, C)` is the estimator (FFT ratio or H1), the
+    same for measurement and simulation; the simulation's is called with ``coherence=False`` (its
+    coherence is not used: the estimator may skip it). A run is left out of a signal (`Response.left_out`) when it has
     no cut (`left_out`, every signal), when its measured transfer function fails or when its
     coherence is below the threshold in the whole declared range; a signal with fewer than two
     member runs, non-overlapping usable bands or a failing simulated transfer function gets
@@ -264,7 +285,7 @@ def spectra(cuts: Sequence[Cut | None], signals, transfer, threshold: float, f_r
                 resp.left_out[i] = Reason.of(exc, f"coherence of {s}: ")
                 continue
             try:
-                _, Hm, _, _ = transfer(c, c.simulated[s])
+                _, Hm, _, _ = transfer(c, c.simulated[s], coherence=False)
             except AnalysisError as exc:  # the model's, not the run's: no dropping it
                 resp.error = Reason.of(exc, f"the simulated {s} of run {c.run.name}: ")
                 break
@@ -406,9 +427,10 @@ def frequency_results(maneuver: Maneuver, confidence: float, registry, runs: Seq
                 assert judged is not None
                 b = (f >= judged[0] - 1e-9) & (f <= judged[1] + 1e-9) & (f > 0)
                 row = {i: k for k, i in enumerate(resp.members)}
+                fb, Hb = f[b], {src: resp.H[src][:, b] for src in SOURCES}
 
-                def freq_value(i, src, func=func, c=c, b=b, row=row, resp=resp):
-                    return _value(func, f[b], resp.H[src][row[i], b], c.options)
+                def freq_value(i, src, func=func, c=c, fb=fb, Hb=Hb, row=row):
+                    return _value(func, fb, Hb[src][row[i]], c.options)
 
                 entry = _run_values(resp.members, dict(resp.left_out), freq_value, lambda i: _name(cuts, i, runs),
                                     n_runs, c.metric)
@@ -500,8 +522,11 @@ def _run_values(members: list[int], gone: dict[int, Reason], value, name, n_runs
 
 
 def _value(func, f, H, options) -> float:
+    """``func`` of the finite bins of H."""
     ok = np.isfinite(H)
-    return float(func(f[ok], H[ok], **dict(options)))
+    if not ok.all():
+        f, H = f[ok], H[ok]
+    return float(func(f, H, **dict(options)))
 
 
 def _left_out_warnings(gone: dict[int, Reason], n_used: int, n_runs: int, name, what: str = "",
