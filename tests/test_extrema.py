@@ -21,7 +21,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from vdspec.errors import AnalysisError
-from vdspec.signals.extrema import estimate_noise, find_extrema
+from vdspec.signals.extrema import estimate_noise, extrema_of, find_extrema
 
 SETTINGS = settings(max_examples=60, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
@@ -161,3 +161,59 @@ def test_nonuniform_time_is_an_error():
     with pytest.raises(AnalysisError) as exc:
         find_extrema(t, np.zeros(4))
     assert "uniformly sampled" in exc.value.message
+
+
+def _polyfit_vertex(t, y, c, kind, h):
+    """The refinement's parabola by `np.polyfit` (the implementation before issue 9): offset,
+    time and value of the vertex; offset inf if it opens the wrong way."""
+    x = (t[c - h:c + h + 1] - t[c]) / (t[c + 1] - t[c])
+    c2, c1, c0 = np.polyfit(x, y[c - h:c + h + 1], 2)
+    if not c2 * kind < 0:
+        return math.inf, math.nan, math.nan
+    xv = -c1 / (2.0 * c2)
+    return xv, float(t[c] + xv * (t[c + 1] - t[c])), float(c0 - c1 * c1 / (4.0 * c2))
+
+
+@SETTINGS
+@given(seed=st.integers(0, 2**32 - 1), h=st.integers(1, 25), dt=st.sampled_from([0.001, 0.005, 0.01, 0.02]),
+       t0=st.sampled_from([0.0, 3.7, 512.3]), scale=st.floats(1e-6, 1e3))
+def test_closed_form_parabola_is_polyfit(seed, h, dt, t0, scale):
+    """The closed-form fit (normal equations in an orthogonal basis) gives the vertex of
+    `np.polyfit`'s parabola to rounding (issue 9): the time within 1e-9 of a sample interval,
+    the value within 1e-12 of the window's range, on noisy parabolas of any curvature, offset
+    and vertex position. (On the example, DLC-60, every number of the results stays within
+    1.4e-11 relative of the polyfit version.)"""
+    from vdspec.signals.extrema import _fit
+
+    rng = np.random.default_rng(seed)
+    n = 2 * h + 5
+    t = np.round(t0 + np.arange(n) * dt, 10)
+    c = h + 1
+    a = scale * rng.uniform(0.1, 5.0) * rng.choice([-1.0, 1.0])
+    y = (-a * ((np.arange(n) - c) - rng.uniform(-h, h)) ** 2 + scale * rng.uniform(-10, 10)
+         + rng.normal(0.0, abs(a) * rng.uniform(0.0, 3.0), n))
+    kind = 1 if a > 0 else -1
+    ref, got = _polyfit_vertex(t, y, c, kind, h), _fit(t, y, c, kind, h)
+    if math.isinf(ref[0]) or math.isinf(got[0]):
+        assert math.isinf(ref[0]) and math.isinf(got[0])
+        return
+    assert abs(got[1] - ref[1]) <= 1e-9 * dt
+    assert abs(got[2] - ref[2]) <= 1e-12 * np.ptp(y[c - h:c + h + 1])
+
+
+def test_extrema_of_is_find_extrema_of_a_checked_record():
+    t, u, _ = lane_change()
+    u = u + np.random.default_rng(3).normal(0.0, 0.01, t.size)
+    a, b = find_extrema(t, u), extrema_of(t, u)
+    for name in ("t", "value", "kind", "index", "prominence"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert (a.threshold, a.noise) == (b.threshold, b.noise)
+
+
+def test_estimate_noise_median_is_numpy_median():
+    from vdspec.signals.extrema import _median
+
+    rng = np.random.default_rng(5)
+    for size in (1, 2, 3, 4, 57, 200):
+        y = np.round(rng.normal(size=size), 2)  # ties as well
+        assert _median(y) == float(np.median(y))

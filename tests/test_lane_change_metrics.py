@@ -26,6 +26,7 @@ from vdspec.errors import AnalysisError
 from vdspec.maneuvers.lane_change.metrics import (
     cross_correlation_lag,
     four_extrema,
+    half_extrema,
     half_lags,
     lane_change_metrics,
     peak_ratio,
@@ -33,7 +34,7 @@ from vdspec.maneuvers.lane_change.metrics import (
     portion_extrema,
     ratio,
 )
-from vdspec.maneuvers.lane_change.signals import lane_change_points, reference_points
+from vdspec.maneuvers.lane_change.signals import lane_change_points, portions, reference_points
 
 SETTINGS = settings(max_examples=25, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
@@ -175,6 +176,32 @@ def test_noisy_measurement():
     np.testing.assert_allclose(times, run.out_t, atol=0.02, rtol=0)
     p1, p2, _ = peak_ratios(run.t, u, y, p.split)
     assert p1 == pytest.approx(0.3, rel=0.03) and p2 == pytest.approx(0.36, rel=0.03)
+
+
+def test_metrics_share_the_extrema_of_each_half():
+    """Each half's extrema are found once (issue 9) and give the four extrema and the peak ratio
+    alike: `lane_change_metrics` equals its parts, also with the input's `half_extrema` handed in
+    (the pipeline finds them once per run for every output)."""
+    run = Run(d1=0.11, d2=0.19)
+    rng = np.random.default_rng(8)
+    u = run.u + rng.normal(0.0, 0.02, run.t.size)
+    y = run.y + rng.normal(0.0, 0.36 / 50, run.t.size)
+    p = lane_change_points(run.t, u)
+    refs = reference_points(run.t, u, p)
+    kw = {"u0": 0.01, "y0": -0.02, "u_noise": 0.02, "y_noise": 0.007}
+    u_halves = half_extrema(run.t, u, p.split, 0.02)
+    halves = [portion_extrema(run.t[s], u[s], noise_floor=0.02) for s in portions(run.t, p.split)]
+    assert list(u_halves) == halves
+    got = lane_change_metrics(run.t, u, y, p.split, refs, **kw)
+    assert lane_change_metrics(run.t, u, y, p.split, refs, u_halves=u_halves, **kw) == got
+    times, values = four_extrema(run.t, y, p.split, refs, noise_floor=0.007)
+    assert [got[f"extremum_time_{k}"] for k in range(1, 5)] == list(times)
+    assert [got[f"extremum_value_{k}"] for k in range(1, 5)] == list(values)
+    ratios = peak_ratios(run.t, u, y, p.split, **kw)
+    assert (got["peak_ratio_1"], got["peak_ratio_2"], got["peak_ratio_ratio"]) == ratios
+    s1, _ = portions(run.t, p.split)
+    assert peak_ratio(run.t[s1], u[s1], y[s1], **kw) == ratios[0]
+    assert (got["lag_1"], got["lag_2"]) == half_lags(run.t, u, y, p.split, 0.5, kw["u0"], kw["y0"])
 
 
 def test_missing_extremum_is_nan():

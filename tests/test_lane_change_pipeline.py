@@ -622,3 +622,58 @@ def test_pytest_items_per_part(pytester, runs):
     failed.assert_outcomes(failed=4)
     failed.stdout.fnmatch_lines(["*C-VALUE: Values of the four extrema of yaw_rate, third extremum, "
                                  "average of metrics*"])
+
+
+def _walk_close(a, b, rel: float, path: str = "") -> int:
+    """Every number of ``a`` within ``rel`` of ``b`` (relative to itself, or for a number of a
+    series to the series' largest magnitude), everything else equal; returns how many differ."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        assert a.shape == b.shape, path
+        scale = float(np.nanmax(np.abs(a))) if np.isfinite(a).any() else 0.0
+        np.testing.assert_allclose(b, a, rtol=rel, atol=rel * scale, equal_nan=True, err_msg=path)
+        return int(np.count_nonzero((a != b) & ~(np.isnan(a) & np.isnan(b))))
+    if isinstance(a, dict):
+        assert set(a) == set(b), path
+        return sum(_walk_close(a[k], b[k], rel, f"{path}.{k}") for k in a)
+    if isinstance(a, list | tuple):
+        assert len(a) == len(b), path
+        if a and all(isinstance(v, float) for v in a):
+            return _walk_close(np.array(a), np.array(b), rel, path)
+        return sum(_walk_close(u, v, rel, f"{path}[{j}]") for j, (u, v) in enumerate(zip(a, b, strict=True)))
+    if isinstance(a, float) and isinstance(b, float):
+        if a != b and not (np.isnan(a) and np.isnan(b)):
+            assert abs(a - b) <= rel * abs(a), (path, a, b)
+            return 1
+        return 0
+    assert a == b, (path, a, b)
+    return 0
+
+
+def test_closed_form_parabola_moves_no_number_beyond_1e_9(tmp_path, runs, monkeypatch):
+    """Issue 9: the vertex refinement's normal equations in closed form instead of `np.polyfit`
+    per extremum. Every number of the maneuver's results (metrics, points, averages, series,
+    intervals, checks) stays within 1e-9 relative of the polyfit version; verdicts are equal."""
+    from test_extrema import _polyfit_vertex
+
+    from vdspec.signals import extrema
+
+    analysis = "analysis: {compare_intervals: true}\n"
+    new, _ = _maneuver(tmp_path / "closed", runs, analysis=analysis)
+    monkeypatch.setattr(extrema, "_fit", _polyfit_vertex)
+    old, _ = _maneuver(tmp_path / "polyfit", runs, analysis=analysis)
+    _walk_close(old, new, 1e-9)
+
+
+@pytest.mark.parametrize("path", ["two-intervals", "one-interval", "averaged-input"])
+def test_interval_comparison_reuses_the_analysis_half(tmp_path, runs, monkeypatch, path):
+    """`compare_intervals` takes the analysis' own second half for its path (issue 9): the same
+    numbers as aligning it again."""
+    from vdspec.maneuvers.lane_change import pipeline
+
+    analysis = f"analysis: {{compare_intervals: true, path: {path}}}\n"
+    reused, _ = _maneuver(tmp_path / "reused", runs, analysis=analysis)
+    original = pipeline.compare_intervals
+    monkeypatch.setattr(pipeline, "compare_intervals", lambda preps, dt, known=None: original(preps, dt))
+    again, _ = _maneuver(tmp_path / "again", runs, analysis=analysis)
+    assert _walk_close(again["intervals"], reused["intervals"], 0.0) == 0

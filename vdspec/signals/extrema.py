@@ -36,14 +36,16 @@ value error ~ dt**3).
 from __future__ import annotations
 
 import math
+from bisect import bisect_left
 from dataclasses import dataclass
+from itertools import accumulate
 
 import numpy as np
 
 from vdspec.errors import AnalysisError
 from vdspec.signals.steady_state import check_record
 
-__all__ = ["Extrema", "estimate_noise", "find_extrema"]
+__all__ = ["Extrema", "estimate_noise", "extrema_of", "find_extrema"]
 
 _NAN = float("nan")
 
@@ -83,7 +85,17 @@ def estimate_noise(y) -> float:
     if y.size < 4:
         return 0.0
     d3 = np.diff(y, 3)
-    return float(MAD_TO_STD * np.median(np.abs(d3 - np.median(d3))) / math.sqrt(20.0))
+    return float(MAD_TO_STD * _median(np.abs(d3 - _median(d3))) / math.sqrt(20.0))
+
+
+def _median(a: np.ndarray) -> float:
+    """``np.median`` of a finite 1-D array (the same value: the middle order statistic, or the
+    mean of the two middle ones), without its NaN handling."""
+    k = a.size // 2
+    if a.size % 2:
+        return float(np.partition(a, k)[k])
+    part = np.partition(a, (k - 1, k))
+    return (float(part[k - 1]) + float(part[k])) / 2.0
 
 
 def _check_options(noise, prominence, floor, min_separation, fit_width, noise_floor=0.0) -> None:
@@ -108,27 +120,59 @@ def _check_options(noise, prominence, floor, min_separation, fit_width, noise_fl
             "the default is 0.1 s")
 
 
-def _thin(idx: np.ndarray, height: np.ndarray, sep: int) -> np.ndarray:
-    """Keep, most extreme first, the peaks with no kept peak closer than ``sep`` samples."""
+def _thin(idx: np.ndarray, y: np.ndarray, kind: int, sep: int) -> list[int]:
+    """Keep, most extreme first (``kind * y`` highest), the peaks with no kept peak closer
+    than ``sep`` samples; in time order."""
     if sep <= 1 or idx.size < 2:
-        return idx
-    order = np.lexsort((idx, -height[idx]))  # highest first, earlier first on ties
+        return idx.tolist()
+    order = np.lexsort((idx, -(kind * y[idx])))  # highest first, earlier first on ties
     kept: list[int] = []
-    for i in idx[order]:
-        if all(abs(int(i) - k) >= sep for k in kept):
-            kept.append(int(i))
-    return np.array(sorted(kept), dtype=np.int64)
+    for i in idx[order].tolist():
+        if all(abs(i - k) >= sep for k in kept):
+            kept.append(i)
+    return sorted(kept)
+
+
+def _peaks(y: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
+    """Indices and prominences of the peaks of ``y`` with a prominence of at least
+    ``threshold``: those of ``scipy.signal.find_peaks(y, prominence=threshold)`` (the same
+    local maxima and prominence search), without its handling of the other conditions."""
+    from scipy.signal import find_peaks, peak_prominences
+
+    peaks = find_peaks(y)[0]
+    prominence = peak_prominences(y, peaks)[0]
+    keep = prominence >= threshold
+    return peaks[keep], prominence[keep]
 
 
 def _fit(t: np.ndarray, y: np.ndarray, c: int, kind: int, h: int) -> tuple[float, float, float]:
     """Vertex offset (samples from ``c``), time and value of the least-squares parabola through
-    samples c-h..c+h; offset inf if it opens the wrong way."""
-    x = (t[c - h:c + h + 1] - t[c]) / (t[c + 1] - t[c])
-    c2, c1, c0 = np.polyfit(x, y[c - h:c + h + 1], 2)
-    if not c2 * kind < 0:
+    samples c-h..c+h (``x`` in samples from ``c``); offset inf if it opens the wrong way.
+
+    Closed form: the normal equations in the basis ``p = x**2 - mean(x**2)``, ``x``, ``1``, which
+    is orthogonal on a symmetric window (a near-diagonal 3 x 3 system, solved by Cramer's rule),
+    so ``y = a2 p + a1 x + a0``; the same parabola as `np.polyfit` to rounding
+    (tests/test_extrema.py)."""
+    d = t[c + 1] - t[c]
+    basis = np.ones((3, 2 * h + 1))
+    x = np.divide(t[c - h:c + h + 1] - t[c], d, out=basis[1])
+    x2 = x * x
+    m = float(x2.sum()) / x.size
+    np.subtract(x2, m, out=basis[0])
+    # Gram matrix [[spp spx sp] [spx sxx sx] [sp sx n]] and right-hand side (bp, bx, b1)
+    (spp, spx, sp), (_, sxx, sx), (_, _, n) = (basis @ basis.T).tolist()
+    bp, bx, b1 = (basis @ y[c - h:c + h + 1]).tolist()
+    m0 = sxx * n - sx * sx  # cofactors
+    m1 = spx * n - sx * sp
+    m2 = spx * sx - sxx * sp
+    det = spp * m0 - spx * m1 + sp * m2
+    a2 = (bp * m0 - bx * m1 + b1 * m2) / det
+    a1 = (spp * (bx * n - sx * b1) - spx * (bp * n - sp * b1) + sp * (bp * sx - sp * bx)) / det
+    a0 = (spp * (sxx * b1 - bx * sx) - spx * (spx * b1 - bx * sp) + sp * (spx * bx - sxx * bp)) / det
+    if not a2 * kind < 0:
         return math.inf, _NAN, _NAN
-    xv = -c1 / (2.0 * c2)
-    return xv, float(t[c] + xv * (t[c + 1] - t[c])), float(c0 - c1 * c1 / (4.0 * c2))
+    xv = -a1 / (2.0 * a2)
+    return xv, float(t[c] + xv * d), float(a0 + a2 * (xv * xv - m) + a1 * xv)
 
 
 def _refine(t: np.ndarray, y: np.ndarray, k: int, kind: int, h: int, lo: int,
@@ -143,12 +187,15 @@ def _refine(t: np.ndarray, y: np.ndarray, k: int, kind: int, h: int, lo: int,
     if h > 1:
         a, b = max(lo, k - h), min(hi, k + h)
         w0, w1 = max(0, a - h), min(y.size, b + h + 1)
-        cs = np.concatenate(([0.0], np.cumsum(y[w0:w1])))
-        centres = np.arange(a, b + 1)
-        left = np.maximum(centres - h, w0) - w0
-        right = np.minimum(centres + h + 1, w1) - w0
-        avg = (cs[right] - cs[left]) / (right - left)
-        c = int(centres[np.argmax(kind * avg)])
+        cs = list(accumulate(y[w0:w1].tolist(), initial=0.0))  # sums in the order of np.cumsum
+        if w0 == a - h and w1 == b + h + 1:  # no window cut by the record's ends
+            m = 2 * h + 1
+            avg = [(cs[j + m] - cs[j]) / m for j in range(b - a + 1)]
+        else:
+            avg = [(cs[min(centre + h + 1, w1) - w0] - cs[max(centre - h, w0) - w0])
+                   / (min(centre + h + 1, w1) - max(centre - h, w0)) for centre in range(a, b + 1)]
+        # the first centre of the most extreme average
+        c = a + (max if kind > 0 else min)(range(len(avg)), key=avg.__getitem__)
     for _ in range(2):
         hh = min(h, c - lo, hi - c, c, y.size - 1 - c)
         if hh < 1:
@@ -158,7 +205,7 @@ def _refine(t: np.ndarray, y: np.ndarray, k: int, kind: int, h: int, lo: int,
             return tv, vv
         if not math.isfinite(xv):
             break
-        c = min(max(c + int(np.clip(round(xv), -hh, hh)), lo), hi)
+        c = min(max(c + min(max(round(xv), -hh), hh), lo), hi)
     return float(t[k]), float(y[k])  # keep the sample
 
 
@@ -178,6 +225,14 @@ def find_extrema(t, y, noise: float | None = None, prominence: float = 10.0,
     of the parabola fit. ``t`` must be uniformly sampled. Returns extrema in time order.
     """
     t, y = check_record(t, y)
+    return extrema_of(t, y, noise, prominence, floor, min_separation, fit_width, noise_floor)
+
+
+def extrema_of(t: np.ndarray, y: np.ndarray, noise: float | None = None, prominence: float = 10.0,
+               floor: float = 0.01, min_separation: float = 0.1, fit_width: float = 0.2,
+               noise_floor: float = 0.0) -> Extrema:
+    """`find_extrema` of a record that `check_record` has passed (float arrays, finite,
+    uniform): the checks are not repeated for each part of one record."""
     _check_options(noise, prominence, floor, min_separation, fit_width, noise_floor)
     n = y.size
     dt = (t[-1] - t[0]) / (n - 1)
@@ -187,39 +242,32 @@ def find_extrema(t, y, noise: float | None = None, prominence: float = 10.0,
     if threshold <= 0 or n < 3:  # a constant signal has no extrema
         return Extrema(empty, empty, empty.astype(np.int8), empty.astype(np.int64), empty,
                        float(threshold), sigma)
-    from scipy.signal import find_peaks
-
-    imax, pmax = find_peaks(y, prominence=threshold)
-    imin, pmin = find_peaks(-y, prominence=threshold)
-    prom = np.zeros(n)
-    prom[imax] = pmax["prominences"]
-    prom[imin] = pmin["prominences"]
-    every = np.sort(np.concatenate((imax, imin)))  # bounds of the fit windows (step 6)
+    imax, pmax = _peaks(y, threshold)
+    imin, pmin = _peaks(-y, threshold)
+    prom = dict(zip(imax.tolist(), pmax.tolist(), strict=True))
+    prom.update(zip(imin.tolist(), pmin.tolist(), strict=True))
+    every = sorted(prom)  # bounds of the fit windows (step 6)
     sep = int(round(min_separation / dt))
-    imax = _thin(imax, y, sep)
-    imin = _thin(imin, -y, sep)
-    idx = np.concatenate((imax, imin))
-    kind = np.concatenate((np.ones(imax.size, np.int8), -np.ones(imin.size, np.int8)))
-    order = np.argsort(idx, kind="stable")
-    idx, kind = idx[order], kind[order]
+    peaks = sorted([(i, 1) for i in _thin(imax, y, 1, sep)] + [(i, -1) for i in _thin(imin, y, -1, sep)])
     keep_i: list[int] = []
     keep_k: list[int] = []
-    for i, k in zip(idx.tolist(), kind.tolist(), strict=True):
+    for i, k in peaks:
         if keep_k and keep_k[-1] == k:  # same kind twice in a row: keep the more extreme
             if k * y[i] > k * y[keep_i[-1]]:
                 keep_i[-1] = i
             continue
         keep_i.append(i)
         keep_k.append(k)
+    h0 = max(1, int(round(fit_width / (2.0 * dt))))
+    refined = []
+    for i, k in zip(keep_i, keep_k, strict=True):
+        p = bisect_left(every, i)
+        lo = (i + every[p - 1] + 1) // 2 if p > 0 else 0
+        hi = (i + every[p + 1]) // 2 if p + 1 < len(every) else n - 1
+        refined.append(_refine(t, y, i, k, h0, lo, hi))
+    times = np.array([r[0] for r in refined], dtype=float)
+    values = np.array([r[1] for r in refined], dtype=float)
     idx = np.array(keep_i, dtype=np.int64)
     kind = np.array(keep_k, dtype=np.int8)
-    h0 = max(1, int(round(fit_width / (2.0 * dt))))
-    times = np.empty(idx.size)
-    values = np.empty(idx.size)
-    pos = np.searchsorted(every, idx)
-    for j, (i, k) in enumerate(zip(idx.tolist(), kind.tolist(), strict=True)):
-        p = int(pos[j])
-        lo = (i + int(every[p - 1]) + 1) // 2 if p > 0 else 0
-        hi = (i + int(every[p + 1])) // 2 if p + 1 < every.size else n - 1
-        times[j], values[j] = _refine(t, y, i, k, h0, lo, hi)
-    return Extrema(times, values, kind, idx, prom[idx], float(threshold), sigma)
+    return Extrema(times, values, kind, idx, np.array([prom[i] for i in keep_i], dtype=float),
+                   float(threshold), sigma)

@@ -21,14 +21,16 @@ from vdspec.maneuvers.lane_change import PART_TITLES as PART_TITLES  # the repor
 from vdspec.maneuvers.lane_change.signals import portions
 from vdspec.metrics import MetricDef, by_name, metric_def
 from vdspec.signals.correlation import check_levels, cross_correlation_lag, pair
-from vdspec.signals.extrema import find_extrema
+from vdspec.signals.extrema import extrema_of
 from vdspec.signals.steady_state import check_record
 
 __all__ = [
     "cross_correlation_lag",
     "four_extrema",
+    "half_extrema",
     "half_lags",
     "lane_change_metrics",
+    "peak",
     "peak_ratio",
     "peak_ratios",
     "portion_extrema",
@@ -56,15 +58,24 @@ def half_lags(t, u, y, split: float, max_lag: float = 0.5, u0: float = 0.0,
             cross_correlation_lag(t, u, y, (t[s2][0], t[s2][-1]), max_lag, u0, y0))
 
 
+Picks = tuple[tuple[float, float], tuple[float, float]]  # ((t, value), (t, value)) of one portion
+
+
 def portion_extrema(t, y, noise: float | None = None, prominence: float = 10.0,
                     floor: float = 0.01, min_separation: float = 0.1, fit_width: float = 0.2,
-                    noise_floor: float = 0.0) -> tuple[tuple[float, float], tuple[float, float]]:
+                    noise_floor: float = 0.0) -> Picks:
     """The two extrema of one portion, ``((t_first, v_first), (t_second, v_second))``: its
     largest maximum and smallest minimum among the extrema of `find_extrema` (same options),
     in time order. NaN for a missing one (no turn inside the portion; the one found is then
     reported first)."""
-    ext = find_extrema(t, y, noise=noise, prominence=prominence, floor=floor,
-                       min_separation=min_separation, fit_width=fit_width, noise_floor=noise_floor)
+    t, y = check_record(t, y)
+    return _portion(t, y, noise=noise, prominence=prominence, floor=floor,
+                    min_separation=min_separation, fit_width=fit_width, noise_floor=noise_floor)
+
+
+def _portion(t: np.ndarray, y: np.ndarray, **options) -> Picks:
+    """`portion_extrema` of a checked record (`extrema_of`)."""
+    ext = extrema_of(t, y, **options)
     picks = []
     for kind in (1, -1):
         sel = np.flatnonzero(ext.kind == kind)
@@ -77,16 +88,33 @@ def portion_extrema(t, y, noise: float | None = None, prominence: float = 10.0,
     return picks[0], picks[1]
 
 
+def half_extrema(t, y, split: float, noise_floor: float | None = None, **options) -> tuple[Picks, Picks]:
+    """`portion_extrema` of half 1 (``t <= split``) and half 2 (``t >= split``); found once per
+    run and signal, they give both the four extrema and the peak ratios. ``noise_floor``:
+    the signal's own (None: as in ``options``)."""
+    t, y = check_record(t, y)
+    return _halves(t, y, portions(t, split), _floored(options, noise_floor))
+
+
+def _halves(t: np.ndarray, y: np.ndarray, cut: tuple[slice, slice], options: dict) -> tuple[Picks, Picks]:
+    """`half_extrema` of a checked record cut into its halves (`portions`)."""
+    s1, s2 = cut
+    return _portion(t[s1], y[s1], **options), _portion(t[s2], y[s2], **options)
+
+
 def four_extrema(t, y, split: float, refs: tuple[float, float] = (0.0, 0.0),
                  **options) -> tuple[tuple[float, float, float, float],
                                      tuple[float, float, float, float]]:
     """Times and values of the four extrema, two per half (`portion_extrema` on each half;
     seed 4.5.1, table 4.11). Times are relative to ``refs`` = (reference of half 1, of half 2),
     e.g. the alignment reference points; ``options`` go to `find_extrema`."""
-    t, y = check_record(t, y)
-    s1, s2 = portions(t, split)
-    (ta, va), (tb, vb) = portion_extrema(t[s1], y[s1], **options)
-    (tc, vc), (td, vd) = portion_extrema(t[s2], y[s2], **options)
+    return _four(half_extrema(t, y, split, **options), refs)
+
+
+def _four(halves: tuple[Picks, Picks], refs: tuple[float, float]) -> tuple[tuple[float, float, float, float],
+                                                                          tuple[float, float, float, float]]:
+    """`four_extrema` from the two halves' `portion_extrema`."""
+    ((ta, va), (tb, vb)), ((tc, vc), (td, vd)) = halves
     r1, r2 = (float(r) for r in refs)
     return (ta - r1, tb - r1, tc - r2, td - r2), (va, vb, vc, vd)
 
@@ -94,6 +122,12 @@ def four_extrema(t, y, split: float, refs: tuple[float, float] = (0.0, 0.0),
 def _floored(options: dict, noise_floor: float | None) -> dict:
     """``options`` for `find_extrema` with a signal's own ``noise_floor`` (None: as given)."""
     return options if noise_floor is None else {**options, "noise_floor": float(noise_floor)}
+
+
+def peak(picks: Picks, base: float) -> float:
+    """The larger departure of a portion's two extrema from ``base``; NaN without extrema."""
+    devs = [abs(v - base) for _, v in picks if not math.isnan(v)]
+    return max(devs) if devs else _NAN
 
 
 def peak_ratio(t, u, y, u0: float = 0.0, y0: float = 0.0, u_noise: float | None = None,
@@ -105,13 +139,8 @@ def peak_ratio(t, u, y, u0: float = 0.0, y0: float = 0.0, u_noise: float | None 
     ``u_noise``, ``y_noise``: each signal's ``noise_floor`` for `find_extrema` (None: none)."""
     t, u, y = pair(t, u, y)
     check_levels(u0=u0, y0=y0)
-
-    def peak(sig, base, noise_floor):
-        devs = [abs(v - base) for _, v in portion_extrema(t, sig, **_floored(options, noise_floor))
-                if not math.isnan(v)]
-        return max(devs) if devs else _NAN
-
-    return ratio(peak(y, y0, y_noise), peak(u, u0, u_noise))
+    return ratio(peak(_portion(t, y, **_floored(options, y_noise)), y0),
+                 peak(_portion(t, u, **_floored(options, u_noise)), u0))
 
 
 def peak_ratios(t, u, y, split: float, u0: float = 0.0, y0: float = 0.0,
@@ -119,27 +148,40 @@ def peak_ratios(t, u, y, split: float, u0: float = 0.0, y0: float = 0.0,
                 **options) -> tuple[float, float, float]:
     """`peak_ratio` of half 1 and of half 2 and their ratio (half 2 / half 1)."""
     t, u, y = pair(t, u, y)
-    s1, s2 = portions(t, split)
-    p1 = peak_ratio(t[s1], u[s1], y[s1], u0, y0, u_noise, y_noise, **options)
-    p2 = peak_ratio(t[s2], u[s2], y[s2], u0, y0, u_noise, y_noise, **options)
+    check_levels(u0=u0, y0=y0)
+    return _ratios(half_extrema(t, u, split, u_noise, **options),
+                   half_extrema(t, y, split, y_noise, **options), u0, y0)
+
+
+def _ratios(u_halves: tuple[Picks, Picks], y_halves: tuple[Picks, Picks], u0: float,
+            y0: float) -> tuple[float, float, float]:
+    """`peak_ratios` from the halves' `portion_extrema` of input and output."""
+    p1, p2 = (ratio(peak(yh, y0), peak(uh, u0)) for uh, yh in zip(u_halves, y_halves, strict=True))
     return p1, p2, ratio(p2, p1)
 
 
 def lane_change_metrics(t, u, y, split: float, refs: tuple[float, float] = (0.0, 0.0),
                         u0: float = 0.0, y0: float = 0.0, max_lag: float = 0.5,
                         u_noise: float | None = None, y_noise: float | None = None,
+                        u_halves: tuple[Picks, Picks] | None = None,
                         **options) -> dict[str, float]:
     """All metrics of one output of one run, by name: ``lag`` (overall), ``lag_1``, ``lag_2``,
     ``lag_ratio`` (lag_2 / lag_1), ``extremum_time_1..4`` (relative to ``refs``),
     ``extremum_value_1..4``, ``peak_ratio_1``, ``peak_ratio_2``, ``peak_ratio_ratio``.
     ``u_noise``, ``y_noise``: the ``noise_floor`` of each signal's extrema (`find_extrema`; the
     pipeline passes the standard deviations over the entry steady state, which do not depend on
-    the sample rate as the third-difference estimate does)."""
+    the sample rate as the third-difference estimate does). ``u_halves``: the input's
+    `half_extrema` (with ``u_noise``) where the caller has them (one input, several outputs).
+    Each half's extrema are found once and give both its extrema and its peak ratio."""
     t, u, y = pair(t, u, y)
     lag = cross_correlation_lag(t, u, y, None, max_lag, u0, y0)
-    lag1, lag2 = half_lags(t, u, y, split, max_lag, u0, y0)
-    times, values = four_extrema(t, y, split, refs, **_floored(options, y_noise))
-    p1, p2, pr = peak_ratios(t, u, y, split, u0, y0, u_noise, y_noise, **options)
+    cut = portions(t, split)
+    lag1, lag2 = (cross_correlation_lag(t, u, y, (t[s][0], t[s][-1]), max_lag, u0, y0) for s in cut)
+    y_halves = _halves(t, y, cut, _floored(options, y_noise))
+    times, values = _four(y_halves, refs)
+    if u_halves is None:
+        u_halves = _halves(t, u, cut, _floored(options, u_noise))
+    p1, p2, pr = _ratios(u_halves, y_halves, u0, y0)
     out = {"lag": lag, "lag_1": lag1, "lag_2": lag2, "lag_ratio": ratio(lag2, lag1),
            "peak_ratio_1": p1, "peak_ratio_2": p2, "peak_ratio_ratio": pr}
     for i, (tt, vv) in enumerate(zip(times, values, strict=True), start=1):

@@ -30,7 +30,8 @@ in different directions.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
@@ -50,15 +51,17 @@ from vdspec.maneuvers import (
     signal_doc,
     span_mean,
 )
-from vdspec.maneuvers.lane_change.metrics import (
+from vdspec.maneuvers.lane_change.metrics import (  # _portion: package-internal
     EXTREMA,
     HALVES,
     LANE_CHANGE_METRICS,
+    Picks,
+    _portion,
     cross_correlation_lag,
+    half_extrema,
     lane_change_key,
     lane_change_metrics,
-    peak_ratio,
-    portion_extrema,
+    peak,
     ratio,
 )
 from vdspec.maneuvers.lane_change.signals import (
@@ -69,7 +72,7 @@ from vdspec.maneuvers.lane_change.signals import (
 )
 from vdspec.maneuvers.sine_sweep.pipeline import Cut, Reason, _left_out_warnings, cut_runs
 from vdspec.signals.align import align, common_grid
-from vdspec.signals.steady_state import INDEPENDENT_INTERVAL
+from vdspec.signals.steady_state import INDEPENDENT_INTERVAL, check_record
 from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
 from vdspec.stats import edz, mvw
 
@@ -94,6 +97,12 @@ class RunPrep:
     @property
     def level(self) -> float:
         return self.points.entry.level
+
+    @cached_property
+    def u_halves(self) -> tuple[Picks, Picks]:
+        """The steering's `half_extrema` (its entry noise as the floor): found once per run,
+        used by the metrics of every output and source."""
+        return half_extrema(self.run.t, self.run.signals[STEERING], self.points.split, self.points.entry.noise)
 
 
 def prepare_run(run: Run, analysis: dict) -> RunPrep:
@@ -191,7 +200,7 @@ def _metrics_of(p: RunPrep, u: np.ndarray, y: np.ndarray, max_lag: float) -> dic
     y0 = span_mean(t, y, p.entry)
     return lane_change_metrics(t, u, y, p.points.split, p.refs, u0=p.level, y0=y0,
                                max_lag=max_lag, u_noise=p.points.entry.noise,
-                               y_noise=span_std(t, y, p.entry))
+                               y_noise=span_std(t, y, p.entry), u_halves=p.u_halves)
 
 
 @dataclass(frozen=True)
@@ -204,6 +213,23 @@ class Averages:
     part: dict[tuple[str, str], np.ndarray]
     reference: float                         # mean reference point of the half in the frame (s)
     split: float                             # mean split in the frame (s)
+    # averages and their extrema, each computed once (`mean`, `extrema`); ``full`` and ``part``
+    # take no new keys after the first use (the averaged-input path adds the simulation first)
+    memo: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def mean(self, key, whole: bool = False) -> np.ndarray:
+        """The runs' average of ``part[key]`` (``full[key]`` with ``whole``)."""
+        k = ("mean", key, whole)
+        if k not in self.memo:
+            self.memo[k] = np.mean((self.full if whole else self.part)[key], axis=0)
+        return self.memo[k]
+
+    def extrema(self, key, name: str = "y") -> Picks:
+        """`portion_extrema` of the average of ``part[key]`` (``name`` in a message)."""
+        k = ("extrema", key)
+        if k not in self.memo:
+            self.memo[k] = _portion(*check_record(self.grid, self.mean(key), name=name))
+        return self.memo[k]
 
 
 def _aligned(records: list[tuple[np.ndarray, dict]], refs: list[float], grid: np.ndarray) -> dict:
@@ -245,25 +271,22 @@ def average_metrics(h1: Averages, h2: Averages, u_key, y_key, u0: float, y0: flo
                     max_lag: float) -> dict[str, float]:
     """The metrics of the averaged signals (the names of `lane_change_metrics`): extrema and
     peak ratios on each averaged half, lags with the half's steering against the whole
-    averaged output of the same alignment, the overall lag on the first half's alignment."""
+    averaged output of the same alignment, the overall lag on the first half's alignment.
+    The averages and the steering's extrema are computed once for every output (`Averages`)."""
     out: dict[str, float] = {}
-
-    def avg(matrix):
-        return np.mean(matrix, axis=0)
-
-    full_u1, full_y1 = avg(h1.full[u_key]), avg(h1.full[y_key])
-    out["lag"] = cross_correlation_lag(h1.full_grid, full_u1, full_y1, None, max_lag, u0, y0)
+    out["lag"] = cross_correlation_lag(h1.full_grid, h1.mean(u_key, True), h1.mean(y_key, True), None,
+                                       max_lag, u0, y0)
     lags, ratios = [], []
     k = 1
     for h in (h1, h2):
-        u, y = avg(h.part[u_key]), avg(h.part[y_key])
-        fu, fy = avg(h.full[u_key]), avg(h.full[y_key])
-        lags.append(cross_correlation_lag(h.full_grid, fu, fy, (h.grid[0], h.grid[-1]), max_lag, u0, y0))
-        for (te, ve) in portion_extrema(h.grid, y):
+        lags.append(cross_correlation_lag(h.full_grid, h.mean(u_key, True), h.mean(y_key, True),
+                                          (h.grid[0], h.grid[-1]), max_lag, u0, y0))
+        y_picks = h.extrema(y_key)
+        for (te, ve) in y_picks:
             out[f"extremum_time_{k}"] = te - h.reference
             out[f"extremum_value_{k}"] = ve
             k += 1
-        ratios.append(peak_ratio(h.grid, u, y, u0, y0))
+        ratios.append(ratio(peak(y_picks, y0), peak(h.extrema(u_key, "u"), u0)))
     out["lag_1"], out["lag_2"] = lags
     out["lag_ratio"] = ratio(lags[1], lags[0])
     out["peak_ratio_1"], out["peak_ratio_2"] = ratios
@@ -425,7 +448,8 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
         "validity_range": validity_range(checks, signals),
     }
     if analysis.get("compare_intervals"):
-        doc["intervals"] = compare_intervals(preps, dt)
+        # the analysis' own second half (averaged input: aligned as one interval)
+        doc["intervals"] = compare_intervals(preps, dt, {"one-interval" if path == "averaged-input" else path: h2})
     return doc
 
 
@@ -611,17 +635,19 @@ def _magnitude(checks: list[dict], source: str) -> float | None:
     return None
 
 
-def compare_intervals(preps: list[RunPrep], dt: float) -> dict:
+def compare_intervals(preps: list[RunPrep], dt: float, known: dict[str, Averages] | None = None) -> dict:
     """One- against two-interval alignment of the steering (seed table 4.11, figs. 4.31/4.32):
     the averaged steering of the second half aligned at the first reference point and at its
-    own, with the times (from the second reference point) and values of its extrema 3 and 4."""
+    own, with the times (from the second reference point) and values of its extrema 3 and 4.
+    ``known``: path -> its second half where the analysis has aligned it already."""
     rows = [{("experiment", STEERING): p.run.signals[STEERING]} for p in preps]
     out = {}
     for name, path in (("one_interval", "one-interval"), ("two_intervals", "two-intervals")):
-        _, h2 = averages(preps, rows, frames(preps, path), dt, cut_each_run=path == "two-intervals")
+        h2 = (known or {}).get(path) or averages(preps, rows, frames(preps, path), dt,
+                                                 cut_each_run=path == "two-intervals")[1]
         u = h2.part[("experiment", STEERING)]
-        mean = np.mean(u, axis=0)
-        (t3, v3), (t4, v4) = portion_extrema(h2.grid, mean)
+        mean = h2.mean(("experiment", STEERING))
+        (t3, v3), (t4, v4) = h2.extrema(("experiment", STEERING))
         out[name] = {"t": h2.grid - h2.reference, "runs": u, "mean": mean,
                      "extremum_3": {"t": t3 - h2.reference, "value": v3},
                      "extremum_4": {"t": t4 - h2.reference, "value": v4}}

@@ -45,7 +45,7 @@ from numpy.lib.stride_tricks import sliding_window_view
 
 from vdspec.errors import AnalysisError
 from vdspec.signals.align import align, common_grid
-from vdspec.signals.extrema import Extrema, estimate_noise, find_extrema
+from vdspec.signals.extrema import Extrema, estimate_noise, extrema_of
 
 # package-internal: the windows of the seed's test, before they are merged into runs
 from vdspec.signals.steady_state import (
@@ -147,16 +147,18 @@ def _crossing(t: np.ndarray, u: np.ndarray, level: float, i0: int, i1: int,
 
 
 def _flat_runs(u: np.ndarray, n1: int, step: int, confidence: float, flat: float,
-               lo: int = 0, hi: int | None = None, n_eff: int | None = None) -> np.ndarray:
+               lo: int = 0, hi: int | None = None, n_eff: int | None = None,
+               accepted: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """Half-open index ranges ``[i0, i1)`` covered by test intervals that are steady (seed
     4.3.2, eq. 4.1-4.3) *and* flat (range at most ``flat``), lying within samples lo..hi-1.
+    ``accepted``: `accepted_starts` of the same arguments where the caller has it.
 
     The t-test alone also accepts an interval centred on a symmetric turn (equal half means);
     the range condition keeps such intervals from being taken for straight driving."""
     hi = u.size if hi is None else hi
     w = 2 * n1
-    starts, ok = accepted_starts(u, n1, step, confidence, n_eff)
-    ok &= (starts >= lo) & (starts + w <= hi)
+    starts, ok = accepted if accepted is not None else accepted_starts(u, n1, step, confidence, n_eff)
+    ok = ok & (starts >= lo) & (starts + w <= hi)
     acc = starts[ok]
     if acc.size:
         win = sliding_window_view(u, w)[acc]
@@ -170,19 +172,23 @@ def _flat_runs(u: np.ndarray, n1: int, step: int, confidence: float, flat: float
     return np.column_stack((acc[first], ends[last]))
 
 
-def _entry(t, u, window, increment, confidence, wave_fraction,
-           independent) -> tuple[EntryState, int]:
+def _entry(t, u, window, increment, confidence, wave_fraction, independent,
+           accepted: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[EntryState, int]:
+    """The entry state and its last sample; ``accepted``: `accepted_starts` of the run where
+    the caller has it (the seed's test of every interval, found once per run)."""
     opts = _opts(window, increment, confidence)
     hint = (f"record at least {window:g} s of straight-line driving at constant speed before "
             "the entry gate; or reduce analysis.steady_state.window")
     dt, n1, step = sample_counts(t, window, increment, confidence)
     n_eff = effective_count(dt, n1, independent)
-    if not np.any(accepted_starts(u, n1, step, confidence, n_eff)[1]):
+    if accepted is None:
+        accepted = accepted_starts(u, n1, step, confidence, n_eff)
+    if not np.any(accepted[1]):
         raise AnalysisError(
             f"no entry steady state: the steering-wheel angle never holds still for a whole "
             f"window ({opts}), so the entry value A cannot be determined", hint=hint)
     flat = wave_fraction * 0.5 * float(np.ptp(u))
-    runs = _flat_runs(u, n1, step, confidence, flat, n_eff=n_eff)
+    runs = _flat_runs(u, n1, step, confidence, flat, n_eff=n_eff, accepted=accepted)
     if len(runs) == 0:
         raise AnalysisError(
             f"no entry steady state: no steady interval of the steering-wheel angle ({opts}) is "
@@ -246,29 +252,35 @@ def lane_change_points(t, u, window: float = 1.0, increment: float = 0.1,
     """
     _check_fraction(wave_fraction)
     t, u = check_record(t, u)
-    entry, i_entry = _entry(t, u, window, increment, confidence, wave_fraction, independent)
+    dt, n1, step = sample_counts(t, window, increment, confidence)
+    n_eff = effective_count(dt, n1, independent)
+    accepted = accepted_starts(u, n1, step, confidence, n_eff)  # the entry's and the middle's
+    entry, i_entry = _entry(t, u, window, increment, confidence, wave_fraction, independent, accepted)
     A = entry.level
-    ext = find_extrema(t, u, noise=max(entry.noise, estimate_noise(u)), prominence=prominence,
-                       min_separation=min_separation, fit_width=fit_width)
+    ext = extrema_of(t, u, noise=max(entry.noise, estimate_noise(u)), prominence=prominence,
+                     min_separation=min_separation, fit_width=fit_width)
     after = np.flatnonzero(ext.index > i_entry)
     dev = ext.value[after] - A
     big = float(np.max(np.abs(dev))) if dev.size else 0.0
     wave = after[np.abs(dev) >= wave_fraction * big] if big > 0 else after[:0]
     sign = np.sign(ext.value[wave] - A)
-    found = (f"wave extrema found (departing from A = {A:.4g} rad by at least {wave_fraction:g}"
-             f" of the largest departure): {_describe(ext, wave)}")
+
+    def found() -> str:  # for the messages only
+        return (f"wave extrema found (departing from A = {A:.4g} rad by at least {wave_fraction:g}"
+                f" of the largest departure): {_describe(ext, wave)}")
+
     hint4 = ("a double lane change has four wave extrema: two per lane change (steer, "
              "counter-steer); check that the run holds the whole maneuver and that the channel "
              "is the steering-wheel angle; lower wave_fraction if a wave is much smaller than "
              "the others")
     if wave.size < 2:
         raise AnalysisError(f"fewer than four extrema in the steering-wheel angle after the "
-                            f"entry steady state (ends {entry.t_end:.2f} s); {found}", hint=hint4)
+                            f"entry steady state (ends {entry.t_end:.2f} s); {found()}", hint=hint4)
     s = sign[0]
     later = np.flatnonzero(sign[1:] == -s) + 1
     if later.size == 0:
         raise AnalysisError(f"fewer than four extrema in the steering-wheel angle: no "
-                            f"counter-steer after the first extremum; {found}", hint=hint4)
+                            f"counter-steer after the first extremum; {found()}", hint=hint4)
     jb = int(later[0])
     jc = -1
     for j in range(jb + 2, wave.size):
@@ -280,10 +292,10 @@ def lane_change_points(t, u, window: float = 1.0, increment: float = 0.1,
             raise AnalysisError(
                 f"the run ends before the exit: the second lane change has no last extremum "
                 f"E4 (a turn like the first extremum at {ext.t[wave[0]]:.2f} s) before the end "
-                f"of the record at {t[-1]:.2f} s; {found}",
+                f"of the record at {t[-1]:.2f} s; {found()}",
                 hint="record until the vehicle drives straight in the exit lane")
         raise AnalysisError(f"fewer than four extrema in the steering-wheel angle: no second "
-                            f"lane change after B at {ext.t[wave[jb]]:.2f} s; {found}",
+                            f"lane change after B at {ext.t[wave[jb]]:.2f} s; {found()}",
                             hint=hint4)
     e = (int(wave[0]), int(wave[jb]), int(wave[jc]), int(wave[jc + 1]))
     ti = (float(ext.t[e[0]]), float(ext.t[e[1]]), float(ext.t[e[2]]), float(ext.t[e[3]]))
@@ -299,10 +311,8 @@ def lane_change_points(t, u, window: float = 1.0, increment: float = 0.1,
             f"entry value A = {A:.4g} rad before the record ends at {t[-1]:.2f} s",
             hint="record until the vehicle drives straight in the exit lane")
     # middle portion (figs. 4.20-4.22)
-    dt, n1, step = sample_counts(t, window, increment, confidence)
     steady_mid = None
-    for a, b in _flat_runs(u, n1, step, confidence, ext.threshold, iB + 1, iC,
-                           effective_count(dt, n1, independent)):
+    for a, b in _flat_runs(u, n1, step, confidence, ext.threshold, iB + 1, iC, n_eff, accepted):
         steady_mid = (float(t[a]), float(t[b - 1]), float(u[a:b].mean()))
         break
     mid = list(range(e[1] + 1, e[2]))
