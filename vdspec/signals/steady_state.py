@@ -149,21 +149,32 @@ def effective_count(dt: float, n1: int, independent: float | None = INDEPENDENT_
 def accepted_starts(y: np.ndarray, n1: int, step: int, confidence: float,
                     n_eff: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Start indices of all test intervals (2*N1 samples) and whether each is steady; ``n_eff``
-    independent values per half (`effective_count`; None: ``n1``, the seed's literal count)."""
-    size = y.size
+    independent values per half (`effective_count`; None: ``n1``, the seed's literal count).
+    ``y`` may hold several records of one length as rows (the last axis is time): ``ok`` then
+    has a row per record, each the same as the record's own test."""
+    starts, ok, _ = steady_test(y, n1, step, confidence, n_eff)
+    return starts, ok
+
+
+def steady_test(y: np.ndarray, n1: int, step: int, confidence: float,
+                n_eff: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`accepted_starts` and the cumulative sums ``c1`` of ``y`` minus its mean (a leading 0 on
+    the last axis) they come from: the sum of ``y[a:b] - mean`` is ``c1[b] - c1[a]``."""
+    size = y.shape[-1]
     w = 2 * n1
     starts = np.arange(0, size - w + 1, step)
     if starts[-1] != size - w:
         # one more interval flush with the end, so the tail of the record is tested as well
         starts = np.append(starts, size - w)
     # Subtracting the record mean keeps the cumulative sums small (less cancellation).
-    d = y - y.mean()
-    c1 = np.concatenate(([0.0], np.cumsum(d)))
-    c2 = np.concatenate(([0.0], np.cumsum(d * d)))
+    d = y - y.mean(axis=-1, keepdims=True)
+    zero = np.zeros(y.shape[:-1] + (1,))
+    c1 = np.concatenate((zero, np.cumsum(d, axis=-1)), axis=-1)
+    c2 = np.concatenate((zero, np.cumsum(d * d, axis=-1)), axis=-1)
     mid = starts + n1
     end = starts + w
-    s_a, s_b = c1[mid] - c1[starts], c1[end] - c1[mid]
-    q_a, q_b = c2[mid] - c2[starts], c2[end] - c2[mid]
+    s_a, s_b = c1[..., mid] - c1[..., starts], c1[..., end] - c1[..., mid]
+    q_a, q_b = c2[..., mid] - c2[..., starts], c2[..., end] - c2[..., mid]
     mu_a, mu_b = s_a / n1, s_b / n1
     var_a = np.maximum((q_a - s_a * mu_a) / (n1 - 1), 0.0)
     var_b = np.maximum((q_b - s_b * mu_b) / (n1 - 1), 0.0)
@@ -173,10 +184,10 @@ def accepted_starts(y: np.ndarray, n1: int, step: int, confidence: float,
     half_b = c * np.sqrt(var_b / n)
     # A (numerically) constant half has zero width: then the means must agree to rounding.
     # The rounding error of a mean taken from cumulative sums grows like n * eps * max|d|.
-    tol = 4.0 * size * np.finfo(float).eps * float(np.max(np.abs(d)))
+    tol = 4.0 * size * np.finfo(float).eps * np.max(np.abs(d), axis=-1, keepdims=True)
     diff = np.abs(mu_b - mu_a)
     ok = (diff <= half_a + tol) & (diff <= half_b + tol)  # eq. 4.3, both ways (step 7)
-    return starts, ok
+    return starts, ok, c1
 
 
 def _mask_from(y: np.ndarray, n1: int, step: int, confidence: float,
@@ -210,13 +221,16 @@ def steady_state_mask(t, y, window: float = 1.0, increment: float = 0.1,
 
 def _runs_from(y: np.ndarray, n1: int, step: int, confidence: float,
                n_eff: int | None = None) -> np.ndarray:
-    """Unions of overlapping accepted test intervals as half-open ``[i0, i1)``, shape (k, 2).
-
-    Accepted intervals that merely touch (no shared sample) stay separate: an instantaneous
-    jump between two samples is covered on both sides but must still split the intervals.
-    """
+    """Unions of overlapping accepted test intervals as half-open ``[i0, i1)``, shape (k, 2)."""
     starts, ok = accepted_starts(y, n1, step, confidence, n_eff)
-    acc = starts[ok]
+    return _unions(starts[ok], n1)
+
+
+def _unions(acc: np.ndarray, n1: int) -> np.ndarray:
+    """The accepted test intervals starting at ``acc`` merged where they overlap, as half-open
+    ``[i0, i1)``, shape (k, 2). Accepted intervals that merely touch (no shared sample) stay
+    separate: an instantaneous jump between two samples is covered on both sides but must still
+    split the intervals."""
     if acc.size == 0:
         return np.zeros((0, 2), dtype=np.int64)
     ends = acc + 2 * n1
@@ -236,6 +250,43 @@ def steady_runs(t, y, window: float = 1.0, increment: float = 0.1, confidence: f
     t, y = check_record(t, y)
     dt, n1, step = sample_counts(t, window, increment, confidence)
     return t, y, _runs_from(y, n1, step, confidence, effective_count(dt, n1, independent))
+
+
+def steady_runs_rows(ts, ys, window: float = 1.0, increment: float = 0.1, confidence: float = 0.95,
+                     independent: float | None = INDEPENDENT_INTERVAL) -> list:
+    """`steady_runs` of several records (``ts``, ``ys``: one 1-D array each), the result of each
+    or the `AnalysisError` it raises: records of one length and sample counts are checked and
+    tested together (one `accepted_starts` over their rows), the others one by one."""
+    out: list = [None] * len(ts)
+    groups: dict[int, list[int]] = {}
+    for i, (t, y) in enumerate(zip(ts, ys, strict=True)):
+        if np.ndim(t) == 1 and np.shape(t) == np.shape(y) and np.size(t) >= 2:
+            groups.setdefault(np.size(t), []).append(i)
+    for rows in groups.values():
+        t = np.array([ts[i] for i in rows], dtype=float)
+        y = np.array([ys[i] for i in rows], dtype=float)
+        dts = np.diff(t, axis=1)
+        dt = (t[:, -1] - t[:, 0]) / (t.shape[1] - 1)
+        good = (np.isfinite(t).all(axis=1) & np.isfinite(y).all(axis=1) & (dts > 0).all(axis=1)
+                & ~(np.max(np.abs(dts - dt[:, None]), axis=1) > UNIFORM_RTOL * dt))  # check_record
+        counts: dict[tuple[int, int, int], list[int]] = {}
+        for k in np.flatnonzero(good).tolist():
+            try:
+                dt_k, n1, step = sample_counts(t[k], window, increment, confidence)
+                counts.setdefault((n1, step, effective_count(dt_k, n1, independent)), []).append(k)
+            except AnalysisError:
+                pass  # raised again below, one by one
+        for (n1, step, n_eff), ks in counts.items():
+            starts, ok = accepted_starts(y[ks], n1, step, confidence, n_eff)
+            for k, ok_k in zip(ks, ok, strict=True):
+                out[rows[k]] = (t[k], y[k], _unions(starts[ok_k], n1))
+    for i in range(len(ts)):
+        if out[i] is None:
+            try:
+                out[i] = steady_runs(ts[i], ys[i], window, increment, confidence, independent)
+            except AnalysisError as exc:
+                out[i] = exc
+    return out
 
 
 def steady_state_intervals(t, y, window: float = 1.0, increment: float = 0.1,

@@ -57,13 +57,16 @@ class Gate(Generic[P]):
 
     ``measure(prepared, settings)`` -> `Measured`, or None when the condition cannot be
     applied (its signal is not mapped); ``settings`` is the whole ``analysis.acceptance``.
-    ``unit``/``scale``: how values are shown (display = SI x scale)."""
+    ``unit``/``scale``: how values are shown (display = SI x scale). ``rows`` (optional):
+    ``measure`` of several prepared runs at once, a result each (the `AnalysisError` where
+    ``measure`` raises one; `judge_rows`)."""
 
     key: str
     quantity: str
     unit: str
     scale: float
     measure: Callable[[P, Mapping[str, Any]], Measured | None]
+    rows: Callable[[Sequence[P], Mapping[str, Any]], list[Measured | AnalysisError | None]] | None = None
 
 
 @dataclass(frozen=True)
@@ -109,18 +112,42 @@ def limits(analysis: Mapping[str, Any]) -> Mapping[str, Any] | None:
 
 def judge(gates: Sequence[Gate[P]], prepared: P, analysis: Mapping[str, Any]) -> list[Failure]:
     """Every condition ``prepared`` fails (empty: accepted, or the gates are off)."""
+    found = judge_rows(gates, [prepared], analysis)[0]
+    if isinstance(found, AnalysisError):
+        raise found
+    return found
+
+
+def judge_rows(gates: Sequence[Gate[P]], prepared: Sequence[P],
+               analysis: Mapping[str, Any]) -> list[list[Failure] | AnalysisError]:
+    """`judge` of several prepared runs (a gate's ``rows`` measures them together): the failures
+    of each, or the `AnalysisError` a gate raised measuring it."""
     settings = limits(analysis)
+    out: list[list[Failure] | AnalysisError] = [[] for _ in prepared]
     if settings is None:
-        return []
-    failures = []
+        return out
     for gate in gates:
-        found = gate.measure(prepared, settings)
-        if found is None:
-            continue
-        limit = float(settings[gate.key])
-        if not found.magnitude <= limit:  # NaN fails: the condition is not shown to hold
-            failures.append(Failure(gate, float(found.magnitude), limit, found.detail))
-    return failures
+        found = (gate.rows(prepared, settings) if gate.rows is not None
+                 else [_measured(gate.measure, p, settings) for p in prepared])
+        for i, f in enumerate(found):
+            verdict = out[i]
+            if isinstance(verdict, AnalysisError) or f is None:
+                continue
+            if isinstance(f, AnalysisError):
+                out[i] = f
+                continue
+            limit = float(settings[gate.key])
+            if not f.magnitude <= limit:  # NaN fails: the condition is not shown to hold
+                verdict.append(Failure(gate, float(f.magnitude), limit, f.detail))
+    return out
+
+
+def _measured(measure: Callable[[P, Mapping[str, Any]], Measured | None], prepared: P,
+              settings: Mapping[str, Any]) -> Measured | AnalysisError | None:
+    try:
+        return measure(prepared, settings)
+    except AnalysisError as exc:
+        return exc
 
 
 def rejection(failures: Sequence[Failure]) -> AnalysisError:
@@ -183,9 +210,110 @@ def _initial_yaw_rate(prep, settings: Mapping[str, Any]) -> Measured | None:
                                f"steady span {span[0]:.2f} to {span[1]:.2f} s from the reference time)")
 
 
+def _by_length(preps: Sequence, signal: str) -> list[tuple[list[int], np.ndarray, np.ndarray]]:
+    """The runs that can be measured together: per record length, the indices of the runs whose
+    times relative to the reference time (a row each) are finite and strictly increasing and whose
+    ``signal`` is finite, those times and the signal's rows."""
+    groups: dict[int, list[int]] = {}
+    for i, p in enumerate(preps):
+        t, v = p.run.t, p.run.signals.get(signal)
+        if v is not None and np.ndim(t) == 1 and np.shape(v) == np.shape(t) and np.size(t) >= 3:
+            groups.setdefault(np.size(t), []).append(i)
+    out = []
+    for idx in groups.values():
+        t = np.array([preps[i].run.t for i in idx], float) - np.array([preps[i].reference_time for i in idx])[:, None]
+        v = np.array([preps[i].run.signals[signal] for i in idx], float)
+        good = np.isfinite(t).all(axis=1) & (np.diff(t, axis=1) > 0).all(axis=1) & np.isfinite(v).all(axis=1)
+        out.append(([i for i, g in zip(idx, good.tolist(), strict=True) if g], t[good], v[good]))
+    return out
+
+
+def _rows(measure, together, signal: str):
+    """A gate's ``rows``: ``together(preps, indices, t, v, settings)`` for the runs `_by_length`
+    groups by their ``signal`` (a `Measured` each), ``measure`` one by one for the others."""
+    def rows(preps: Sequence, settings: Mapping[str, Any]) -> list:
+        out: list = [None] * len(preps)
+        done = [False] * len(preps)
+        for idx, t, v in _by_length(preps, signal):
+            if idx:
+                for i, m in zip(idx, together(preps, idx, t, v, settings), strict=True):
+                    out[i], done[i] = m, True
+        for i, p in enumerate(preps):
+            if not done[i]:
+                out[i] = _measured(measure, p, settings)
+        return out
+    return rows
+
+
+def _span_rows(t: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per row of the increasing times ``t``: the index range [a, b) of ``lo[i] <= t <= hi[i]``."""
+    inside = (t >= lo[:, None]) & (t <= hi[:, None])
+    a = inside.argmax(axis=1)
+    return a, a + inside.sum(axis=1)
+
+
+def _ramp_rows(preps, idx, t, u, settings) -> list[Measured | AnalysisError | None]:
+    from vdspec.maneuvers.step_steer.metrics import Responses, rise_time_rows
+
+    u0 = np.array([preps[i].initial_level for i in idx], float)
+    uf = np.array([preps[i].final_level for i in idx], float)
+    levels = np.isfinite(u0) & np.isfinite(uf)
+    found = rise_time_rows(Responses(t[levels], u[levels], u0[levels], uf[levels])).tolist() if levels.any() else []
+    kept = iter(found)  # a level that is not finite: the one-by-one gate raises what rise_time does
+    return [Measured(next(kept)) if ok else _measured(_ramp_rise_time, preps[i], settings)
+            for i, ok in zip(idx, levels.tolist(), strict=True)]
+
+
+def _speed_rows(preps, idx, t, v, settings) -> list[Measured]:
+    lo = np.array([preps[i].spans.initial[0] for i in idx], float)
+    hi = np.array([preps[i].spans.initial[1] for i in idx], float)
+    end = np.array([preps[i].spans.final[1] for i in idx], float)
+    test = float(settings["test_speed"])
+    a, b = _span_rows(t, lo, hi)
+    a2, b2 = _span_rows(t, lo, end)
+    out = []
+    for k in range(len(idx)):
+        which, level = "the test speed", test
+        if not test > 0.0:
+            if b[k] <= a[k]:
+                out.append(Measured(math.nan, " (no speed sample in the initial steady span)"))
+                continue
+            level, which = float(np.mean(v[k, a[k]:b[k]])), "the run's speed entering the step"
+        if b2[k] <= a2[k]:
+            out.append(Measured(math.nan, " (no speed sample)"))
+            continue
+        dev = v[k, a2[k]:b2[k]] - level
+        j = int(np.argmax(np.abs(dev)))
+        out.append(Measured(float(abs(dev[j])), f" from {which} {level * 3.6:.1f} km/h (speed "
+                                                f"{v[k, a2[k] + j] * 3.6:.2f} km/h at {t[k, a2[k] + j]:.2f} s "
+                                                "from the reference time)"))
+    return out
+
+
+
+def _yaw_rows(preps, idx, t, r, settings) -> list[Measured]:
+    lo = np.array([preps[i].spans.initial[0] for i in idx], float)
+    hi = np.array([preps[i].spans.initial[1] for i in idx], float)
+    a, b = _span_rows(t, lo, hi)
+    out = []
+    for k, i in enumerate(idx):
+        span = preps[i].spans.initial
+        if b[k] <= a[k]:
+            out.append(Measured(math.nan, " (no yaw-rate sample in the initial steady span)"))
+            continue
+        mean = float(np.mean(r[k, a[k]:b[k]]))
+        out.append(Measured(abs(mean), f" in magnitude (mean {math.degrees(mean):+.3g} deg/s over the steering's "
+                                       f"initial steady span {span[0]:.2f} to {span[1]:.2f} s from the reference "
+                                       "time)"))
+    return out
+
+
+
 #: The step steer's gates (seed 4.3.1 after ISO 7401; module docstring).
 STEP_GATES: tuple[Gate, ...] = (
-    Gate("ramp_rise_time", "steering ramp 10-90 % rise time", "s", 1.0, _ramp_rise_time),
-    Gate("speed", "speed deviation", "km/h", 3.6, _speed),
-    Gate("initial_yaw_rate", "initial yaw rate", "deg/s", math.degrees(1.0), _initial_yaw_rate),
+    Gate("ramp_rise_time", "steering ramp 10-90 % rise time", "s", 1.0, _ramp_rise_time,
+         _rows(_ramp_rise_time, _ramp_rows, "steering_wheel_angle")),
+    Gate("speed", "speed deviation", "km/h", 3.6, _speed, _rows(_speed, _speed_rows, "speed")),
+    Gate("initial_yaw_rate", "initial yaw rate", "deg/s", math.degrees(1.0), _initial_yaw_rate,
+         _rows(_initial_yaw_rate, _yaw_rows, "yaw_rate")),
 )

@@ -18,6 +18,7 @@ around the discrete maximum (time error ~ dt**2 |z'''| / (6 |z''|), value error
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -53,8 +54,9 @@ def steady_state_gain(y0: float, yss: float, u0: float, uss: float) -> float:
     return float((yss - y0) / (uss - u0))
 
 
-def _normalise(t, y, y0, yss) -> tuple[np.ndarray, np.ndarray] | None:
-    """Checked ``t`` and ``z = (y - y0)/(yss - y0)``; None when ``yss == y0``."""
+def _checked(t, y, y0, yss) -> tuple[np.ndarray, np.ndarray]:
+    """Float ``t`` and ``y``, checked: 1-D, the same length, at least 3 samples, finite, ``t``
+    strictly increasing; finite levels ``y0`` and ``yss``."""
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
     if t.ndim != 1 or y.shape != t.shape:
@@ -75,9 +77,49 @@ def _normalise(t, y, y0, yss) -> tuple[np.ndarray, np.ndarray] | None:
     if not (math.isfinite(float(y0)) and math.isfinite(float(yss))):
         raise AnalysisError(f"y0 and yss must be finite, got y0={y0!r}, yss={yss!r}",
                             hint="compute them with steady_value_before/after()")
-    if yss == y0:
-        return None
-    return t, (y - y0) / (yss - y0)
+    return t, y
+
+
+class Responses:
+    """Step responses on one time grid, normalised once, ``z = (y - y0) / (yss - y0)`` per row
+    (module doc): the per-run intermediates every metric of the rows shares. ``t`` (n,) strictly
+    increasing, ``y`` (rows, n) and the levels ``y0``, ``yss`` (rows,) finite (`of` checks one
+    response; ``t`` may also hold a time vector per row, (rows, n)). Each metric's ``*_rows``
+    function gives one value per row, NaN for a row that does
+    not respond (``yss == y0``); the first maximum (`peaks`) is found once per option set and
+    serves peak time, peak value, overshoot ratio and `aperiodic` alike."""
+
+    def __init__(self, t: np.ndarray, y: np.ndarray, y0: np.ndarray, yss: np.ndarray):
+        self.y0, self.yss = y0, yss
+        self.responds = yss != y0
+        r = self.responds
+        if r.all():
+            self.t, self.z = t, (y - y0[:, None]) / (yss - y0)[:, None]
+        else:  # t and z of the responding rows
+            self.t, self.z = (t if t.ndim == 1 else t[r]), (y[r] - y0[r, None]) / (yss[r] - y0[r])[:, None]
+        self._peaks: dict[tuple[float, float], tuple[np.ndarray, np.ndarray]] = {}
+
+    @classmethod
+    def of(cls, t, y, y0: float, yss: float) -> Responses:
+        """One response, checked (`_checked`)."""
+        t, y = _checked(t, y, y0, yss)
+        return cls(t, y[None, :], np.array([float(y0)]), np.array([float(yss)]))
+
+    def rows(self, part: np.ndarray) -> np.ndarray:
+        """``part`` (a value per responding row) as a value per row, NaN for the others."""
+        if part.shape[0] == self.responds.size:
+            return part
+        out = np.full(self.responds.size, _NAN)
+        out[self.responds] = part
+        return out
+
+    def peaks(self, hysteresis: float = 0.01, until: float = math.inf) -> tuple[np.ndarray, np.ndarray]:
+        """(time, z) of every row's first maximum (`_peaks`), computed once per option set."""
+        key = (float(hysteresis), float(until))
+        if key not in self._peaks:
+            tp, zp = _peaks(self.t, self.z, hysteresis, until)
+            self._peaks[key] = (self.rows(tp), self.rows(zp))
+        return self._peaks[key]
 
 
 def _check_level(name: str, value: float, upper: float | None = None) -> float:
@@ -89,41 +131,81 @@ def _check_level(name: str, value: float, upper: float | None = None) -> float:
     return value
 
 
-def _interp(t: np.ndarray, z: np.ndarray, j: int, level: float) -> float:
-    """Time where the segment j -> j+1 crosses ``level`` (linear interpolation)."""
-    z0, z1 = z[j], z[j + 1]
-    if z1 == z0:
-        return float(t[j + 1])
-    return float(t[j] + (t[j + 1] - t[j]) * (level - z0) / (z1 - z0))
+def _at(t: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """``t`` at one index per row: of the shared grid (t 1-D) or of each row's own (t 2-D)."""
+    return t[j] if t.ndim == 1 else t[np.arange(t.shape[0]), j]
 
 
-def _first_reach(z: np.ndarray, level: float) -> int | None:
-    """Index of the first sample with z >= level, or None (never reached / reached at start)."""
-    hits = np.flatnonzero(z >= level)
-    if hits.size == 0 or hits[0] == 0:
-        return None  # never reached, or already reached before the record: crossing unknown
-    return int(hits[0])
+def _interp(t: np.ndarray, z: np.ndarray, j: np.ndarray, level) -> np.ndarray:
+    """Per row of ``z``: the time where its segment j -> j+1 (``j`` one index per row, at most
+    n - 2) crosses ``level`` (linear interpolation)."""
+    rows = np.arange(z.shape[0])
+    z0, z1 = z[rows, j], z[rows, j + 1]
+    t0, t1 = _at(t, j), _at(t, j + 1)
+    flat = z1 == z0
+    return np.where(flat, t1, t0 + (t1 - t0) * (level - z0) / np.where(flat, 1.0, z1 - z0))
 
 
-def _crossing(t: np.ndarray, z: np.ndarray, level: float) -> float:
-    k = _first_reach(z, level)
-    return _NAN if k is None else _interp(t, z, k - 1, level)
+def _first_reach(z: np.ndarray, level: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per row: the index of the first sample with z >= level, at least 1, and whether it is a
+    crossing (False: never reached, or reached already at the record's start: crossing unknown)."""
+    hit = z >= level
+    k = hit.argmax(axis=1)
+    found = hit[np.arange(z.shape[0]), k] & (k > 0)
+    return np.maximum(k, 1), found
+
+
+def _crossings(r: Responses, level: float) -> np.ndarray:
+    """Per row: the first time z reaches ``level``, interpolated; NaN where unknown."""
+    k, found = _first_reach(r.z, level)
+    return r.rows(np.where(found, _interp(r.t, r.z, k - 1, level), _NAN))
+
+
+def _one(rows, t, y, y0, yss, **options) -> float:
+    """A ``*_rows`` metric of one checked response."""
+    return float(rows(Responses.of(t, y, y0, yss), **options)[0])
+
+
+def response_time_rows(r: Responses, level: float = 0.9) -> np.ndarray:
+    """`response_time` of every row."""
+    return _crossings(r, _check_level("level", level))
 
 
 def response_time(t, y, y0: float, yss: float, level: float = 0.9) -> float:
     """ISO 7401 response time: first time z reaches ``level`` (default 90 %), relative to the
     reference time, interpolated between samples; NaN if never reached (seed 4.3.1)."""
-    level = _check_level("level", level)
-    tz = _normalise(t, y, y0, yss)
-    return _NAN if tz is None else _crossing(*tz, level)
+    return _one(response_time_rows, t, y, y0, yss, level=_check_level("level", level))
+
+
+def delay_time_rows(r: Responses, level: float = 0.5) -> np.ndarray:
+    """`delay_time` of every row."""
+    return _crossings(r, _check_level("level", level))
 
 
 def delay_time(t, y, y0: float, yss: float, level: float = 0.5) -> float:
     """Delay time t_d: first time z reaches ``level`` (default 50 %), relative to the reference
     time (seed 4.3.1, fig. 4.4); NaN if never reached."""
-    level = _check_level("level", level)
-    tz = _normalise(t, y, y0, yss)
-    return _NAN if tz is None else _crossing(*tz, level)
+    return _one(delay_time_rows, t, y, y0, yss, level=_check_level("level", level))
+
+
+def _rise_levels(low: float, high: float) -> tuple[float, float]:
+    low = _check_level("low", low) if low != 0 else 0.0
+    high = _check_level("high", high)
+    if not low < high:
+        raise AnalysisError(f"rise_time needs low < high, got low={low!r}, high={high!r}",
+                            hint="e.g. low=0.1, high=0.9")
+    return low, high
+
+
+def rise_time_rows(r: Responses, low: float = 0.1, high: float = 0.9) -> np.ndarray:
+    """`rise_time` of every row."""
+    low, high = _rise_levels(low, high)
+    t, z = r.t, r.z
+    k, found = _first_reach(z, high)
+    below = (z <= low) & (np.arange(z.shape[1]) < k[:, None])
+    found &= below.any(axis=1)
+    j = np.minimum(z.shape[1] - 1 - below[:, ::-1].argmax(axis=1), z.shape[1] - 2)  # the last one
+    return r.rows(np.where(found, _interp(t, z, k - 1, high) - _interp(t, z, j, low), _NAN))
 
 
 def rise_time(t, y, y0: float, yss: float, low: float = 0.1, high: float = 0.9) -> float:
@@ -134,63 +216,58 @@ def rise_time(t, y, y0: float, yss: float, low: float = 0.1, high: float = 0.9) 
     before the step pokes above ``low``). ``low=0`` is allowed (last time z <= 0). NaN if
     either is not found in the record.
     """
-    low = _check_level("low", low) if low != 0 else 0.0
-    high = _check_level("high", high)
-    if not low < high:
-        raise AnalysisError(f"rise_time needs low < high, got low={low!r}, high={high!r}",
-                            hint="e.g. low=0.1, high=0.9")
-    tz = _normalise(t, y, y0, yss)
-    if tz is None:
-        return _NAN
-    t, z = tz
-    k = _first_reach(z, high)
-    if k is None:
-        return _NAN
-    below = np.flatnonzero(z[:k] <= low)
-    if below.size == 0:
-        return _NAN
-    j = int(below[-1])
-    return _interp(t, z, k - 1, high) - _interp(t, z, j, low)
+    low, high = _rise_levels(low, high)
+    return _one(rise_time_rows, t, y, y0, yss, low=low, high=high)
 
 
-def _peak(t, y, y0, yss, hysteresis: float = 0.01, until: float = math.inf) -> tuple[float, float]:
-    """(time, z) of the first maximum: the largest z of the first lobe above 1, parabola-refined.
+def _peaks(t: np.ndarray, z: np.ndarray, hysteresis: float, until: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per row: (time, z) of the first maximum, the largest z of the first lobe above 1,
+    parabola-refined.
 
     The lobe runs from the first exceedance of 1 to the first return below 1 - hysteresis; it
     must start no later than ``until``. An aperiodic response (no such lobe, or one whose
     maximum stays below 1 + hysteresis) gives ``(NaN, 1.0)``: no peak time, the maximum is the
-    steady value (`overshoot_ratio`). ``(NaN, NaN)``: no response (``yss == y0``), a maximum at
-    the record's edge (not observed), or a response that never comes within ``hysteresis`` of
-    its steady value (the record ends before it gets there)."""
-    tz = _normalise(t, y, y0, yss)
-    if tz is None:
-        return _NAN, _NAN
-    t, z = tz
-    above = np.flatnonzero((z > 1.0) & (t <= until))
-    if above.size == 0:
-        if not np.any(z >= 1.0 - hysteresis):
-            return _NAN, _NAN  # never comes to its steady value: neither a peak nor its absence is seen
-        return _NAN, 1.0  # aperiodic: no overshoot, no peak (seed 4.3.1)
-    k1 = int(above[0])
+    steady value (`overshoot_ratio`). ``(NaN, NaN)``: a maximum at the record's edge (not
+    observed), or a response that never comes within ``hysteresis`` of its steady value (the
+    record ends before it gets there)."""
+    rows, n = z.shape
+    cols = np.arange(n)
+    above = (z > 1.0) & (t <= until)
+    lobe = above.any(axis=1)
+    k1 = above.argmax(axis=1)
     # the first overshoot lobe: from the first exceedance of 1 to the first return below
     # 1 - hysteresis (so noise at the crossing does not end it); later maxima (a wobbling hand
     # wheel, a second oscillation) are not the first peak
-    back = np.flatnonzero(z[k1:] < 1.0 - hysteresis)
-    k2 = k1 + int(back[0]) if back.size else z.size
-    k = k1 + int(np.argmax(z[k1:k2]))  # first maximum if ties
-    if z[k] < 1.0 + hysteresis:
-        return _NAN, 1.0  # an overshoot below the hysteresis is not told apart from noise: aperiodic
-    if k == 0 or k == z.size - 1:
-        return _NAN, _NAN  # maximum at the record's edge (e.g. still rising): not a seen peak
-    # Parabola through (t[k-1], a), (t[k], b), (t[k+1], c); x measured from t[k].
-    h1, h2 = t[k] - t[k - 1], t[k + 1] - t[k]
-    a, b, c = z[k - 1], z[k], z[k + 1]
-    curv = ((a - b) * h2 + (c - b) * h1) / (h1 * h2 * (h1 + h2))  # leading coefficient
-    if curv >= 0:
-        return float(t[k]), float(b)  # flat top (a == b == c): keep the sample
-    slope = ((c - b) - curv * h2 * h2) / h2
-    x = min(max(-slope / (2.0 * curv), -h1), h2)
-    return float(t[k] + x), float(b + slope * x + curv * x * x)
+    back = (z < 1.0 - hysteresis) & (cols >= k1[:, None])
+    k2 = np.where(back.any(axis=1), back.argmax(axis=1), n)
+    k = np.where((cols >= k1[:, None]) & (cols < k2[:, None]), z, -np.inf).argmax(axis=1)  # first if ties
+    zk = z[np.arange(rows), k]
+    # no lobe: aperiodic (seed 4.3.1) once it comes to its steady value, else neither a peak nor
+    # its absence is seen; an overshoot below the hysteresis is not told apart from noise
+    flat = np.where(lobe, zk < 1.0 + hysteresis, (z >= 1.0 - hysteresis).any(axis=1))
+    tp, zp = np.full(rows, _NAN), np.where(flat, 1.0, _NAN)
+    seen = lobe & ~flat & (k > 0) & (k < n - 1)  # else the maximum is at the record's edge
+    if seen.any():
+        k, zr, ts = k[seen], z[seen], (t if t.ndim == 1 else t[seen])
+        # Parabola through (t[k-1], a), (t[k], b), (t[k+1], c); x measured from t[k].
+        tk = _at(ts, k)
+        h1, h2 = tk - _at(ts, k - 1), _at(ts, k + 1) - tk
+        r = np.arange(k.size)
+        a, b, c = zr[r, k - 1], zr[r, k], zr[r, k + 1]
+        curv = ((a - b) * h2 + (c - b) * h1) / (h1 * h2 * (h1 + h2))  # leading coefficient
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slope = ((c - b) - curv * h2 * h2) / h2
+            x = np.minimum(np.maximum(-slope / (2.0 * curv), -h1), h2)
+        top = curv >= 0  # flat top (a == b == c): keep the sample
+        tp[seen] = np.where(top, tk, tk + x)
+        zp[seen] = np.where(top, b, b + slope * x + curv * x * x)
+    return tp, zp
+
+
+def aperiodic_rows(r: Responses, hysteresis: float = 0.01, until: float = math.inf) -> np.ndarray:
+    """`aperiodic` of every row (bool)."""
+    tp, zp = r.peaks(hysteresis, until)
+    return np.isnan(tp) & (zp == 1.0)
 
 
 def aperiodic(t, y, y0: float, yss: float, hysteresis: float = 0.01, until: float = math.inf) -> bool:
@@ -199,8 +276,12 @@ def aperiodic(t, y, y0: float, yss: float, hysteresis: float = 0.01, until: floa
     apply (NaN), `overshoot_ratio` is 1 and `peak_value` the steady value. False when it has a
     peak, and when the peak is undefined for another reason (no response, a maximum at the
     record's edge, a record that ends before the response comes within ``hysteresis`` of 1)."""
-    zp = _peak(t, y, y0, yss, hysteresis, until)
-    return math.isnan(zp[0]) and zp[1] == 1.0
+    return bool(aperiodic_rows(Responses.of(t, y, y0, yss), hysteresis, until)[0])
+
+
+def peak_time_rows(r: Responses, hysteresis: float = 0.01, until: float = math.inf) -> np.ndarray:
+    """`peak_time` of every row."""
+    return r.peaks(hysteresis, until)[0]
 
 
 def peak_time(t, y, y0: float, yss: float, hysteresis: float = 0.01,
@@ -222,7 +303,13 @@ def peak_time(t, y, y0: float, yss: float, hysteresis: float = 0.01,
     then judges the check not applicable when the simulation has no peak either, and FAIL
     when it has one. Also NaN if the maximum is the first or last sample (the record ends while
     still rising: the peak is not observed) or ``yss == y0``."""
-    return _peak(t, y, y0, yss, hysteresis, until)[0]
+    return _one(peak_time_rows, t, y, y0, yss, hysteresis=hysteresis, until=until)
+
+
+def peak_value_rows(r: Responses, hysteresis: float = 0.01, until: float = math.inf) -> np.ndarray:
+    """`peak_value` of every row."""
+    tp, zp = r.peaks(hysteresis, until)
+    return np.where(np.isnan(tp) & (zp == 1.0), r.yss, r.y0 + zp * (r.yss - r.y0))
 
 
 def peak_value(t, y, y0: float, yss: float, hysteresis: float = 0.01,
@@ -234,10 +321,12 @@ def peak_value(t, y, y0: float, yss: float, hysteresis: float = 0.01,
     response never exceeds it, so its maximum response is the value it settles at (the same
     reading as `overshoot_ratio` = 1). NaN if the maximum is at the record's edge, the
     response never comes within ``hysteresis`` of ``yss``, or ``yss == y0``."""
-    zp = _peak(t, y, y0, yss, hysteresis, until)
-    if math.isnan(zp[0]) and zp[1] == 1.0:
-        return float(yss)
-    return _NAN if math.isnan(zp[1]) else float(y0 + zp[1] * (yss - y0))
+    return _one(peak_value_rows, t, y, y0, yss, hysteresis=hysteresis, until=until)
+
+
+def overshoot_ratio_rows(r: Responses, hysteresis: float = 0.01, until: float = math.inf) -> np.ndarray:
+    """`overshoot_ratio` of every row."""
+    return r.peaks(hysteresis, until)[1]
 
 
 def overshoot_ratio(t, y, y0: float, yss: float, hysteresis: float = 0.01,
@@ -257,26 +346,40 @@ def overshoot_ratio(t, y, y0: float, yss: float, hysteresis: float = 0.01,
     stays a number and the check compares it. NaN if the maximum is at the record's edge (not
     observed), if the response never comes within ``hysteresis`` of ``yss`` (neither a peak
     nor its absence is observed) or ``yss == y0``."""
-    return _peak(t, y, y0, yss, hysteresis, until)[1]
+    return _one(overshoot_ratio_rows, t, y, y0, yss, hysteresis=hysteresis, until=until)
+
+
+def settling_time_rows(r: Responses, band: float = 0.05) -> np.ndarray:
+    """`settling_time` of every row."""
+    band = _check_level("band", band)
+    t, z = r.t, r.z
+    n = z.shape[1]
+    outside = np.abs(z - 1.0) > band
+    j = n - 1 - outside[:, ::-1].argmax(axis=1)  # the last exit from the band
+    jj = np.minimum(j, n - 2)
+    edge = np.where(z[np.arange(z.shape[0]), jj] > 1.0, 1.0 + band, 1.0 - band)
+    out = np.where(j == n - 1, _NAN, _interp(t, z, jj, edge))
+    return r.rows(np.where(outside.any(axis=1), out, t[..., 0]))
 
 
 def settling_time(t, y, y0: float, yss: float, band: float = 0.05) -> float:
     """Settling time t_s: the time after which |z - 1| <= ``band`` for the rest of the record,
     interpolated at the last exit from the band (seed 4.3.1: bands of 1-10 %). NaN if the last
     sample is outside the band; ``t[0]`` if the record never leaves it."""
-    band = _check_level("band", band)
-    tz = _normalise(t, y, y0, yss)
-    if tz is None:
-        return _NAN
-    t, z = tz
-    outside = np.flatnonzero(np.abs(z - 1.0) > band)
-    if outside.size == 0:
-        return float(t[0])
-    j = int(outside[-1])
-    if j == z.size - 1:
-        return _NAN
-    edge = 1.0 + band if z[j] > 1.0 else 1.0 - band
-    return _interp(t, z, j, edge)
+    return _one(settling_time_rows, t, y, y0, yss, band=_check_level("band", band))
+
+
+#: The ``*_rows`` form of every metric of a response (all but the gain): metric name ->
+#: ``f(Responses, **options) -> one value per row``.
+ROWS: dict[str, Callable[..., np.ndarray]] = {
+    "response_time": response_time_rows,
+    "rise_time": rise_time_rows,
+    "delay_time": delay_time_rows,
+    "peak_time": peak_time_rows,
+    "peak_value": peak_value_rows,
+    "overshoot_ratio": overshoot_ratio_rows,
+    "settling_time": settling_time_rows,
+}
 
 
 #: The step-steer metrics (seed 4.3.1, ISO 7401).

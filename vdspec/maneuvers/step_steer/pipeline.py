@@ -24,6 +24,11 @@ is a run rejected by an acceptance gate (``acceptance.py``: steering ramp, speed
 rate; seed 4.3.1; issue 10, item 5), its failed conditions in ``runs[].rejected``; fewer than two
 runs left is the maneuver's error. The settledness test counts independent values, not
 samples (``settle.py``), so that the same run sampled at another rate settles alike (item 9).
+
+What a step takes from a signal is computed once per signal and source for all runs and their
+average together (issue 9): the levels, the normalised responses and their first maxima
+(`_Rows`, `metrics.Responses`), the settledness tests of one final-value window, and the steering's
+steady-state test over the runs of one length (`signals.step_levels_rows`).
 """
 
 from __future__ import annotations
@@ -51,10 +56,10 @@ from vdspec.maneuvers import (
     span_mean,
 )
 from vdspec.maneuvers.sine_sweep.pipeline import _left_out_warnings, cut_runs
-from vdspec.maneuvers.step_steer.acceptance import STEP_GATES, Failure, judge, rejection
-from vdspec.maneuvers.step_steer.metrics import METRICS, aperiodic
-from vdspec.maneuvers.step_steer.settle import Settledness, describe, settledness
-from vdspec.maneuvers.step_steer.signals import reference_time, step_levels
+from vdspec.maneuvers.step_steer.acceptance import STEP_GATES, Failure, judge_rows, rejection
+from vdspec.maneuvers.step_steer.metrics import METRICS, ROWS, Responses, aperiodic, aperiodic_rows, steady_state_gain
+from vdspec.maneuvers.step_steer.settle import Settledness, describe, settledness_rows
+from vdspec.maneuvers.step_steer.signals import StepLevels, _reference, step_levels, step_levels_rows
 from vdspec.signals.align import align, common_grid
 from vdspec.signals.steady_state import INDEPENDENT_INTERVAL
 from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
@@ -101,13 +106,14 @@ def prepare_run(run: Run, analysis: dict) -> RunPrep:
         raise run_failure(run, exc) from None
 
 
-def _prepare(run: Run, analysis: dict) -> RunPrep:
+def _prepare(run: Run, analysis: dict, levels: StepLevels | None = None) -> RunPrep:
     """`prepare_run` without the run's name in the error (`cut_runs` adds it where it lists the
-    runs left out)."""
+    runs left out); ``levels``: the run's `step_levels`, when found already (`_step_levels`)."""
     ss = analysis["steady_state"]
     t, u = run.t, run.signals[STEERING]
-    levels = step_levels(t, u, window=ss["window"], increment=ss["increment"], confidence=ss["confidence"])
-    t_ref = reference_time(t, u, levels)
+    if levels is None:
+        levels = step_levels(t, u, window=ss["window"], increment=ss["increment"], confidence=ss["confidence"])
+    t_ref = _reference(t, u, levels)  # t and u checked by step_levels
     steady_after, end = float(analysis["steady_after"]), float(analysis["window"][1])
     end = min(end, float(t[-1]) - t_ref)
     if end - steady_after < ss["window"]:
@@ -119,15 +125,41 @@ def _prepare(run: Run, analysis: dict) -> RunPrep:
                    Spans((levels.initial_start - t_ref, levels.initial_end - t_ref), (steady_after, end)))
 
 
-def _accepted(i: int, run: Run, analysis: dict, rejected: dict[int, list[Failure]]) -> RunPrep:
-    """`_prepare` of run ``i`` and its acceptance gates (`acceptance.STEP_GATES`); a rejected run's
-    failures go into ``rejected`` and its `AnalysisError` names them (`cut_runs` leaves it out)."""
-    prep = _prepare(run, analysis)
-    failures = judge(STEP_GATES, prep, analysis)
-    if failures:
-        rejected[i] = failures
-        raise rejection(failures)
-    return prep
+def _step_levels(runs: list[Run], analysis: dict) -> list[StepLevels | AnalysisError]:
+    """The step levels of every run, found together (`signals.step_levels_rows`)."""
+    ss = analysis["steady_state"]
+    return step_levels_rows([r.t for r in runs], [r.signals[STEERING] for r in runs],
+                            window=ss["window"], increment=ss["increment"], confidence=ss["confidence"])
+
+
+def _accepted(runs: list[Run], analysis: dict) -> tuple[list[RunPrep | AnalysisError], dict[int, list[Failure]]]:
+    """`_prepare` of every run and its acceptance gates (`acceptance.STEP_GATES`, measured over
+    the runs together): the prepared run, or the `AnalysisError` that leaves it out (`cut_runs`;
+    a rejected run's names its failures), and the failures of the rejected runs."""
+    found: list[RunPrep | AnalysisError] = []
+    for run, levels in zip(runs, _step_levels(runs, analysis), strict=True):
+        try:
+            if isinstance(levels, AnalysisError):
+                raise levels
+            found.append(_prepare(run, analysis, levels))
+        except AnalysisError as exc:
+            found.append(exc)
+    kept = [i for i, p in enumerate(found) if isinstance(p, RunPrep)]
+    rejected: dict[int, list[Failure]] = {}
+    for i, verdict in zip(kept, judge_rows(STEP_GATES, [found[i] for i in kept], analysis), strict=True):
+        if isinstance(verdict, AnalysisError):
+            found[i] = verdict
+        elif verdict:
+            rejected[i] = verdict
+            found[i] = rejection(verdict)
+    return found, rejected
+
+
+def _cut(found: RunPrep | AnalysisError) -> RunPrep:
+    """A run's `_accepted` result for `cut_runs`: the prepared run, or its error raised."""
+    if isinstance(found, AnalysisError):
+        raise found
+    return found
 
 
 def run_problems(maneuver: Maneuver, runs: list[Run]) -> list[tuple[Run, AnalysisError]]:
@@ -135,22 +167,80 @@ def run_problems(maneuver: Maneuver, runs: list[Run]) -> list[tuple[Run, Analysi
     acceptance gate), with its error naming the run."""
     analysis = dict(maneuver.analysis)
     problems = []
-    for i, r in enumerate(runs):
-        try:
-            _accepted(i, r, analysis, {})
-        except AnalysisError as exc:
-            problems.append((r, run_failure(r, exc)))
+    for r, found in zip(runs, _accepted(runs, analysis)[0], strict=True):
+        if isinstance(found, AnalysisError):
+            problems.append((r, run_failure(r, found)))
     return problems
 
 
-def _metric_value(criterion_metric: str, options: dict, t, y, u, spans: Spans) -> float:
-    definition = METRICS[criterion_metric]
-    y0, yss = span_mean(t, y, spans.initial), span_mean(t, y, spans.final)
-    if definition.kind == "gain":
-        u0, uss = span_mean(t, u, spans.initial), span_mean(t, u, spans.final)
-        return float(definition.func(y0, yss, u0, uss))
-    sel = np.isfinite(y)
-    return float(definition.func(t[sel], y[sel], y0, yss, **options))
+class _Rows:
+    """One signal of one source: the aligned runs, a row each, and their average (the last row),
+    with what every metric, the settledness test and the MVW take from them, computed once
+    (issue 9): each row's levels (its mean over the initial and the final span: the run's own
+    spans, the common ones for the average) and its normalised response (`metrics.Responses`).
+    A row with NaN samples or levels goes through the metric functions themselves, on its
+    finite samples (which raise for NaN levels)."""
+
+    def __init__(self, grid: np.ndarray, y: np.ndarray, spans: list[Spans], ranges: np.ndarray):
+        self.grid, self.y, self.spans = grid, y, spans
+        finite = np.isfinite(y).all(axis=1)
+        self.y0 = _span_means(grid, y, [s.initial for s in spans], ranges[:, :2], finite)
+        self.yss = _span_means(grid, y, [s.final for s in spans], ranges[:, 2:], finite)
+        self.clean = finite & np.isfinite(self.y0) & np.isfinite(self.yss) & (grid.size >= 3)
+        c = self.clean
+        self.responses = Responses(grid, y[c], self.y0[c], self.yss[c]) if c.any() else None
+
+    def values(self, metric: str, options: dict, rows: set[int] | range | None = None) -> np.ndarray:
+        """``metric`` of every row (of ``rows``, where a row goes through the metric function)."""
+        out = np.full(self.y.shape[0], np.nan)
+        if self.responses is not None:
+            out[self.clean] = ROWS[metric](self.responses, **options)
+        for i in np.flatnonzero(~self.clean):
+            if rows is None or i in rows:
+                sel = np.isfinite(self.y[i])
+                out[i] = METRICS[metric].func(self.grid[sel], self.y[i][sel], float(self.y0[i]), float(self.yss[i]),
+                                              **options)
+        return out
+
+    def gains(self, rows: slice, u: _Rows) -> list[float]:
+        """The steady-state gain of the ``rows`` over the input's rows ``u`` (as many)."""
+        return [float(steady_state_gain(*levels)) for levels in zip(
+            self.y0[rows].tolist(), self.yss[rows].tolist(), u.y0.tolist(), u.yss.tolist(), strict=True)]
+
+    def aperiodic(self, options: dict, rows: set[int]) -> list[bool]:
+        """Whether each row's response has no overshoot lobe (`metrics.aperiodic`, peak options);
+        False where its levels are not finite or it has fewer than 3 finite samples (of ``rows``)."""
+        out = np.zeros(self.y.shape[0], bool)
+        if self.responses is not None:
+            out[self.clean] = aperiodic_rows(self.responses, **options)
+        for i in set(np.flatnonzero(~self.clean).tolist()) & rows:
+            y0, yss, sel = float(self.y0[i]), float(self.yss[i]), np.isfinite(self.y[i])
+            if math.isfinite(y0) and math.isfinite(yss) and sel.sum() >= 3:
+                out[i] = aperiodic(self.grid[sel], self.y[i][sel], y0, yss, **options)
+        return out.tolist()
+
+
+def _span_ranges(grid: np.ndarray, spans: list[Spans]) -> np.ndarray:
+    """Per spans: the index ranges [a, b) of the grid points in the initial and the final span
+    (``initial_a, initial_b, final_a, final_b``)."""
+    ends = np.array([[s.initial[0], s.initial[1], s.final[0], s.final[1]] for s in spans], float)
+    return np.column_stack([np.searchsorted(grid, ends[:, k], side="left" if k % 2 == 0 else "right")
+                            for k in range(4)])
+
+
+def _span_means(grid, y, spans, ranges, finite) -> np.ndarray:
+    """`span_mean` of every row over its span: finite rows over their (finite) span's index range,
+    the rows of one range at once; the others through `span_mean`."""
+    out = np.empty(y.shape[0])
+    groups: dict[tuple[int, int], list[int]] = {}
+    for i, (a, b) in enumerate(ranges.tolist()):
+        if finite[i] and math.isfinite(spans[i][0]) and math.isfinite(spans[i][1]):
+            groups.setdefault((a, b), []).append(i)
+        else:
+            out[i] = span_mean(grid, y[i], spans[i])
+    for (a, b), rows in groups.items():
+        out[rows] = y[rows, a:b].mean(axis=1) if b > a else np.nan
+    return out
 
 
 def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
@@ -163,8 +253,8 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     # warning and in runs[].left_out); fewer than two runs left: the maneuver's error
     # and so is a run that fails an acceptance gate (acceptance.py: its conditions and values in
     # the reason, runs[].rejected)
-    rejected: dict[int, list[Failure]] = {}
-    slots, left_out = cut_runs(maneuver, runs, lambda i: _accepted(i, runs[i], analysis, rejected))
+    accepted, rejected = _accepted(runs, analysis)
+    slots, left_out = cut_runs(maneuver, runs, lambda i: _cut(accepted[i]))
     preps = [p for p in slots if p is not None]
     _check_directions(maneuver, preps)
     sims = simulator.simulate_runs([p.run for p in preps])
@@ -196,6 +286,15 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     until = float(analysis["steady_after"])
     u_avg = np.mean(u_rows, axis=0)
     averages = {key: np.mean(m, axis=0) for key, m in rows.items()}
+    # every row's levels and normalised response, once (the runs, then their average)
+    spans = [p.spans for p in preps] + [common]
+    ranges = _span_ranges(grid, spans)
+    # the runs and their average (n + 1 rows) of every source and signal, one after the other
+    n = len(preps)
+    at = {key: slice(j * (n + 1), (j + 1) * (n + 1)) for j, key in enumerate(rows)}
+    responses = _Rows(grid, np.vstack([np.vstack((m, averages[key])) for key, m in rows.items()]),
+                    spans * len(rows), np.tile(ranges, (len(rows), 1)))
+    steering = _Rows(grid, np.vstack((u_rows, u_avg)), spans, ranges)
 
     # per-run and averaged metrics, one value per (criterion, signal)
     used: dict[str, dict] = {}
@@ -206,26 +305,25 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
         if c.metric == "edz":
             continue
         key = metric_key(c, used)
+        options = _options(c, until)
+        mine = {i for s in c.signals for src in SOURCES for i in range(*at[(src, s)].indices(responses.y.shape[0]))}
+        gain = METRICS[c.metric].kind == "gain"
+        every = None if gain else responses.values(c.metric, options, mine)
+        ap = responses.aperiodic(options, mine) if c.metric == "peak_time" else None
         for s in c.signals:
-            v: dict[str, list[float | None]] = {"experiment": [], "simulation": []}
-            for i, p in enumerate(preps):
-                for src in ("experiment", "simulation"):
-                    val = _metric_value(c.metric, _options(c, until), grid, rows[(src, s)][i], u_rows[i],
-                                        p.spans)
-                    v[src].append(val)
-                    per_run[i][src][s][key] = json_num(val)
-            avg = {src: _metric_value(c.metric, _options(c, until), grid, averages[(src, s)], u_avg, common)
-                   for src in ("experiment", "simulation")}
-            for src in avg:
-                average[src][s][key] = json_num(avg[src])
-            values[(c.id, s)] = {"runs": v, "average": avg}
-            if c.metric == "peak_time":  # which responses have no peak at all (not applicable)
-                values[(c.id, s)]["aperiodic"] = {
-                    "runs": {src: [_aperiodic(_options(c, until), grid, rows[(src, s)][i], p.spans)
-                                   for i, p in enumerate(preps)] for src in SOURCES},
-                    "average": {src: _aperiodic(_options(c, until), grid, averages[(src, s)], common)
-                                for src in SOURCES}}
-    settle = _settledness(maneuver, analysis, grid, preps, rows, averages, u_rows, u_avg, common)
+            found = {src: (responses.gains(at[(src, s)], steering) if every is None else every[at[(src, s)]].tolist())
+                     for src in SOURCES}
+            for i in range(n):
+                for src in SOURCES:
+                    per_run[i][src][s][key] = json_num(found[src][i])
+            for src in SOURCES:
+                average[src][s][key] = json_num(found[src][n])
+            values[(c.id, s)] = {"runs": {src: found[src][:n] for src in SOURCES},
+                                 "average": {src: found[src][n] for src in SOURCES}}
+            if ap is not None:  # peak time: which responses have no peak at all (not applicable)
+                values[(c.id, s)]["aperiodic"] = {"runs": {src: ap[at[(src, s)]][:n] for src in SOURCES},
+                                                  "average": {src: ap[at[(src, s)]][n] for src in SOURCES}}
+    settle = _settledness(maneuver, analysis, grid, responses, at, steering)
 
     series: dict = {"t": grid}
     m, lo, hi = edz(u_rows, confidence)
@@ -264,28 +362,23 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
         "average": average,
         "signals": {s: signal_doc(s) for s in [STEERING, *signals]},
         "series": series,
-        "mvw": {s: _peak_mvw(grid, rows, averages, preps, common, s, confidence,
-                             _peak_options(maneuver, s, until)) for s in signals},
+        "mvw": {s: _peak_mvw(responses, at, n, s, confidence, _peak_options(maneuver, s, until)) for s in signals},
         "checks": checks,
     }
 
 
-def _peak_mvw(grid, rows, averages, preps, common: Spans, signal, confidence, options: dict) -> dict | None:
+def _peak_mvw(responses: _Rows, at: dict[tuple[str, str], slice], n: int, signal, confidence,
+              options: dict) -> dict | None:
     """Metric validity window of the peak (seed fig. 4.7): CI box of the runs' peak time and value."""
-    peak_time, peak_value = METRICS["peak_time"].func, METRICS["peak_value"].func
-
-    def peak(y: np.ndarray, spans: Spans) -> tuple[float, float]:
-        y0, yss = span_mean(grid, y, spans.initial), span_mean(grid, y, spans.final)
-        sel = np.isfinite(y)
-        return (peak_time(grid[sel], y[sel], y0, yss, **options),
-                peak_value(grid[sel], y[sel], y0, yss, **options))
-
-    found = np.array([peak(rows[("experiment", signal)][i], p.spans) for i, p in enumerate(preps)], float)
+    runs = range(at[("experiment", signal)].start, at[("experiment", signal)].start + n)
+    average = at[("simulation", signal)].start + n
+    peaks = [responses.values(m, options, {*runs, average}) for m in ("peak_time", "peak_value")]
+    found = np.column_stack([v[runs.start:runs.stop] for v in peaks])
     ok = np.isfinite(found).all(axis=1)
     if ok.sum() < 2:
         return None
     box = mvw(found[ok, 0], found[ok, 1], confidence)
-    t_sim, v_sim = peak(averages[("simulation", signal)], common)
+    t_sim, v_sim = (float(v[average]) for v in peaks)
     return {
         "metric": "peak",
         "t": {"mean": box.t.mean, "lower": box.t.lower, "upper": box.t.upper},
@@ -361,15 +454,6 @@ def _check(c: Criterion, signal: str, comparison: str, values, grid, rows, avera
     return {**head, **result.as_dict(), "warnings": warnings}
 
 
-def _aperiodic(options: dict, t, y, spans: Spans) -> bool:
-    """Whether the response ``y`` has no overshoot lobe (`metrics.aperiodic`, peak options)."""
-    y0, yss = span_mean(t, y, spans.initial), span_mean(t, y, spans.final)
-    sel = np.isfinite(y)
-    if not (math.isfinite(y0) and math.isfinite(yss)) or sel.sum() < 3:
-        return False
-    return aperiodic(t[sel], y[sel], y0, yss, **options)
-
-
 def _peak_time_outcome(comparison: str, signal: str, values: dict) -> crit.Comparison | None:
     """The peak-time check where the measured response has no peak (seed 4.3.1): not applicable
     when the simulated one has none either, FAIL when it has one (the model is less damped than
@@ -418,19 +502,15 @@ def _peak_time_outcome(comparison: str, signal: str, values: dict) -> crit.Compa
         f"(peak time {sim:.3f} s): the model is less damped than the vehicle")
 
 
-def _settledness(maneuver: Maneuver, analysis: dict, grid, preps: list[RunPrep], rows, averages,
-                 u_rows, u_avg, common: Spans) -> dict[tuple[str, str], dict]:
+def _settledness(maneuver: Maneuver, analysis: dict, grid, responses: _Rows, at: dict[tuple[str, str], slice],
+                 steering: _Rows) -> dict[tuple[str, str], dict]:
     """The settledness test (`settle.settledness`) of every signal whose steady value a criterion
     uses (all but the EDZ; the steering-wheel angle too for a gain), per run and of the averaged
-    signals: (source, signal) -> {"runs": [Settledness | None per run], "average": ...}."""
+    signals (all in one `settledness_rows`): (source, signal) -> {"runs": [Settledness | None per
+    run], "average": ...}."""
     ss = analysis["steady_state"]
     options = (float(ss["window"]), float(ss["increment"]), float(ss["confidence"]),
                float(analysis["settle_tolerance"]), ss.get("independent", INDEPENDENT_INTERVAL))
-
-    def test(y: np.ndarray, spans: Spans) -> Settledness | None:
-        step = span_mean(grid, y, spans.final) - span_mean(grid, y, spans.initial)
-        return settledness(grid, y, spans.final, step, *options)
-
     wanted: set[tuple[str, str]] = set()
     for c in maneuver.criteria:
         if c.metric == "edz" or c.metric not in METRICS:
@@ -438,12 +518,16 @@ def _settledness(maneuver: Maneuver, analysis: dict, grid, preps: list[RunPrep],
         wanted |= {(src, s) for s in c.signals for src in SOURCES}
         if METRICS[c.metric].kind == "gain":
             wanted.add(("experiment", STEERING))  # the input's final value: the gain's denominator
-    out = {}
-    for src, s in sorted(wanted):
-        matrix, avg = (u_rows, u_avg) if s == STEERING else (rows[(src, s)], averages[(src, s)])
-        out[(src, s)] = {"runs": [test(matrix[i], p.spans) for i, p in enumerate(preps)],
-                         "average": test(avg, common)}
-    return out
+    keys = sorted(wanted)
+    if not keys:
+        return {}
+    parts = [(steering, slice(None)) if key == ("experiment", STEERING) else (responses, at[key]) for key in keys]
+    found = settledness_rows(grid, np.vstack([b.y[sl] for b, sl in parts]),
+                             [span.final for b, sl in parts for span in b.spans[sl]],
+                             np.concatenate([b.yss[sl] - b.y0[sl] for b, sl in parts]).tolist(), *options)
+    m = steering.y.shape[0]  # n + 1 rows a signal
+    return {key: {"runs": found[j * m:(j + 1) * m - 1], "average": found[(j + 1) * m - 1]}
+            for j, key in enumerate(keys)}
 
 
 @dataclass(frozen=True)

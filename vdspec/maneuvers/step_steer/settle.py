@@ -6,7 +6,7 @@ through ``z = (y - y0) / (yss - y0)``) is its mean over the final-value window, 
 record). A response that is still moving there gives a biased value, and every metric with it.
 
 The test is the seed's sliding steady-state test (4.3.2, steps 1-7, eq. 4.1-4.3,
-`vdspec.signals.steady_state.accepted_starts`) run over the final-value window with the
+`vdspec.signals.steady_state.steady_test`) run over the final-value window with the
 maneuver's ``analysis.steady_state`` (window, increment, confidence), with one addition: the
 t-test alone is scale-free — a noise-free simulated output fails it for a drift of 1e-12, and a
 held hand wheel's wobble makes a measured one fail it most of the time (README, item 6). So a
@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vdspec.signals.steady_state import INDEPENDENT_INTERVAL, accepted_starts, effective_count, sample_counts
+from vdspec.signals.steady_state import INDEPENDENT_INTERVAL, effective_count, sample_counts, steady_test
 
 
 @dataclass(frozen=True)
@@ -66,26 +66,58 @@ def settledness(t, y, span: tuple[float, float], step: float, window: float, inc
     None when there is nothing to normalise by (``step`` zero or not finite: the output does not
     respond, its metrics are undefined anyway). Raises AnalysisError (from the steady-state
     module) when the span holds fewer samples than one test interval."""
+    y = np.asarray(y, dtype=float)
+    return settledness_rows(t, y[None, :], [span], [step], window, increment, confidence, tolerance,
+                            independent)[0]
+
+
+def settledness_rows(t, y, spans, steps, window: float, increment: float, confidence: float,
+                     tolerance: float, independent: float | None = INDEPENDENT_INTERVAL) -> list[Settledness | None]:
+    """`settledness` of every row of ``y`` (rows, n) on the grid ``t``, row ``i`` over
+    ``spans[i]`` with ``steps[i]``: the rows of one span whose samples there are finite are
+    tested together."""
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
-    if not np.isfinite(step) or step == 0.0:
-        return None
-    eps = 1e-9 * max(1.0, abs(span[0]), abs(span[1]))
-    sel = (t >= span[0] - eps) & (t <= span[1] + eps) & np.isfinite(y)
-    ts, ys = t[sel], y[sel]
+    out: list[Settledness | None] = [None] * y.shape[0]
+    groups: dict[tuple[float, float], list[int]] = {}
+    for i, (span, step) in enumerate(zip(spans, steps, strict=True)):
+        if np.isfinite(step) and step != 0.0:
+            groups.setdefault((float(span[0]), float(span[1])), []).append(i)
+    options = (window, increment, confidence, tolerance, independent)
+    for span, rows in groups.items():
+        eps = 1e-9 * max(1.0, abs(span[0]), abs(span[1]))
+        inside = (t >= span[0] - eps) & (t <= span[1] + eps)
+        ys = y[rows][:, inside]
+        finite = np.isfinite(ys).all(axis=1)
+        idx = np.asarray(rows)
+        if finite.any():
+            tested = _test(t[inside], ys[finite], np.asarray(steps, float)[idx[finite]], *options)
+            for i, result in zip(idx[finite], tested, strict=True):
+                out[i] = result
+        for i in idx[~finite]:  # NaN samples are left out: a grid of the row's own
+            sel = inside & np.isfinite(y[i])
+            out[i] = _test(t[sel], y[i, sel][None, :], np.asarray([steps[i]], float), *options)[0]
+    return out
+
+
+def _test(ts, ys, steps, window: float, increment: float, confidence: float, tolerance: float,
+          independent: float | None) -> list[Settledness]:
+    """The test of the rows ``ys`` (finite, on the span's samples ``ts``), ``steps`` one per row."""
     dt, n1, inc = sample_counts(ts, window, increment, confidence)
-    starts, ok = accepted_starts(ys, n1, inc, confidence, effective_count(dt, n1, independent))
-    c1 = np.concatenate(([0.0], np.cumsum(ys - ys.mean())))
-    first = (c1[starts + n1] - c1[starts]) / n1
-    second = (c1[starts + 2 * n1] - c1[starts + n1]) / n1
-    drift = (second - first) / step
+    starts, ok, c1 = steady_test(ys, n1, inc, confidence, effective_count(dt, n1, independent))
+    first = (c1[:, starts + n1] - c1[:, starts]) / n1
+    second = (c1[:, starts + 2 * n1] - c1[:, starts + n1]) / n1
+    drift = (second - first) / steps[:, None]
     bad = ~ok & (np.abs(drift) > tolerance)
-    pool = np.flatnonzero(bad) if bad.any() else np.arange(starts.size)
-    k = int(pool[np.argmax(np.abs(drift[pool]))])
-    a = int(starts[k])
-    return Settledness(span=(float(ts[0]), float(ts[-1])), settled=not bool(bad.any()),
-                       drift=float(drift[k]), interval=(float(ts[a]), float(ts[a + 2 * n1 - 1])),
-                       tested=int(starts.size), unsettled=int(bad.sum()))
+    unsettled = bad.any(axis=1)
+    # the worst interval: the largest |drift| among the unsettled ones, or among all when none is
+    worst = np.where(unsettled[:, None] & ~bad, -1.0, np.abs(drift)).argmax(axis=1)
+    span = (float(ts[0]), float(ts[-1]))
+    a = starts[worst]
+    return [Settledness(span=span, settled=not u, drift=d, interval=(t0, t1), tested=int(starts.size), unsettled=b)
+            for u, d, t0, t1, b in zip(unsettled.tolist(), drift[np.arange(worst.size), worst].tolist(),
+                                       ts[a].tolist(), ts[a + 2 * n1 - 1].tolist(), bad.sum(axis=1).tolist(),
+                                       strict=True)]
 
 
 def describe(s: Settledness) -> str:

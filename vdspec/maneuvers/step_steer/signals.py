@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vdspec.errors import AnalysisError
-from vdspec.signals.steady_state import check_record, steady_runs
+from vdspec.signals.steady_state import check_record, steady_runs, steady_runs_rows
 
 
 @dataclass(frozen=True)
@@ -48,6 +48,30 @@ def step_levels(t, u, window: float = 1.0, increment: float = 0.1, confidence: f
     Raises AnalysisError when there is no steady interval before or after the step, or no step.
     """
     t, u, runs = steady_runs(t, u, window, increment, confidence)
+    return _levels(t, u, runs, window, increment, confidence, min_step)
+
+
+def step_levels_rows(ts, us, window: float = 1.0, increment: float = 0.1,
+                     confidence: float = 0.95) -> list[StepLevels | AnalysisError]:
+    """`step_levels` of several runs (``ts``, ``us``: one array each), the levels of each or the
+    `AnalysisError` it raises; the steady-state test of runs of one length runs over them
+    together (`steady_runs_rows`)."""
+    out: list[StepLevels | AnalysisError] = []
+    for found in steady_runs_rows(ts, us, window, increment, confidence):
+        if isinstance(found, AnalysisError):
+            out.append(found)
+            continue
+        t, u, runs = found
+        try:
+            out.append(_levels(t, u, runs, window, increment, confidence))
+        except AnalysisError as exc:
+            out.append(exc)
+    return out
+
+
+def _levels(t: np.ndarray, u: np.ndarray, runs: np.ndarray, window: float, increment: float,
+            confidence: float, min_step: float | None = None) -> StepLevels:
+    """`step_levels` from the checked record and its steady runs."""
     opts = _options(window, increment, confidence)
     hint_len = (f"record at least {window:g} s of steady straight-line driving before the step "
                 "and of steady cornering after it, or reduce the window")
@@ -56,9 +80,10 @@ def step_levels(t, u, window: float = 1.0, increment: float = 0.1, confidence: f
             f"no steady interval found in the steering-wheel angle ({opts}): the signal never "
             "holds still for a whole window, so the 0 % and 100 % levels of the step cannot be "
             "determined", hint=hint_len)
-    means = [float(u[a:b].mean()) for a, b in runs]
-    dof = int(sum(b - a - 1 for a, b in runs))
-    ss = float(sum(np.sum((u[a:b] - m) ** 2) for (a, b), m in zip(runs, means, strict=True)))
+    spans = runs.tolist()
+    means = [float(u[a:b].mean()) for a, b in spans]
+    dof = int(sum(b - a - 1 for a, b in spans))
+    ss = float(sum(np.sum((u[a:b] - m) ** 2) for (a, b), m in zip(spans, means, strict=True)))
     noise = float(np.sqrt(ss / dof)) if dof > 0 else 0.0
     if min_step is None:
         threshold = max(10.0 * noise, 1e-9 * float(np.max(np.abs(u))))
@@ -115,6 +140,11 @@ def reference_time(t, u, levels: StepLevels) -> float:
     ``levels.initial_end`` and ``levels.final_start``, linearly interpolated between samples
     (seed 4.3.2; ISO 7401 reference time)."""
     t, u = check_record(t, u, name="u", uniform=False)
+    return _reference(t, u, levels)
+
+
+def _reference(t: np.ndarray, u: np.ndarray, levels: StepLevels) -> float:
+    """`reference_time` of a checked record."""
     delta = levels.final - levels.initial
     if not np.isfinite(delta) or delta == 0:
         raise AnalysisError(
