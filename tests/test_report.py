@@ -535,8 +535,10 @@ def test_a_log_axis_places_decades_evenly():
                      lines=[_svg.Line("l", [1.0, 2.0, 3.0])], xlog=True)
     text = _svg.render(plot)
     ET.fromstring(text)
-    xs = [float(v) for v in _re.findall(r'<polyline[^>]*points="([^"]+)"', text)[0].replace(",", " ").split()[::2]]
-    assert xs[1] - xs[0] == pytest.approx(xs[2] - xs[1], abs=0.02)
+    d = _re.findall(r'<path class="line"[^>]*d="([^"]+)"', text)[0]  # M x y l dx dy dx dy
+    nums = [float(v) for v in _re.findall(r"-?(?:\d+(?:\.\d*)?|\.\d+)", d)]
+    steps = nums[2::2]
+    assert len(steps) == 2 and steps[0] == pytest.approx(steps[1], abs=0.11)  # on the 0.1 px grid
 
 
 def test_report_renders_a_sweep_maneuver(tmp_path):

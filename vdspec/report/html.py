@@ -751,7 +751,6 @@ class _View:
                 "node": node, "link": self.check_link(node), "id": self.a("check", node) if own else None,
                 "what": _what(c, m.get("type")), "numbers": self._check_numbers(m, c),
                 "verdict": _check_verdict(c), "v": " ".join(self.check_tokens(c)),
-                "q": " ".join([node, _what(c, m.get("type")), *[str(v) for v in _l(c.get("verifies"))]]).lower(),
                 "verifies": [self.req_link(v) for v in _l(c.get("verifies"))],
             })
         return rows

@@ -1,8 +1,10 @@
 """Hand-written inline SVG line plots for the HTML report (no plotting library).
 
 Everything here is deterministic: the same input gives the same bytes. Coordinates are written
-with two decimals, tick labels with the decimals their step needs, and nothing depends on dict
-or set iteration order, the clock or the platform.
+with at most two decimals, drawn series on a 0.1 px grid after their reduction to the plot's
+pixel resolution (``envelope``, ``_thin``; docs/report.md "Size of the page"), tick labels with
+the decimals their step needs, and nothing depends on dict or set iteration order, the clock or
+the platform.
 
 The building blocks are generic (`Plot` with `Line`, `Band`, `Span`, `Box`, `Points`); the
 report's experimental-data-zone figure is assembled by `edz_plot`. All values passed to
@@ -20,7 +22,11 @@ from dataclasses import dataclass, field
 from html import escape
 from typing import Any, TypeGuard
 
+import numpy as np
+
 Number = float | int | None
+#: a layer's values: a sequence (None or a non-finite value breaks the line) or a float array
+Series = Sequence[Number] | np.ndarray
 
 # Okabe & Ito (2008), "Color Universal Design"
 OKABE_ITO = {
@@ -48,7 +54,7 @@ class Line:
     """A polyline over the plot's x values; None (or non-finite) values break the line."""
 
     label: str
-    y: Sequence[Number]
+    y: Series
     color: str = OKABE_ITO["black"]
     width: float = 1.5
     dash: str | None = None  # SVG stroke-dasharray, e.g. "6 4"
@@ -59,8 +65,8 @@ class Band:
     """A filled area between two curves; gaps where either bound is None."""
 
     label: str
-    lower: Sequence[Number]
-    upper: Sequence[Number]
+    lower: Series
+    upper: Series
     color: str = OKABE_ITO["sky_blue"]
     opacity: float = 0.35
     outline_dash: str | None = None  # draw the two bounds as thin lines with this dash
@@ -107,7 +113,7 @@ class Points:
     color: str = OKABE_ITO["reddish_purple"]
     shape: str = "circle"  # "circle" | "diamond"
     size: float = 3.0
-    stroke: str = "#000000"
+    stroke: str = "#000"
 
 
 @dataclass
@@ -125,7 +131,7 @@ class Rug:
 class Plot:
     """A line plot: one shared x vector, any number of layers, axes, ticks, legend."""
 
-    x: Sequence[Number]
+    x: Series
     title: str
     desc: str
     x_label: str
@@ -155,9 +161,9 @@ def _finite(v: object) -> TypeGuard[float]:
 
 
 def fmt_coord(v: float) -> str:
-    """A coordinate with two decimals, never '-0.00'."""
-    s = f"{v:.2f}"
-    return "0.00" if s == "-0.00" else s
+    """A coordinate rounded to two decimals, without trailing zeros, never '-0'."""
+    s = f"{v:.2f}".rstrip("0").rstrip(".")
+    return "0" if s == "-0" else s
 
 
 def nice_step(span: float, target: int) -> tuple[float, int]:
@@ -239,70 +245,117 @@ def nice_range(lo: float, hi: float, pad: float = 0.05, target: int = 6) -> tupl
     return math.floor(lo / step + 1e-9) * step, math.ceil(hi / step - 1e-9) * step
 
 
-def _segments(xs: Sequence[Number], ys: Sequence[Number]) -> list[list[tuple[float, float]]]:
-    """Split (x, y) pairs into runs of consecutive finite samples."""
-    out: list[list[tuple[float, float]]] = []
-    cur: list[tuple[float, float]] = []
-    for x, y in zip(xs, ys, strict=False):  # a layer may be shorter than x (e.g. [] when missing)
-        if _finite(x) and _finite(y):
-            cur.append((float(x), float(y)))
-        elif cur:
-            out.append(cur)
-            cur = []
-    if cur:
-        out.append(cur)
-    return out
+def _arr(values: Series | None) -> np.ndarray:
+    """A float array of a layer's values, NaN where a value is None or not a finite number."""
+    if values is None:
+        return np.empty(0)
+    if isinstance(values, np.ndarray) and values.dtype.kind == "f":
+        return values
+    try:
+        a = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):  # a malformed document: strings, nested lists
+        a = np.array([float(v) if _finite(v) else math.nan for v in values])
+    if a.ndim != 1:
+        a = np.array([float(v) if _finite(v) else math.nan for v in values])
+    return np.where(np.isfinite(a), a, np.nan)
 
 
-def _band_segments(
-    xs: Sequence[Number], lo: Sequence[Number], hi: Sequence[Number]
-) -> list[list[tuple[float, float, float]]]:
-    out: list[list[tuple[float, float, float]]] = []
-    cur: list[tuple[float, float, float]] = []
-    for x, a, b in zip(xs, lo, hi, strict=False):  # a bound may be shorter than x: draw what is there
-        if _finite(x) and _finite(a) and _finite(b):
-            cur.append((float(x), float(a), float(b)))
-        elif cur:
-            out.append(cur)
-            cur = []
-    if cur:
-        out.append(cur)
-    return out
+def _runs(ok: np.ndarray) -> list[tuple[int, int]]:
+    """(start, stop) of each run of consecutive True values."""
+    d = np.diff(np.concatenate(([0], ok.astype(np.int8), [0])))
+    return list(zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist(), strict=True))
 
 
+#: reduce each drawn series to the plot's pixel resolution (``envelope``, then ``_thin``); False
+#: draws every sample (benchmarks/bench_report.py writes the report both ways)
+REDUCE = True
 #: polylines longer than this are thinned to what the pixels show (``_thin``)
 THIN_FROM = 64
 THIN_TOLERANCE = 0.25  # px: a dropped sample is at most this far from the drawn line
 
 
-def _thin(pts: list[tuple[float, float]], tol: float = THIN_TOLERANCE) -> list[tuple[float, float]]:
-    """Ramer-Douglas-Peucker in pixel coordinates: the fewest points whose polyline stays within
-    `tol` px of every sample (the line looks the same; the page gets smaller). Deterministic."""
-    n = len(pts)
-    if n <= THIN_FROM:
-        return pts
-    keep = [False] * n
+def envelope(px: np.ndarray, py: np.ndarray, columns: int) -> np.ndarray:
+    """Indices of the samples that draw a series at pixel resolution: of the consecutive samples
+    falling into one pixel column (``floor(px)``) the first, the lowest, the highest and the last,
+    in their order. The polyline through them covers the same pixels (each column's extremes are
+    kept, so no peak is cut), with at most 4 points per column. A series of at most `columns`
+    samples is returned whole."""
+    n = len(px)
+    if n <= columns:
+        return np.arange(n)
+    col = np.floor(px)
+    start = np.flatnonzero(np.concatenate(([True], col[1:] != col[:-1])))
+    stop = np.append(start[1:], n)
+    run = np.repeat(np.arange(len(start)), stop - start)
+    order = np.lexsort((py, run))  # by column run, then by value (stable: the first of equal values)
+    lowest, highest = order[start], order[stop - 1]
+    return np.unique(np.concatenate((start, stop - 1, lowest, highest)))
+
+
+def _thin(px: np.ndarray, py: np.ndarray, tol: float = THIN_TOLERANCE, ends: np.ndarray | None = None) -> np.ndarray:
+    """Ramer-Douglas-Peucker in pixel coordinates: indices of the fewest points whose polyline
+    stays within `tol` px of every sample (the line looks the same; the page gets smaller).
+    Every pass splits each piece still too far from its chord at its farthest sample (the first
+    of equal ones), all pieces at once: the recursive algorithm's result, in a few array passes.
+    `ends` (indices kept from the start) thins several polylines laid end to end in one go."""
+    n = len(px)
+    if n <= THIN_FROM and ends is None:
+        return np.arange(n)
+    keep = np.zeros(n, dtype=bool)
     keep[0] = keep[-1] = True
-    stack = [(0, n - 1)]
-    while stack:
-        a, b = stack.pop()
-        (ax, ay), (bx, by) = pts[a], pts[b]
-        dx, dy = bx - ax, by - ay
-        length = math.hypot(dx, dy)
-        far, far_d = -1, tol
-        for i in range(a + 1, b):
-            px, py = pts[i]
-            d = abs(dy * (px - ax) - dx * (py - ay)) / length if length > 0 else math.hypot(px - ax, py - ay)
-            if d > far_d:
-                far, far_d = i, d
-        if far >= 0:
-            keep[far] = True
-            stack += [(a, far), (far, b)]
-    return [p for p, k in zip(pts, keep, strict=True) if k]
+    if ends is not None:
+        keep[ends] = True
+    tol2 = tol * tol
+    while True:
+        ends = np.flatnonzero(keep)
+        seg = np.minimum(np.cumsum(keep) - 1, len(ends) - 2)  # the piece each sample is in
+        a = ends[seg]
+        dx, dy = np.diff(px[ends])[seg], np.diff(py[ends])[seg]
+        rx, ry = px - px[a], py - py[a]
+        len2 = dx * dx + dy * dy
+        cross = dy * rx - dx * ry
+        with np.errstate(invalid="ignore", divide="ignore"):  # squared distance to the chord
+            d = np.where(len2 > 0, cross * cross / len2, rx * rx + ry * ry)
+        d[keep] = -1.0
+        far = np.maximum.reduceat(d, ends[:-1])
+        split = far > tol2
+        if not split.any():
+            return ends
+        cand = np.flatnonzero((d == far[seg]) & split[seg])
+        first = np.concatenate(([True], seg[cand[1:]] != seg[cand[:-1]]))  # the first of equal ones
+        keep[cand[first]] = True
 
 
-def _path(pts: Sequence[tuple[float, float]]) -> str:
-    return " ".join(f"{fmt_coord(x)},{fmt_coord(y)}" for x, y in pts)
+def _reduce(curves: list[tuple[np.ndarray, np.ndarray]], columns: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Polylines (pixel coordinates) at pixel resolution (``REDUCE``): each one's envelope, then
+    the thinning of those longer than ``THIN_FROM`` points, all of them in one ``_thin`` call."""
+    if not REDUCE:
+        return curves
+    out = [(px[k], py[k]) for px, py in curves for k in [envelope(px, py, columns)]]
+    long = [i for i, (px, _) in enumerate(out) if len(px) > THIN_FROM]
+    if long:
+        sizes = np.array([len(out[i][0]) for i in long])
+        starts = np.concatenate(([0], np.cumsum(sizes)[:-1]))
+        keep = _thin(np.concatenate([out[i][0] for i in long]), np.concatenate([out[i][1] for i in long]),
+                     ends=np.concatenate((starts, starts + sizes - 1)))
+        for i, a, n in zip(long, starts.tolist(), sizes.tolist(), strict=True):
+            k = keep[(keep >= a) & (keep < a + n)] - a
+            out[i] = (out[i][0][k], out[i][1][k])
+    return out
+
+
+def _numbers(tenths: np.ndarray) -> str:
+    """Numbers given in tenths, in their shortest SVG form: "12.3-.4 5" (a minus separates)."""
+    text = " " + ("%.7g " * len(tenths) % tuple((tenths / 10).tolist()))[:-1]
+    return text.replace(" -", "-").replace(" 0.", " .").replace("-0.", "-.").lstrip()
+
+
+def _d(px: np.ndarray, py: np.ndarray, close: bool = False) -> str:
+    """SVG path data through the points: the first absolute, then relative steps (``l``), all on
+    a 0.1 px grid (finer is invisible; the steps are exact on it: no error accumulates)."""
+    q = np.rint(np.column_stack((px, py)) * 10).astype(np.int64)
+    steps = np.diff(q, axis=0).ravel()
+    return f"M{_numbers(q[0])}" + (f"l{_numbers(steps)}" if len(steps) else "") + ("Z" if close else "")
 
 
 def _e(text: str) -> str:
@@ -330,13 +383,17 @@ class _Frame:
         self.xlog = plot.xlog
 
     def px(self, x: float) -> float:
-        if self.xlog:
-            return self.left + (math.log10(max(x, self.xlo)) - math.log10(self.xlo)) / (
-                math.log10(self.xhi) - math.log10(self.xlo)) * self.w
-        return self.left + (x - self.xlo) / (self.xhi - self.xlo) * self.w
+        return float(self.pxa(np.array([x]))[0])
 
     def py(self, y: float) -> float:
         return self.top + (self.yhi - y) / (self.yhi - self.ylo) * self.h
+
+    def pxa(self, x: np.ndarray) -> np.ndarray:
+        """`px` of an array."""
+        if self.xlog:
+            lo = math.log10(self.xlo)
+            return self.left + (np.log10(np.maximum(x, self.xlo)) - lo) / (math.log10(self.xhi) - lo) * self.w
+        return self.left + (x - self.xlo) / (self.xhi - self.xlo) * self.w
 
     def clamp_x(self, x: float) -> float:
         return min(max(x, self.xlo), self.xhi)
@@ -349,28 +406,35 @@ def _data_range(plot: Plot) -> tuple[float, float, float, float] | None:
     """(xlo, xhi, ylo, yhi) of everything drawn (inside `xlim` when given)."""
     lim = plot.xlim
 
-    def inside(x: Number) -> TypeGuard[float]:
-        return _finite(x) and (lim is None or lim[0] <= x <= lim[1]) and (not plot.xlog or x > 0)
+    def inside(x: np.ndarray) -> np.ndarray:
+        ok = np.isfinite(x)
+        if lim is not None:
+            ok &= (x >= lim[0]) & (x <= lim[1])
+        return ok & (x > 0) if plot.xlog else ok
 
-    xs = [float(x) for x in plot.x if inside(x)]
-    ys: list[float] = []
-    # layers shorter than x (e.g. [] when missing) are tolerated: zip(strict=False)
-    for ln in plot.lines:
-        ys += [float(v) for x, v in zip(plot.x, ln.y, strict=False) if inside(x) and _finite(v)]
-    for b in plot.bands:
-        ys += [float(v) for x, v in zip(plot.x, b.lower, strict=False) if inside(x) and _finite(v)]
-        ys += [float(v) for x, v in zip(plot.x, b.upper, strict=False) if inside(x) and _finite(v)]
+    x = _arr(plot.x)
+    xs = x[inside(x)]
+    ys: list[np.ndarray] = []
+    # layers shorter than x (e.g. [] when missing) are tolerated: the samples both have
+    layers = [ln.y for ln in plot.lines] + [v for b in plot.bands for v in (b.lower, b.upper)]
+    for values in layers:
+        y = _arr(values)
+        n = min(len(x), len(y))
+        ys.append(y[:n][inside(x[:n]) & np.isfinite(y[:n])])
     for bx in plot.boxes:
-        ys += [v for v in (bx.y0, bx.y1) if _finite(v)]
+        ys.append(np.array([v for v in (bx.y0, bx.y1) if _finite(v)], dtype=float))
     for p in plot.points:
-        ys += [float(v) for x, v in zip(p.x, p.y, strict=False) if inside(x) and _finite(v)]
+        px, py = _arr(p.x), _arr(p.y)
+        n = min(len(px), len(py))
+        ys.append(py[:n][inside(px[:n]) & np.isfinite(py[:n])])
+    y_all = np.concatenate(ys) if ys else np.empty(0)
     if lim is not None:
-        xs = [float(lim[0]), float(lim[1])]
+        xs = np.array([float(lim[0]), float(lim[1])])
     if plot.ylim is not None:
-        ys = [float(plot.ylim[0]), float(plot.ylim[1])]
-    if not xs or not ys:
+        y_all = np.array([float(plot.ylim[0]), float(plot.ylim[1])])
+    if not len(xs) or not len(y_all):
         return None
-    return min(xs), max(xs), min(ys), max(ys)
+    return float(xs.min()), float(xs.max()), float(y_all.min()), float(y_all.max())
 
 
 _LEGEND_ROW = 20
@@ -452,17 +516,20 @@ def _glyph(obj: Layer, x: float, y: float, hatch_id: str) -> list[str]:
     return out
 
 
-def _marker(p: Points, cx: float, cy: float, size: float | None = None) -> str:
+def _marker_style(p: Points) -> str:
+    return f'fill="{p.color}" stroke="{p.stroke}" stroke-width="{1 if p.shape == "diamond" else 0.5}"'
+
+
+def _marker(p: Points, cx: float, cy: float, size: float | None = None, styled: bool = True) -> str:
+    """A circle or diamond at (cx, cy); `styled=False` leaves its fill and stroke to the group."""
     r = p.size if size is None else size
+    style = " " + _marker_style(p) if styled else ""
     if p.shape == "diamond":
         d = r * 1.5
         pts = f"{fmt_coord(cx)},{fmt_coord(cy - d)} {fmt_coord(cx + d)},{fmt_coord(cy)} " \
               f"{fmt_coord(cx)},{fmt_coord(cy + d)} {fmt_coord(cx - d)},{fmt_coord(cy)}"
-        return f'<polygon points="{pts}" fill="{p.color}" stroke="{p.stroke}" stroke-width="1"/>'
-    return (
-        f'<circle cx="{fmt_coord(cx)}" cy="{fmt_coord(cy)}" r="{r:.1f}" fill="{p.color}" '
-        f'stroke="{p.stroke}" stroke-width="0.5"/>'
-    )
+        return f'<polygon points="{pts}"{style}/>'
+    return f'<circle cx="{fmt_coord(cx)}" cy="{fmt_coord(cy)}" r="{r:g}"{style}/>'
 
 
 def render(plot: Plot) -> str:
@@ -489,51 +556,59 @@ def render(plot: Plot) -> str:
         # never narrower than 10/12 of its size: its 12 px text stays >= 10 px (the box around scrolls)
         f'style="min-width:{math.ceil(plot.width * 10 / 12)}px" '
         f'role="img" aria-labelledby="{pid}-title {pid}-desc" '
-        f'font-family="{_e(FONT)}" font-size="12">'
+        f'font-family="{_e(FONT)}" font-size="12" fill="{TEXT}">'  # the text's fill; shapes set their own
     )
     o.append(f'<title id="{pid}-title">{_e(plot.title)}</title>')
     o.append(f'<desc id="{pid}-desc">{_e(plot.desc)}</desc>')
+    hatch = (
+        f'<pattern id="{pid}-hatch" width="6" height="6" patternUnits="userSpaceOnUse" '
+        'patternTransform="rotate(45)"><path d="M0 0V6" stroke="#808080" stroke-opacity="0.45"/></pattern>'
+        if any(sp.hatch for sp in plot.spans) else ""  # only where a hatched span uses it
+    )
     o.append(
-        f'<defs><pattern id="{pid}-hatch" width="6" height="6" patternUnits="userSpaceOnUse" '
-        'patternTransform="rotate(45)"><line x1="0" y1="0" x2="0" y2="6" stroke="#808080" '
-        'stroke-width="1" stroke-opacity="0.45"/></pattern>'
-        f'<clipPath id="{pid}-clip"><rect x="{fmt_coord(fr.left)}" y="{fmt_coord(fr.top)}" '
+        f'<defs>{hatch}<clipPath id="{pid}-clip"><rect x="{fmt_coord(fr.left)}" y="{fmt_coord(fr.top)}" '
         f'width="{fmt_coord(fr.w)}" height="{fmt_coord(fr.h)}"/></clipPath></defs>'
     )
-    o.append(f'<rect x="0" y="0" width="{plot.width}" height="{plot.height}" fill="#ffffff"/>')
-    o.append(
-        f'<text x="{fr.left}" y="20" font-size="14" font-weight="600" fill="{TEXT}">{_e(plot.title)}</text>'
-    )
+    o.append(f'<rect width="{plot.width}" height="{plot.height}" fill="#fff"/>')
+    o.append(f'<text x="{fr.left}" y="20" font-size="14" font-weight="600">{_e(plot.title)}</text>')
 
     # grid and ticks
     xt, xd = log_ticks(xlo, xhi) if plot.xlog else _fitting_ticks(xlo, xhi, fr.w, horizontal=True)
     yt, yd = _fitting_ticks(ylo, yhi, fr.h, horizontal=False)
     x0, x1 = fr.left, fr.left + fr.w
     y0, y1 = fr.top, fr.top + fr.h
-    g: list[str] = []
-    for v in xt:
-        X = fmt_coord(fr.px(v))
-        g.append(f'<line x1="{X}" y1="{fmt_coord(y0)}" x2="{X}" y2="{fmt_coord(y1)}"/>')
-    for v in yt:
-        Y = fmt_coord(fr.py(v))
-        g.append(f'<line x1="{fmt_coord(x0)}" y1="{Y}" x2="{fmt_coord(x1)}" y2="{Y}"/>')
-    o.append(f'<g class="grid" stroke="{GRID}" stroke-width="1">{"".join(g)}</g>')
+    # straight lines of one colour as one path (M x y V y' / H x'): the same pixels, fewer bytes
+    Y0, Y1, X0, X1 = fmt_coord(y0), fmt_coord(y1), fmt_coord(x0), fmt_coord(x1)
+    g = [f"M{fmt_coord(fr.px(v))} {Y0}V{Y1}" for v in xt] + [f"M{X0} {fmt_coord(fr.py(v))}H{X1}" for v in yt]
+    o.append(f'<path class="grid" d="{"".join(g)}" fill="none" stroke="{GRID}"/>')
 
     if rng is None:
         o.append(
             f'<text x="{fmt_coord(fr.left + fr.w / 2)}" y="{fmt_coord(fr.top + fr.h / 2)}" '
-            f'text-anchor="middle" fill="{TEXT}">no data</text>'
+            f'text-anchor="middle">no data</text>'
         )
 
     # with fixed limits, only the samples inside (plus one neighbour each side) are written
-    xs_eff: list[Number] = list(plot.x)
+    xs_eff = _arr(plot.x)
     if plot.xlim is not None:
-        inside = [_finite(x) and xlo <= float(x) <= xhi for x in plot.x]
-        n = len(inside)
-        xs_eff = [
-            x if (inside[i] or (i > 0 and inside[i - 1]) or (i + 1 < n and inside[i + 1])) else None
-            for i, x in enumerate(plot.x)
-        ]
+        inside = (xs_eff >= xlo) & (xs_eff <= xhi)  # NaN compares False
+        near = inside.copy()
+        near[1:] |= inside[:-1]
+        near[:-1] |= inside[1:]
+        xs_eff = np.where(near, xs_eff, np.nan)
+    px_eff = fr.pxa(xs_eff)
+    columns = math.ceil(fr.w)
+
+    def polylines(*layers: Series) -> list[tuple[np.ndarray, ...]]:
+        """The runs of samples finite in x and every layer, in pixels: (px, py of each layer)."""
+        ys = [_arr(v) for v in layers]
+        n = min([len(px_eff)] + [len(y) for y in ys])  # a layer may be shorter than x: draw what is there
+        ok = np.isfinite(px_eff[:n])
+        for y in ys:
+            ok &= np.isfinite(y[:n])
+        pys = [fr.top + (fr.yhi - y[:n]) / (fr.yhi - fr.ylo) * fr.h for y in ys]
+        return [(px_eff[i:j], *(py[i:j] for py in pys)) for i, j in _runs(ok)]
+
     o.append(f'<g clip-path="url(#{pid}-clip)">')
     # spans (behind everything else)
     for s in plot.spans:
@@ -554,27 +629,24 @@ def render(plot: Plot) -> str:
             + "</g>"
         )
 
+    # every drawn series at pixel resolution, in drawing order (bands' upper and lower bounds, lines)
+    band_segs = [(b, polylines(b.lower, b.upper)) for b in plot.bands]
+    line_segs = [(ln, polylines(ln.y)) for ln in plot.lines]
+    reduced = iter(_reduce(
+        [(x, y) for _, segs in band_segs for x, lo, hi in segs for y in (hi, lo)]
+        + [(x, y) for _, segs in line_segs for x, y in segs if len(x) > 1], columns))
+
     # bands
-    for b in plot.bands:
-        for bseg in _band_segments(xs_eff, b.lower, b.upper):
-            up_pts = _thin([(fr.px(x), fr.py(hi)) for x, _, hi in bseg])
-            lo_thin = _thin([(fr.px(x), fr.py(lo)) for x, lo, _ in bseg])
-            up = _path(up_pts)
-            dn = _path(lo_thin[::-1])
+    for b, segs in band_segs:
+        for _ in segs:
+            (up_x, up_y), (lo_x, lo_y) = next(reduced), next(reduced)
             if b.fill:
-                o.append(
-                    f'<polygon class="band" points="{up} {dn}" fill="{b.color}" '
-                    f'fill-opacity="{b.opacity:.2f}" stroke="none"/>'
-                )
+                area = _d(np.concatenate((up_x, lo_x[::-1])), np.concatenate((up_y, lo_y[::-1])), close=True)
+                o.append(f'<path class="band" d="{area}" fill="{b.color}" fill-opacity="{b.opacity:.2f}"/>')
             if b.outline_dash:
-                lo_pts = _path(lo_thin)
                 o.append(
-                    f'<polyline points="{up}" fill="none" stroke="{b.color}" stroke-width="1" '
-                    f'stroke-dasharray="{b.outline_dash}"/>'
-                )
-                o.append(
-                    f'<polyline points="{lo_pts}" fill="none" stroke="{b.color}" stroke-width="1" '
-                    f'stroke-dasharray="{b.outline_dash}"/>'
+                    f'<g fill="none" stroke="{b.color}" stroke-dasharray="{b.outline_dash}">'
+                    f'<path d="{_d(up_x, up_y)}"/><path d="{_d(lo_x, lo_y)}"/></g>'
                 )
 
     # reference lines
@@ -599,19 +671,21 @@ def render(plot: Plot) -> str:
                 + f'fill="{OKABE_ITO["blue"]}">{_e(label)}</text></g>'
             )
 
-    # lines
-    for ln in plot.lines:
+    # lines (one group: what they share is written once)
+    drawn: list[str] = []
+    for ln, segs in line_segs:
         dash = f' stroke-dasharray="{ln.dash}"' if ln.dash else ""
-        for seg in _segments(xs_eff, ln.y):
-            pts = _path(_thin([(fr.px(x), fr.py(y)) for x, y in seg]))
-            if len(seg) == 1:
-                X, Y = pts.split(",")
-                o.append(f'<circle cx="{X}" cy="{Y}" r="1.5" fill="{ln.color}"/>')
+        for seg_px, seg_py in segs:
+            if len(seg_px) == 1:
+                X, Y = fmt_coord(float(seg_px[0])), fmt_coord(float(seg_py[0]))
+                drawn.append(f'<circle cx="{X}" cy="{Y}" r="1.5" fill="{ln.color}"/>')
                 continue
-            o.append(
-                f'<polyline class="line" points="{pts}" fill="none" stroke="{ln.color}" '
-                f'stroke-width="{ln.width:.1f}" stroke-linejoin="round"{dash}/>'
+            drawn.append(
+                f'<path class="line" d="{_d(*next(reduced))}" '
+                f'stroke="{ln.color}" stroke-width="{ln.width:g}"{dash}/>'
             )
+    if drawn:
+        o.append(f'<g fill="none" stroke-linejoin="round">{"".join(drawn)}</g>')
 
     # boxes
     for bx in plot.boxes:
@@ -632,18 +706,18 @@ def render(plot: Plot) -> str:
             ty = below if (bx.text_below and below < fr.top + fr.h) or above <= fr.top + 10 else above
             o.append(
                 f'<text x="{fmt_coord(bx_x + bx_w / 2)}" y="{fmt_coord(ty)}" text-anchor="middle" '
-                f'fill="{TEXT}" font-weight="600">{_e(bx.text)}</text>'
+                f'font-weight="600">{_e(bx.text)}</text>'
             )
 
     # points
     for p in plot.points:
         marks = [
-            _marker(p, fr.px(float(x)), fr.py(float(y)))
+            _marker(p, fr.px(float(x)), fr.py(float(y)), styled=False)
             for x, y in zip(p.x, p.y, strict=False)  # as in _data_range: draw the complete pairs
             if _finite(x) and _finite(y) and xlo <= x <= xhi and ylo <= y <= yhi
         ]
         if marks:
-            o.append(f'<g class="points">{"".join(marks)}</g>')
+            o.append(f'<g class="points" {_marker_style(p)}>{"".join(marks)}</g>')
 
     # rugs: a strip of marked intervals along the bottom edge of the grid
     for rug in plot.rugs:
@@ -659,36 +733,20 @@ def render(plot: Plot) -> str:
 
     o.append("</g>")
     # axes, tick labels, axis labels
-    ax: list[str] = [
-        f'<line x1="{fmt_coord(x0)}" y1="{fmt_coord(y1)}" x2="{fmt_coord(x1)}" y2="{fmt_coord(y1)}"/>',
-        f'<line x1="{fmt_coord(x0)}" y1="{fmt_coord(y0)}" x2="{fmt_coord(x0)}" y2="{fmt_coord(y1)}"/>',
-    ]
-    for v in xt:
-        X = fmt_coord(fr.px(v))
-        ax.append(f'<line x1="{X}" y1="{fmt_coord(y1)}" x2="{X}" y2="{fmt_coord(y1 + 5)}"/>')
-    for v in yt:
-        Y = fmt_coord(fr.py(v))
-        ax.append(f'<line x1="{fmt_coord(x0 - 5)}" y1="{Y}" x2="{fmt_coord(x0)}" y2="{Y}"/>')
-    o.append(f'<g class="axes" stroke="{AXIS}" stroke-width="1">{"".join(ax)}</g>')
-    lab: list[str] = []
-    for v in xt:
-        lab.append(
-            f'<text x="{fmt_coord(fr.px(v))}" y="{fmt_coord(y1 + 18)}" text-anchor="middle">'
-            f"{fmt_tick(v, xd)}</text>"
-        )
-    for v in yt:
-        lab.append(
-            f'<text x="{fmt_coord(x0 - 8)}" y="{fmt_coord(fr.py(v) + 4)}" text-anchor="end">'
-            f"{fmt_tick(v, yd)}</text>"
-        )
-    o.append(f'<g class="ticks" fill="{TEXT}">{"".join(lab)}</g>')
+    ax = [f"M{X0} {Y1}H{X1}M{X0} {Y0}V{Y1}"]
+    ax += [f"M{fmt_coord(fr.px(v))} {Y1}v5" for v in xt]
+    ax += [f"M{fmt_coord(x0 - 5)} {fmt_coord(fr.py(v))}h5" for v in yt]
+    o.append(f'<path class="axes" d="{"".join(ax)}" fill="none" stroke="{AXIS}"/>')
+    xl = "".join(f'<text x="{fmt_coord(fr.px(v))}" y="{fmt_coord(y1 + 18)}">{fmt_tick(v, xd)}</text>' for v in xt)
+    yl = "".join(f'<text x="{fmt_coord(x0 - 8)}" y="{fmt_coord(fr.py(v) + 4)}">{fmt_tick(v, yd)}</text>' for v in yt)
+    o.append(f'<g class="ticks"><g text-anchor="middle">{xl}</g><g text-anchor="end">{yl}</g></g>')
     o.append(
-        f'<text x="{fmt_coord(fr.left + fr.w / 2)}" y="{fmt_coord(y1 + 36)}" text-anchor="middle" '
-        f'fill="{TEXT}">{_e(plot.x_label)}</text>'
+        f'<text x="{fmt_coord(fr.left + fr.w / 2)}" y="{fmt_coord(y1 + 36)}" text-anchor="middle">'
+        f'{_e(plot.x_label)}</text>'
     )
     cy = fr.top + fr.h / 2
     o.append(
-        f'<text x="16" y="{fmt_coord(cy)}" text-anchor="middle" fill="{TEXT}" '
+        f'<text x="16" y="{fmt_coord(cy)}" text-anchor="middle" '
         f'transform="rotate(-90 16 {fmt_coord(cy)})">{_e(plot.y_label)}</text>'
     )
 
@@ -701,7 +759,7 @@ def render(plot: Plot) -> str:
             gy = ly + row * _LEGEND_ROW
             lg += _glyph(obj, gx, gy, f"{pid}-hatch")
             lg.append(
-                f'<text x="{fmt_coord(gx + 30)}" y="{fmt_coord(gy + 4)}" fill="{TEXT}">{_e(obj.label)}</text>'
+                f'<text x="{fmt_coord(gx + 30)}" y="{fmt_coord(gy + 4)}">{_e(obj.label)}</text>'
             )
         o.append(f'<g class="legend">{"".join(lg)}</g>')
 
@@ -712,10 +770,9 @@ def render(plot: Plot) -> str:
 # --------------------------------------------------------------------------- the EDZ figure
 
 
-def _scaled(values: Sequence[Number] | None, scale: float) -> list[float | None]:
-    if values is None:
-        return []
-    return [float(v) * scale if _finite(v) else None for v in values]
+def scaled(values: Series | None, scale: float) -> np.ndarray:
+    """Values times a display scale, NaN where a value is missing (``None`` gives no samples)."""
+    return _arr(values) * scale
 
 
 def _finite_pair(values: Sequence[Number] | None) -> tuple[float, float] | None:
@@ -729,13 +786,15 @@ def _finite_pair(values: Sequence[Number] | None) -> tuple[float, float] | None:
     return lo, hi
 
 
-def _widen(values: Sequence[Number], width: Number | Sequence[Number], sign: float) -> list[float | None]:
-    """values + sign * width (width a scalar or a per-sample sequence)."""
-    out: list[float | None] = []
-    for i, v in enumerate(values):
-        w = width[i] if isinstance(width, (list, tuple)) else width
-        out.append(float(v) + sign * float(w) if _finite(v) and _finite(w) else None)
-    return out
+def _widen(values: Series, width: Number | Series, sign: float) -> np.ndarray:
+    """values + sign * width (width a scalar or a per-sample sequence; NaN where either is missing)."""
+    v = _arr(values)
+    if isinstance(width, (list, tuple, np.ndarray)):
+        w = np.full(len(v), np.nan)
+        given = _arr(width)[:len(v)]
+        w[:len(given)] = given
+        return v + sign * w
+    return v + sign * (float(width) if _finite(width) else math.nan)
 
 
 @dataclass
@@ -749,36 +808,28 @@ class Excursions:
 
 
 def excursions(
-    t: Sequence[Number],
-    sim: Sequence[Number],
-    lower: Sequence[Number],
-    upper: Sequence[Number],
+    t: Series,
+    sim: Series,
+    lower: Series,
+    upper: Series,
     exclude: Sequence[Number] | None = None,
 ) -> Excursions:
     """Samples where `sim` lies outside [lower, upper], ignoring t inside `exclude`."""
     ex = _finite_pair(exclude)
-    xs: list[float] = []
-    ys: list[float] = []
-    n = 0
-    runs: list[list[int]] = []  # [first, last] sample index of each run of outside samples
+    tt = _arr(t)
     # tolerant of series of unequal length (a malformed document): the samples all of them have
-    for i, (ti, s, lo, hi) in enumerate(zip(t, sim, lower, upper, strict=False)):
-        if not (_finite(ti) and _finite(s) and _finite(lo) and _finite(hi)):
-            continue
-        if ex is not None and ex[0] <= ti <= ex[1]:
-            continue
-        n += 1
-        if s < lo or s > hi:
-            xs.append(float(ti))
-            ys.append(float(s))
-            if runs and runs[-1][1] == i - 1:
-                runs[-1][1] = i
-            else:
-                runs.append([i, i])
-    ts = [float(v) for v in t if _finite(v)]
+    arrays = [tt, _arr(sim), _arr(lower), _arr(upper)]
+    n = min(len(a) for a in arrays)
+    ti, s, lo, hi = (a[:n] for a in arrays)
+    ok = np.isfinite(ti) & np.isfinite(s) & np.isfinite(lo) & np.isfinite(hi)
+    if ex is not None:
+        ok &= ~((ti >= ex[0]) & (ti <= ex[1]))
+    out = ok & ((s < lo) | (s > hi))
+    ts = tt[np.isfinite(tt)]
     half = (abs(ts[-1] - ts[0]) / (len(ts) - 1) / 2.0) if len(ts) > 1 else 0.0
-    intervals = [(float(t[a]) - half, float(t[b]) + half) for a, b in runs]  # type: ignore[arg-type]
-    return Excursions(xs, ys, n, intervals)
+    # runs of outside samples (a skipped sample ends a run), +- half a step
+    intervals = [(float(ti[a]) - half, float(ti[b - 1]) + half) for a, b in _runs(out)]
+    return Excursions(ti[out].tolist(), s[out].tolist(), int(ok.sum()), intervals)
 
 
 def edz_plot(
@@ -846,21 +897,21 @@ def edz_plot(
             bands.append(
                 Band(
                     "band + allowance",
-                    _scaled(_widen(band[0], allowance_width, -1.0), k),
-                    _scaled(_widen(band[1], allowance_width, +1.0), k),
+                    scaled(_widen(band[0], allowance_width, -1.0), k),
+                    scaled(_widen(band[1], allowance_width, +1.0), k),
                     color=OKABE_ITO["sky_blue"],
                     opacity=0.16,
                     outline_dash="3 2",
                 )
             )
         bands.append(
-            Band(f"experiment {conf}CI", _scaled(lower, k), _scaled(upper, k), OKABE_ITO["sky_blue"], 0.42)
+            Band(f"experiment {conf}CI", scaled(lower, k), scaled(upper, k), OKABE_ITO["sky_blue"], 0.42)
         )
-    lines.append(Line("experiment mean", _scaled(mean, k), OKABE_ITO["black"], 1.6, "6 4"))
-    sim = simulation if simulation is not None and any(_finite(v) for v in simulation) else None
+    lines.append(Line("experiment mean", scaled(mean, k), OKABE_ITO["black"], 1.6, "6 4"))
+    sim = simulation if simulation is not None and np.isfinite(_arr(simulation)).any() else None
     has_sim = sim is not None
     if has_sim:
-        lines.append(Line("simulation mean", _scaled(sim, k), OKABE_ITO["vermillion"], 2.0))
+        lines.append(Line("simulation mean", scaled(sim, k), OKABE_ITO["vermillion"], 2.0))
 
     if mvw and isinstance(mvw, Mapping):
         metric = str(mvw.get("metric") or "extremum")
@@ -939,7 +990,8 @@ def edz_plot(
 
     xlim = ylim = None
     if vmarks and not detail:  # widen the axis so that a split just outside the grid is shown
-        ts = [float(v) for v in t if _finite(v)]
+        ts = _arr(t)
+        ts = ts[np.isfinite(ts)].tolist()
         if ts:
             xlim = (min(ts[0], ts[-1], vmarks[0][0]), max(ts[0], ts[-1], vmarks[0][0]))
     if detail:

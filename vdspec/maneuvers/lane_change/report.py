@@ -11,6 +11,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from markupsafe import Markup
 
 from vdspec.maneuvers.lane_change.metrics import EXTREMA, HALVES, PART_TITLES
@@ -248,10 +249,8 @@ def _intervals(view, m: Mapping, signals: Mapping) -> dict | None:
         color, _ = styles[key]
         lines = [svg.Line("aligned runs" if i == 0 else "", _l(r), color=svg.OKABE_ITO["sky_blue"], width=0.8)
                  for i, r in enumerate(_l(d.get("runs")))]
-        lines = [svg.Line(ln.label, [v * k if _finite(v) else None for v in ln.y], ln.color, ln.width)
-                 for ln in lines]
-        lines.append(svg.Line("average", [v * k if _finite(v) else None for v in _l(d.get("mean"))],
-                              svg.OKABE_ITO["black"], 2.0))
+        lines = [svg.Line(ln.label, svg.scaled(ln.y, k), ln.color, ln.width) for ln in lines]
+        lines.append(svg.Line("average", svg.scaled(_l(d.get("mean")), k), svg.OKABE_ITO["black"], 2.0))
         ex = [_d(d.get(f"extremum_{e}")) for e in (3, 4)]
         values = [e.get("value") for e in ex]
         pts = [svg.Points("extrema 3 and 4 of the average", [e.get("t") for e in ex],
@@ -275,7 +274,7 @@ def _intervals(view, m: Mapping, signals: Mapping) -> dict | None:
     if len(keys) == 2:
         grid = _l(_d(iv[keys[-1]]).get("t"))  # the two-interval grid; the other interpolated onto it
         series = [_on_grid(grid, _l(_d(iv[key]).get("t")), _l(_d(iv[key]).get("mean"))) for key in keys]
-        lines = [svg.Line(f"average, {titles[key].lower()}", [v * k if _finite(v) else None for v in ys],
+        lines = [svg.Line(f"average, {titles[key].lower()}", svg.scaled(ys, k),
                           styles[key][0], 2.0, styles[key][1]) for key, ys in zip(keys, series, strict=True)]
         view.figure_no += 1
         pid = view.a("plot", f"{m.get('id')}-intervals-average")
@@ -307,18 +306,13 @@ def _ordinal_extremum(no: int | None) -> str:
     return _TITLES.get(f"extremum{no}", f"extremum {no}").lower()
 
 
-def _on_grid(grid: list, t: list, y: list) -> list[float | None]:
-    """`y` over `t` linearly interpolated onto `grid` (None outside `t` or next to a gap)."""
-    # tolerant of a malformed document (t and y of unequal length): the complete pairs
-    pts = [(float(a), float(b)) for a, b in zip(t, y, strict=False) if _finite(a) and _finite(b)]
-    out: list[float | None] = []
-    j = 0
-    for g in grid:
-        if not _finite(g) or not pts or g < pts[0][0] or g > pts[-1][0]:
-            out.append(None)
-            continue
-        while j + 1 < len(pts) and pts[j + 1][0] < g:
-            j += 1
-        (t0, y0), (t1, y1) = pts[j], pts[min(j + 1, len(pts) - 1)]
-        out.append(y0 if t1 == t0 else y0 + (y1 - y0) * (float(g) - t0) / (t1 - t0))
-    return out
+def _on_grid(grid: list, t: list, y: list) -> np.ndarray:
+    """`y` over `t` linearly interpolated onto `grid` (NaN outside `t`), across missing samples."""
+    g, tt, yy = svg.scaled(grid, 1.0), svg.scaled(t, 1.0), svg.scaled(y, 1.0)
+    n = min(len(tt), len(yy))  # tolerant of a malformed document (t and y of unequal length): the complete pairs
+    ok = np.isfinite(tt[:n]) & np.isfinite(yy[:n])
+    tt, yy = tt[:n][ok], yy[:n][ok]
+    if not len(tt):
+        return np.full(len(g), np.nan)
+    inside = (g >= tt[0]) & (g <= tt[-1])  # NaN compares False
+    return np.where(inside, np.interp(np.where(inside, g, tt[0]), tt, yy), np.nan)

@@ -248,8 +248,7 @@ def _figures(view, m: Mapping, signals: Mapping, conf: Any) -> list[dict]:
             color = palette[i % len(palette)]
 
             def cut(key, yr=yr, off=off):
-                v = _l(yr.get(key))[off:off + len(base)]
-                return [x * ky if _finite(x) else None for x in v]
+                return svg.scaled(_l(yr.get(key))[off:off + len(base)], ky)
 
             bands.append(svg.Band("", cut("experiment_lower"), cut("experiment_upper"), color=color, opacity=0.18))
             lines.append(svg.Line(f"{_s(a.get('label'))} measured mean", cut("experiment_mean"), color, 1.4))

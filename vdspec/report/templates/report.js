@@ -1,6 +1,7 @@
 /* Optional: the report is complete without JavaScript (nothing is hidden without it). This adds
    the verdict filter and the search over the rows marked data-v (filter tokens) and data-q
-   (ids and titles, lower case), an "expand / collapse all" button, and opens every collapsed
+   (ids and titles, lower case; a check row's is its node, what and the requirements it
+   verifies, read from its cells), an "expand / collapse all" button, and opens every collapsed
    section before printing. */
 (function () {
   "use strict";
@@ -19,6 +20,14 @@
   var bar = document.getElementById("filters");
   if (!bar) { return; }
   var rows = $("[data-v]"), buttons = $("#filters [data-filter]");
+  var texts = rows.map(function (r) {
+    var q = r.getAttribute("data-q");
+    if (q !== null) { return q; }
+    var c = r.cells, ids = Array.prototype.map.call(c[4].querySelectorAll("a, span"), function (x) {
+      return x.textContent;
+    });
+    return [r.getAttribute("data-key"), c[2].textContent].concat(ids).join(" ").toLowerCase();
+  });
   var q = document.getElementById("filter-q"), status = document.getElementById("filter-status");
   var reset = document.getElementById("filter-reset");
   var count = function (kind) { return rows.filter(function (r) { return r.getAttribute("data-kind") === kind; }); };
@@ -26,10 +35,10 @@
     var want = buttons.filter(function (x) { return x.getAttribute("aria-pressed") === "true"; })
       .map(function (x) { return x.getAttribute("data-filter"); });
     var text = (q.value || "").trim().toLowerCase();
-    rows.forEach(function (r) {
+    rows.forEach(function (r, i) {
       var v = r.getAttribute("data-v").split(" ");
       var ok = (!want.length || want.some(function (t) { return v.indexOf(t) >= 0; })) &&
-        (!text || r.getAttribute("data-q").indexOf(text) >= 0);
+        (!text || texts[i].indexOf(text) >= 0);
       r.hidden = !ok;
     });
     var shown = function (kind) { return count(kind).filter(function (r) { return !r.hidden; }).length; };
