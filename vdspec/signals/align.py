@@ -5,11 +5,15 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from typing import TypeVar
 
 import numpy as np
 
 from vdspec.errors import AnalysisError
-from vdspec.signals.steady_state import check_record
+from vdspec.signals.steady_state import check_record, check_signal
+
+K = TypeVar("K")
 
 
 def align(t, y, t_ref: float, grid) -> np.ndarray:
@@ -18,12 +22,26 @@ def align(t, y, t_ref: float, grid) -> np.ndarray:
     Grid points outside ``[t[0], t[-1]]`` give NaN: the record is neither extrapolated nor
     clamped. NaN samples in ``y`` propagate to the neighbouring grid points.
     """
-    t, y = check_record(t, y, uniform=False, finite_y=False)
+    return align_signals(t, {"y": y}, t_ref, grid)["y"]
+
+
+def align_signals(t, signals: Mapping[K, np.ndarray], t_ref: float, grid) -> dict[K, np.ndarray]:
+    """`align` of several signals of one run, ``{key: y}`` each sampled on ``t``, with the
+    same keys: ``t`` is checked and the grid shifted once for all of them (messages as
+    `align`'s; no signals: ``{}``)."""
+    items = list(signals.items())
+    if not items:
+        return {}
+    t, first = check_record(t, items[0][1], uniform=False, finite_y=False)
     if not np.isfinite(t_ref):
         raise AnalysisError(f"t_ref must be a finite time in s, got {t_ref!r}",
                             hint="compute it with reference_time()")
-    grid = np.asarray(grid, dtype=float)
-    return np.interp(t_ref + grid, t, y, left=np.nan, right=np.nan)
+    x = t_ref + np.asarray(grid, dtype=float)
+    out = {}
+    for i, (key, y) in enumerate(items):
+        y = first if i == 0 else check_signal(t, y, finite=False)
+        out[key] = np.interp(x, t, y, left=np.nan, right=np.nan)
+    return out
 
 
 def common_grid(records, dt: float) -> np.ndarray:

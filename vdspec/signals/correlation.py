@@ -17,10 +17,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.lib.stride_tricks import sliding_window_view
 
 from vdspec.errors import AnalysisError
-from vdspec.signals.steady_state import check_record
+from vdspec.signals.steady_state import check_record, check_signal
 
 _NAN = float("nan")
 
@@ -28,8 +27,7 @@ _NAN = float("nan")
 def pair(t, u, y) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``t``, ``u``, ``y`` checked as one record (finite, uniform, the same length)."""
     t, u = check_record(t, u, name="u")
-    _, y = check_record(t, y, name="y")
-    return t, u, y
+    return t, u, check_signal(t, y, name="y")
 
 
 def check_levels(**levels) -> None:
@@ -71,10 +69,12 @@ def cross_correlation_lag(t, u, y, window: tuple[float, float] | None = None,
                             f"record {t[0]:g}-{t[-1]:g} s; at least 3 are needed",
                             hint="pass a window inside the record, e.g. (t[0], split)")
     f = u[i0:i1] - u0
-    gp = np.concatenate((np.zeros(K), y - y0, np.zeros(K)))
-    g = sliding_window_view(gp[i0:i1 + 2 * K], m)  # row k: g[n + k - K] for n in the window
-    r = g @ f
-    eg = np.einsum("ij,ij->i", g, g)
+    # g[n + k - K] for n in the window and k = 0..2K, zero outside the record
+    seg = np.zeros(m + 2 * K)
+    lo, hi = max(i0 - K, 0), min(i1 + K, n)
+    seg[lo - i0 + K:hi - i0 + K] = y[lo:hi] - y0
+    r = np.correlate(seg, f, "valid")  # r[k] = sum f[n] g[n + k - K]
+    eg = np.correlate(seg * seg, np.ones(m), "valid")  # sum g[n + k - K]^2
     ef = float(f @ f)
     with np.errstate(divide="ignore", invalid="ignore"):
         rho = np.where(eg > 0, r / np.sqrt(ef * eg), -np.inf) if ef > 0 else np.full(r.size,

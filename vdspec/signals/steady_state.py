@@ -52,6 +52,16 @@ def check_record(t, y, name: str = "y", uniform: bool = True,
     """
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
+    if t.ndim == 1 and y.shape == t.shape and t.size >= 2 and _finite(t) and (
+            not finite_y or _finite(y)):
+        # fast path for a valid record (the common case); otherwise the checks below, in order
+        dts = t[1:] - t[:-1]
+        lo = np.minimum.reduce(dts)
+        dt = (t[-1] - t[0]) / (t.size - 1)
+        # max |dts - dt| from the extreme intervals (rounding is monotonic): the test below
+        if lo > 0 and (not uniform or max(np.maximum.reduce(dts) - dt, dt - lo)
+                       <= UNIFORM_RTOL * dt):
+            return t, y
     if t.ndim != 1 or y.ndim != 1:
         raise AnalysisError(
             f"t and {name} must be 1-D arrays, got shapes {t.shape} and {y.shape}",
@@ -98,6 +108,21 @@ def check_record(t, y, name: str = "y", uniform: bool = True,
                 "subtract its first value",
             )
     return t, y
+
+
+def _finite(x: np.ndarray) -> bool:
+    """Every value of the float array ``x`` finite (the ufuncs directly: less call overhead)."""
+    return bool(np.logical_and.reduce(np.isfinite(x)))
+
+
+def check_signal(t: np.ndarray, y, name: str = "y", finite: bool = True) -> np.ndarray:
+    """``y`` as a float array, checked against a ``t`` that `check_record` has passed (1-D,
+    ``t``'s length, finite unless ``finite=False``): several signals of one run check its time
+    vector once. Anything else fails with check_record's message."""
+    y = np.asarray(y, dtype=float)
+    if y.ndim == 1 and y.size == t.size and (not finite or _finite(y)):
+        return y
+    return check_record(t, y, name=name, uniform=False, finite_y=finite)[1]
 
 
 def sample_counts(t, window: float, increment: float, confidence: float) -> tuple[float, int, int]:

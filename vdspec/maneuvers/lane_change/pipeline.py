@@ -71,7 +71,7 @@ from vdspec.maneuvers.lane_change.signals import (
     reference_points,
 )
 from vdspec.maneuvers.sine_sweep.pipeline import Cut, Reason, _left_out_warnings, cut_runs
-from vdspec.signals.align import align, common_grid
+from vdspec.signals.align import align_signals, common_grid
 from vdspec.signals.steady_state import INDEPENDENT_INTERVAL, check_record
 from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
 from vdspec.stats import edz, mvw
@@ -233,9 +233,8 @@ class Averages:
 
 
 def _aligned(records: list[tuple[np.ndarray, dict]], refs: list[float], grid: np.ndarray) -> dict:
-    names = list(records[0][1])
-    return {name: np.vstack([align(t, sig[name], r, grid) for (t, sig), r in zip(records, refs, strict=True)])
-            for name in names}
+    per_run = [align_signals(t, sig, r, grid) for (t, sig), r in zip(records, refs, strict=True)]
+    return {name: np.vstack([a[name] for a in per_run]) for name in records[0][1]}
 
 
 def averages(preps: list[RunPrep], signals_of_run: list[dict], frame: list[tuple[float, float]],

@@ -44,7 +44,7 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
 from vdspec.errors import AnalysisError
-from vdspec.signals.align import align, common_grid
+from vdspec.signals.align import align_signals, common_grid
 from vdspec.signals.extrema import Extrema, estimate_noise, extrema_of
 
 # package-internal: the windows of the seed's test, before they are merged into runs
@@ -407,8 +407,8 @@ def _align_set(items: Sequence[tuple[np.ndarray, Mapping[str, np.ndarray], float
                                 f"{sorted(names)}; every run must carry the same signals",
                                 hint="pass the same signal names for every run")
     grid = common_grid([(tt, ref) for tt, _, ref in items], dt)
-    out = {name: np.vstack([align(tt, sig[name], ref, grid) for tt, sig, ref in items])
-           for name in names}
+    per_run = [align_signals(tt, sig, ref, grid) for tt, sig, ref in items]
+    out = {name: np.vstack([a[name] for a in per_run]) for name in names}
     return AlignedPortion(grid=grid, signals=out)
 
 

@@ -60,7 +60,7 @@ from vdspec.maneuvers.step_steer.acceptance import STEP_GATES, Failure, judge_ro
 from vdspec.maneuvers.step_steer.metrics import METRICS, ROWS, Responses, aperiodic, aperiodic_rows, steady_state_gain
 from vdspec.maneuvers.step_steer.settle import Settledness, describe, settledness_rows
 from vdspec.maneuvers.step_steer.signals import StepLevels, _reference, step_levels, step_levels_rows
-from vdspec.signals.align import align, common_grid
+from vdspec.signals.align import align_signals, common_grid
 from vdspec.signals.steady_state import INDEPENDENT_INTERVAL
 from vdspec.spec.model import Criterion, Maneuver, Spec, node_id
 from vdspec.stats import edz, mvw
@@ -268,18 +268,15 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
         raise AnalysisError(f"maneuver {maneuver.id}: the runs share no samples in the analysis window "
                             f"[{w0:g}, {w1:g}] s around the reference time")
 
-    def aligned(source: str, signal: str) -> np.ndarray:
-        rows = []
-        for p, out, sim in zip(preps, outputs, sims, strict=True):
-            if signal == STEERING:
-                values = p.run.signals[signal]
-            else:
-                values = out[signal] if source == "experiment" else sim[signal]
-            rows.append(align(p.run.t, values, p.reference_time, grid))
-        return np.vstack(rows)
-
-    u_rows = aligned("experiment", STEERING)
-    rows = {(src, s): aligned(src, s) for src in ("experiment", "simulation") for s in signals}
+    keys = [(src, s) for src in ("experiment", "simulation") for s in signals]
+    run_rows = []  # each run's signals aligned at once (its time vector checked once)
+    for p, out, sim in zip(preps, outputs, sims, strict=True):
+        source = {"experiment": out, "simulation": sim}
+        run_rows.append(align_signals(p.run.t, {(src, s): p.run.signals[s] if s == STEERING else source[src][s]
+                                                for src, s in [("experiment", STEERING), *keys]},
+                                      p.reference_time, grid))
+    u_rows = np.vstack([a["experiment", STEERING] for a in run_rows])
+    rows = {key: np.vstack([a[key] for a in run_rows]) for key in keys}
     common = preps[0].spans
     for p in preps[1:]:
         common = common.intersect(p.spans)
