@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import sys
 import time
 from pathlib import Path
@@ -34,7 +35,16 @@ MODULES = {
 
 
 def _number(x: float) -> str:
-    return f"{x:.3g}" if abs(x) < 1000 else f"{x:,.0f}"
+    return f"{x / 1e6:.3g} M" if abs(x) >= 1e5 else f"{x:.3g}"
+
+
+def _repeats(f: dict) -> str:
+    """The spread over the repeats: min / median of what was repeated (the figure itself, or the
+    CPU seconds a throughput was computed from)."""
+    if "min" not in f or "median" not in f:
+        return ""
+    unit = f.get("min_median_unit") or ("" if math.isclose(f["min"], f["value"]) else "CPU s")
+    return f"{_number(f['min'])} / {_number(f['median'])}" + (f" {unit}" if unit else "")
 
 
 def main() -> None:
@@ -57,12 +67,12 @@ def main() -> None:
         print(f"{name} ({what}): {len(figures)} figure(s) in {time.perf_counter() - started:.0f} s", flush=True)
         rows.extend(figures)
     print()
-    print(f"{'figure':<70} {'min':>10} {'median':>10} {'unit':<22} {'anchor':>10}  {'ratio':>7}  target")
+    print(f"{'figure':<72} {'value':>9} {'unit':<22} {'anchor':>9} {'ratio':>7}  {'target':<31} {'':4}  "
+          "repeats: min / median")
     for f in rows:
-        median = f.get("median", f["value"])
-        print(f"{f['figure'][:70]:<70} {_number(f['value']):>10} {_number(median):>10} {f['unit'][:22]:<22} "
-              f"{_number(f['anchor_value']):>10}  {f['ratio']:>6.2f}x  {f['target']}  "
-              f"{'OK' if f['ok'] else 'MISS'}")
+        print(f"{f['figure'][:72]:<72} {_number(f['value']):>9} {f['unit'][:22]:<22} "
+              f"{_number(f['anchor_value']):>9} {f['ratio']:>6.2f}x  {f['target'][:31]:<31} "
+              f"{'OK' if f['ok'] else 'MISS':4}  {_repeats(f)}")
     print()
     for f in rows:
         print(f"  {f['figure']}: anchor = {f['anchor']}")
