@@ -100,3 +100,57 @@ def test_the_warning_reaches_every_check_and_the_exit_status(tmp_path, capsys):
 def test_likely_mistake(factor, expected):
     text = likely_mistake(factor)
     assert (expected in text) if expected else text == ""
+
+
+def _steered_runs(n: int = 4, ratio: float = 16.0, rwa_factor: float = 1.0, swa_factor: float = 1.0):
+    """Runs of a sine steer with a road-wheel angle ``swa / ratio``; the factors spoil one unit."""
+    from vdspec.data.runs import Run
+
+    t = 0.01 * np.arange(1000)
+    runs = []
+    for k in range(n):
+        swa = np.radians(30.0 + k) * np.sin(2 * np.pi * 0.5 * t)
+        runs.append(Run(f"run{k + 1:02d}", Path(f"run{k + 1:02d}.csv"), t,
+                        {"steering_wheel_angle": swa * swa_factor, "road_wheel_angle": swa / ratio * rwa_factor}))
+    return runs
+
+
+def test_a_steering_ratio_of_a_car_is_silent():
+    from vdspec.data.plausibility import plausibility_warnings, steering_ratio
+
+    runs = _steered_runs()
+    assert steering_ratio(runs[0].signals) == pytest.approx(16.0, rel=1e-12)
+    assert plausibility_warnings(runs) == []
+    assert plausibility_warnings(_steered_runs(ratio=12.0)) == []
+    assert plausibility_warnings(_steered_runs(ratio=25.0)) == []
+
+
+@pytest.mark.parametrize("rwa_factor, swa_factor, ratio, mistake", [
+    (np.pi / 180, 1.0, 916.7, "deg and rad mixed up (a factor of 57.3)"),  # road-wheel rad data declared deg
+    (1.0, np.pi / 180, 0.279, "deg and rad mixed up (a factor of 57.3)"),  # steering-wheel rad data declared deg
+    (1.0, 1000.0, 1.6e4, "a milli- prefix"),                              # mrad declared rad
+])
+def test_a_steering_ratio_off_by_a_unit_names_the_mistake(rwa_factor, swa_factor, ratio, mistake):
+    from vdspec.data.plausibility import plausibility_warnings
+
+    found = plausibility_warnings(_steered_runs(rwa_factor=rwa_factor, swa_factor=swa_factor))
+    assert len(found) == 4  # every run, none out of family
+    for run, message, hint in found:
+        assert message.startswith(f"run {run.name}: the steering-wheel angle is ")
+        assert float(message.split(" is ")[1].split(" ")[0]) == pytest.approx(ratio, rel=2e-3)
+        assert "(8-30 expected: a car's steering ratio)" in message and mistake in message
+        assert hint == "check the units of steering_wheel_angle and road_wheel_angle in the channel mapping"
+
+
+def test_one_run_of_another_steering_ratio_is_out_of_family():
+    from vdspec.data.plausibility import plausibility_warnings
+
+    runs = _steered_runs()
+    odd = _steered_runs(ratio=16.0 / 4)[2]  # the road-wheel angle 4 times too large in run03
+    runs[2] = odd
+    found = plausibility_warnings(runs)
+    assert {r.name for r, _, _ in found} == {"run03"}
+    assert [m for _, m, _ in found] == [
+        "run run03: the steering-wheel angle is 4 times the road-wheel angle where the wheels are turned (8-30 "
+        "expected: a car's steering ratio)",  # no unit of an angle makes 4 a car's ratio
+        "run run03 is out of family: its steering ratio is 0.25 times the median of the 4 runs"]

@@ -12,6 +12,12 @@ by `vdspec check` (and so carried into the results' ``warnings`` and the report)
   runs of one maneuver, also over a sine-with-dwell's amplitudes) and ``k``: a run whose ratio
   differs from the median of the runs by more than ``FAMILY_FACTOR`` is out of family, named
   with the factor (one run's steering 57 times too small: rad data declared deg).
+* **Steering ratio.** With both the steering-wheel and the road-wheel angle, their ratio where
+  the wheels are turned (``|delta| >= 30 %`` of its largest) is a car's overall steering ratio,
+  ``STEERING_RATIO`` (8-30; 12-20 on passenger cars): a median outside it is a warning, naming a
+  unit mistake when the ratio times or divided by one of the factors lands inside (0.28: the
+  road-wheel angle in deg, the steering-wheel angle in rad). The ratio also joins the
+  out-of-family test.
 * **Recorded units.** An MDF file records each channel's unit; one of the mapping's dimension but
   another factor (rad/s recorded, deg/s mapped) reads every value off by that factor: a warning
   naming the run, the channel's signal, both units and the factor (another dimension is an
@@ -34,19 +40,28 @@ import numpy as np
 KINEMATIC_BAND = (0.6, 1.6)
 #: a run whose gain-like ratio differs from the runs' median by more than this factor is out of family
 FAMILY_FACTOR = 3.0
+#: the overall steering ratio (steering-wheel / road-wheel angle) of a road vehicle
+STEERING_RATIO = (8.0, 30.0)
 #: the factors a unit mistake makes, and what they suggest
 FACTORS = ((180 / math.pi, "deg and rad mixed up"), (3.6, "km/h and m/s mixed up"),
            (9.80665, "g and m/s^2 mixed up"), (1000.0, "a milli- prefix (ms, mrad, mm) missing or extra"))
 
-YAW, AY, SPEED, SWA = "yaw_rate", "lateral_acceleration", "speed", "steering_wheel_angle"
+YAW, AY, SPEED, SWA, RWA = "yaw_rate", "lateral_acceleration", "speed", "steering_wheel_angle", "road_wheel_angle"
 
 
-def likely_mistake(factor: float) -> str:
-    """The unit mistake a scale factor points to (within 15 %), or ''."""
+#: the factors of FACTORS an angle's unit can be off by
+ANGLE_FACTORS = (180 / math.pi, 1000.0)
+
+
+def likely_mistake(factor: float, angles: bool = False) -> str:
+    """The unit mistake a scale factor points to (within 15 %), or ''; ``angles``: only the
+    mistakes an angle's unit can make (a ratio of two angles)."""
     if not (math.isfinite(factor) and factor > 0):
         return ""
     up = max(factor, 1 / factor)
     for f, what in FACTORS:
+        if angles and f not in ANGLE_FACTORS:
+            continue
         if abs(math.log(up / f)) < math.log(1.15):
             return f"{what} (a factor of {f:.4g})"
     return ""
@@ -83,6 +98,30 @@ def kinematic_ratio(t: np.ndarray, signals: dict[str, np.ndarray]) -> float | No
     return float(np.median(ay[sel] / vr[sel]))
 
 
+def steering_ratio(signals: dict[str, np.ndarray]) -> float | None:
+    """Median of steering-wheel / road-wheel angle where the road wheels are turned by at least
+    30 % of their largest angle (module doc); None without both angles or a turn."""
+    if SWA not in signals or RWA not in signals:
+        return None
+    u, d = signals[SWA], signals[RWA]
+    top = float(np.max(np.abs(d))) if d.size else 0.0
+    sel = (np.abs(d) >= 0.3 * top) & (np.abs(d) > 0.0)
+    if top <= 0.0 or np.count_nonzero(sel) < 3:
+        return None
+    return float(np.median(u[sel] / d[sel]))
+
+
+def _ratio_mistake(ratio: float) -> str:
+    """The unit mistake that would bring a steering ratio outside `STEERING_RATIO` inside it."""
+    lo, hi = STEERING_RATIO
+    for f, what in FACTORS:
+        if f not in ANGLE_FACTORS:
+            continue
+        if lo <= ratio * f <= hi or lo <= ratio / f <= hi:
+            return f"{what} (a factor of {f:.4g})"
+    return ""
+
+
 def _ratios(run) -> dict[str, float]:
     s = run.signals
     out: dict[str, float] = {}
@@ -93,6 +132,9 @@ def _ratios(run) -> dict[str, float]:
     k = kinematic_ratio(run.t, s)
     if k is not None:
         out["a_y / (v r)"] = k
+    i = steering_ratio(s)
+    if i is not None:
+        out["steering ratio"] = i
     return out
 
 
@@ -111,6 +153,13 @@ def plausibility_warnings(runs: Sequence) -> list[tuple[Any, str, str]]:
                                f"where the car turns steadily (about 1 expected: a_y = v r)"
                                + (f"; {why}?" if why else ""),
                           "check the units of yaw_rate, lateral_acceleration and speed in the channel mapping"))
+        i = mine.get("steering ratio")
+        if i is not None and not STEERING_RATIO[0] <= abs(i) <= STEERING_RATIO[1]:
+            why = _ratio_mistake(abs(i))
+            found.append((run, f"run {run.name}: the steering-wheel angle is {abs(i):.3g} times the road-wheel angle "
+                               f"where the wheels are turned ({STEERING_RATIO[0]:g}-{STEERING_RATIO[1]:g} expected: a "
+                               "car's steering ratio)" + (f"; {why}?" if why else ""),
+                          "check the units of steering_wheel_angle and road_wheel_angle in the channel mapping"))
         if SWA in run.signals and YAW in run.signals:
             u, r = run.signals[SWA], run.signals[YAW]
             turning = np.abs(r) > 0.3 * np.max(np.abs(r)) if r.size else np.zeros(0, bool)
@@ -130,7 +179,7 @@ def plausibility_warnings(runs: Sequence) -> list[tuple[Any, str, str]]:
                     continue
                 factor = abs(value) / median
                 if max(factor, 1 / factor) > FAMILY_FACTOR:
-                    why = likely_mistake(factor)
+                    why = likely_mistake(factor, angles=key == "steering ratio")
                     found.append((run, f"run {run.name} is out of family: its {key} is {factor:.3g} times the "
                                        f"median of the {np.count_nonzero(ok)} runs" + (f"; {why}?" if why else ""),
                                   "check this run's units and channels against the others'; a run that is "
