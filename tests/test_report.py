@@ -214,6 +214,32 @@ def test_trace_links_requirements_and_checks(doc, tree):
     assert "NOT COVERED" in text and "WAIVED" in text
 
 
+def test_trace_lists_each_requirements_tests_once_with_criterion_and_verdict(doc, tree):
+    """requirement -> criterion -> test -> verdict; the numbers and messages stay in the maneuver
+    sections (the check index, the metric tables), and the requirements table links here."""
+    ids = by_id(tree)
+    trace = ids["trace"]
+    rows = [n for n in trace.iter() if n.tag == "tr" and n.attrs.get("data-kind") == "trace"]
+    checks = {c["node"]: c for c in all_checks(doc)}
+    tested = [n for r in doc["requirements"] for n in r["checks"]]
+    assert len(rows) == len(tested) + sum(not r["checks"] for r in doc["requirements"])
+    for row, node in zip([r for r in rows if "data-key" not in r.attrs], tested, strict=True):
+        crit, test, verdict = (n for n in row.children if isinstance(n, Node))
+        c = checks[node]
+        assert crit.text() == c["criterion"] and crit.children[0].attrs["href"] == "#crit-" + c["criterion"]
+        assert test.text() == node and verdict.text() == c["verdict"]
+        assert row.attrs["data-v"].split()[0] == c["verdict"].lower().replace("/", "")
+        if c.get("message"):
+            assert c["message"] not in trace.text()
+    for r in doc["requirements"]:  # the requirement's heading row in the trace, linked from its full row
+        head = ids[report_html.anchor_base("trace", r["id"])]
+        assert head.tag == "th" and r["id"] in head.text() and r["status"] in head.text()
+        links = {n.attrs.get("href") for n in ids["req-" + r["id"]].iter() if n.tag == "a"}
+        assert ("#" + head.attrs["id"] in links) == bool(r["checks"])
+    # no rowspans: the filter hides test rows without breaking the table
+    assert not [n for n in trace.iter() if "rowspan" in n.attrs]
+
+
 def test_metric_tables_follow_the_seed_layout(tree):
     rows = []
     for table in (n for n in tree.root.iter() if n.tag == "table" and "metric" in n.attrs.get("class", "")):

@@ -2,7 +2,8 @@
 
 Driven over the Chrome DevTools Protocol with a minimal websocket client written here (standard
 library only, no new dependency). Checks: no console errors or exceptions and no request for
-anything outside the file, the verdict filter and the search hide and show the right rows, every
+anything outside the file, the verdict filter and the search hide and show the right rows (the
+summary's, the check index's and the trace's with its heading rows), every
 internal link resolves, no horizontal overflow at 400 px and plot text of at least 10 px there.
 Screenshots at 1400 and 400 px are written to reports/screenshots/ for people to look at.
 
@@ -303,8 +304,15 @@ LINKS_JS = """(() => {
 })()"""
 
 #: the rows the filter and the search act on, with what they are and whether they are shown
+#: (a trace row's key is its test's node, or, for a gap row, the requirement or event id it names)
 ROWS_JS = """Array.from(document.querySelectorAll('[data-v]')).map(el => ({
-  kind: el.getAttribute('data-kind'), key: el.getAttribute('data-key'), v: el.getAttribute('data-v').split(' '),
+  kind: el.getAttribute('data-kind'), v: el.getAttribute('data-v').split(' '),
+  key: el.getAttribute('data-key') || el.querySelector('code.node').textContent,
+  shown: el.getClientRects().length > 0}))"""
+
+#: the trace's heading rows (real events, requirements) with their ids and whether they are shown
+HEADS_JS = """Array.from(document.querySelectorAll('table.trace tr.tev, table.trace tr.trq')).map(el => ({
+  kind: el.classList.contains('tev') ? 'event' : 'req', id: (el.querySelector('.rid') || {}).textContent || null,
   shown: el.getClientRects().length > 0}))"""
 
 
@@ -392,7 +400,7 @@ def test_plot_text_is_at_least_10_px_at_400_px(measured):
 def _expected(doc: dict) -> dict[str, dict[str, set[str]]]:
     """Per kind of row (req, check) and key: the filter tokens the results say it must carry."""
     checks = {c["node"]: c for m in doc["maneuvers"] for c in m["checks"]}
-    out: dict[str, dict[str, set[str]]] = {"req": {}, "check": {}}
+    out: dict[str, dict[str, set[str]]] = {"req": {}, "check": {}, "trace": {}}
     for node, c in checks.items():
         tok = {c["verdict"].lower().replace("/", "")}
         codes = {w.get("code") for w in c.get("warnings") or ()}
@@ -410,11 +418,26 @@ def _expected(doc: dict) -> dict[str, dict[str, set[str]]]:
         if r.get("warnings") or any(checks[n].get("warnings") for n in r.get("checks") or () if n in checks):
             tok.add("warn")
         out["req"][r["id"]] = tok
+    # the trace: a test row is its check's, a requirement without tests (a gap row) the requirement's
+    out["trace"] = dict(out["check"])
+    out["trace"].update({r["id"]: out["req"][r["id"]] for r in doc["requirements"]
+                         if not [n for n in r.get("checks") or () if n in checks]})
     return out
 
 
 def _rows(b: Browser) -> list[dict[str, Any]]:
     return b.js(ROWS_JS)
+
+
+def _assert_trace_headings(b: Browser, doc: dict, shown: set[tuple[str, str]]) -> None:
+    """The trace's heading rows show exactly while a test (or gap) row under them shows."""
+    keys = {key for kind, key in shown if kind == "trace"}
+    reqs = {r["id"] for r in doc["requirements"] if r["id"] in keys or keys & set(r.get("checks") or ())}
+    events = {e["id"] for e in doc["real_events"]
+              if any(e["id"] in r.get("derived_from", ()) for r in doc["requirements"] if r["id"] in reqs)}
+    heads = b.js(HEADS_JS)
+    assert {h["id"] for h in heads if h["kind"] == "req" and h["shown"]} == reqs
+    assert {h["id"] for h in heads if h["kind"] == "event" and h["shown"]} == events
 
 
 def test_the_verdict_filter_hides_and_shows_the_right_rows(browser, example, measured):
@@ -433,6 +456,7 @@ def test_the_verdict_filter_hides_and_shows_the_right_rows(browser, example, mea
         shown = {(r["kind"], r["key"]) for r in rows if r["shown"]}
         expected = {(kind, key) for kind, keys in want.items() for key, tok in keys.items() if token in tok}
         assert shown == expected, token
+        _assert_trace_headings(browser, doc, shown)
         status = browser.js("document.getElementById('filter-status').textContent")
         n_req = sum(1 for kind, _ in expected if kind == "req")
         assert f"{n_req} of {len(want['req'])} requirements" in status
@@ -465,14 +489,27 @@ def test_the_search_matches_ids_and_titles(browser, example, measured):
                                                          if req["id"].lower() in (r["id"] + " " + r["title"]).lower()
                                                          or any(req["id"].lower() in n.lower()
                                                                 for n in r.get("checks") or ())}
+    # ... and in the trace the tests of that requirement and those of others that verify it too
+    assert {k for kind, k in hits if kind == "trace"} == {n for n, c in checks.items()
+                                                          if n in req["checks"] or req["id"] in c["verifies"]}
+    _assert_trace_headings(browser, doc, hits)
     # a word of a title
     word = req["title"].split()[0]
     hits = search(word)
     assert ("req", req["id"]) in hits
+    assert set(req["checks"]) <= {k for kind, k in hits if kind == "trace"}  # the requirement's title
+    # a real event's id: the trace rows of the requirements derived from it
+    event = doc["real_events"][1]["id"]
+    derived = [r for r in doc["requirements"] if event in r["derived_from"]]
+    hits = search(event)
+    assert {k for kind, k in hits if kind == "trace"} == {n for r in derived for n in r["checks"]} | {
+        r["id"] for r in derived if not r["checks"]}
+    _assert_trace_headings(browser, doc, hits)
     # a maneuver id: the checks of that maneuver and the requirements they verify
     mid = doc["maneuvers"][0]["id"]
     hits = search(mid)
     assert {k for kind, k in hits if kind == "check"} == {n for n in checks if mid.lower() in n.lower()}
+    assert {k for kind, k in hits if kind == "trace"} == {n for n in checks if mid.lower() in n.lower()}
     assert search("no such thing, surely") == set()
     assert "0 of" in browser.js("document.getElementById('filter-status').textContent")
     assert len(search("")) == len(_rows(browser))
@@ -486,6 +523,7 @@ def test_the_page_is_readable_without_scripts(browser, example):
         assert browser.js("document.getElementById('filters').hidden") is True  # the controls need the script
         # nothing is hidden without the script (evaluated by the protocol, not by the page)
         assert all(r["shown"] for r in _rows(browser))
+        assert all(h["shown"] for h in browser.js(HEADS_JS))
     finally:
         browser.page("Emulation.setScriptExecutionDisabled", value=False)
 

@@ -4,8 +4,9 @@ The results document (docs/results-schema.md, schema ``vdspec-results/1``) is a 
 in SI units. This module turns it into a *view model* of display-ready strings (display units,
 fixed number formatting, anchors, rolled-up statuses) and renders that with jinja2 templates
 from ``vdspec/report/templates`` (autoescaped). The page has inline CSS and inline SVG only: no
-external resources, it opens offline, and it is fully readable without JavaScript (the tiny
-inline script only adds an "expand all" button and opens collapsed sections for printing).
+external resources, it opens offline, and it is fully readable without JavaScript (the inline
+script adds the verdict filter and the search over the summary, the check index and the trace,
+an "expand all" button, and opens collapsed sections for printing).
 
 Public API:
 
@@ -362,6 +363,7 @@ class _View:
         self.maneuvers = [_d(m) for m in _l(doc.get("maneuvers"))]
         for r in self.reqs:
             self.a("req", r.get("id"))
+            self.a("trace", r.get("id"))
         for e in self.events:
             self.a("re", e.get("id"))
         for m in self.maneuvers:
@@ -554,11 +556,11 @@ class _View:
 
     # -- requirements and trace ------------------------------------------------------------
     def requirements(self) -> list[dict]:
+        """The requirements in full: text, origin, criteria, status; their tests are listed once,
+        in the trace table (``trace``), which the number of tests links to."""
         out = []
         for r in self.reqs:
             rid = _s(r.get("id"))
-            nodes = self.req_checks.get(rid, [])
-            vs = [self.checks[n][1].get("verdict") for n in nodes]
             out.append({
                 "id": rid,
                 "anchor": self.a("req", rid),
@@ -569,9 +571,8 @@ class _View:
                     for x in _l(r.get("derived_from"))
                 ],
                 "criteria": [self.crit_link(c) for c in _l(r.get("criteria"))],
-                "checks": [dict(self.check_link(n), verdict=_check_verdict(self.checks[n][1]))
-                           for n in nodes],
-                "counts": {"PASS": vs.count("PASS"), "FAIL": vs.count("FAIL"), "ERROR": vs.count("ERROR")},
+                "n": len(self.req_checks.get(rid, [])),
+                "trace": "#" + self.a("trace", rid),
                 "status": _verdict(self.req_status(r), r.get("warnings")),
                 "waived": r.get("waived"),
             })
@@ -604,7 +605,11 @@ class _View:
         return f"{fmt_num(sim, k)} in [{fmt_num(b.get('lower'), k)}, {fmt_num(b.get('upper'), k)}]{u}"
 
     def trace(self) -> list[dict]:
-        """Rows of the nested trace table with rowspans: event -> requirement -> check."""
+        """The trace table, one ``<tbody>`` per real event: a heading row for the event, one per
+        requirement derived from it (its ``trace-<id>`` anchor on the first), then one row per
+        check (criterion, test linked to its anchor, verdict) or a gap row. The checks' numbers
+        and messages are in the check index and the metric tables, not repeated here. Heading
+        rows carry no rowspans, so the verdict filter and the search can hide check rows."""
         groups: list[tuple[JSONObject | None, list[JSONObject]]] = []
         seen: set[str] = set()
         for e in self.events:
@@ -615,60 +620,33 @@ class _View:
         orphans = [r for r in self.reqs if _s(r.get("id")) not in seen]
         if orphans:
             groups.append((None, orphans))
-        rows: list[dict] = []
+        placed: set[str] = set()
+        out: list[dict] = []
         for ev, rs in groups:
-            ev_rows: list[dict] = []
-            for r in rs:
-                rid = _s(r.get("id"))
-                nodes = self.req_checks.get(rid, [])
-                req_cell = {
-                    "link": self.req_link(rid),
-                    "title": r.get("title"),
-                    "status": _verdict(self.req_status(r)),
-                    "waived": r.get("waived"),
-                    "rowspan": max(1, len(nodes)),
-                }
-                if not nodes:
-                    ev_rows.append({"req": req_cell, "check": None})
-                for i, n in enumerate(nodes):
-                    m, c = self.checks[n]
-                    ev_rows.append({
-                        "req": req_cell if i == 0 else None,
-                        "check": {
-                            "link": self.check_link(n),
-                            "maneuver": m.get("id"),
-                            "criterion": c.get("criterion"),
-                            "what": _what(c, m.get("type")),
-                            "numbers": self._check_numbers(m, c),
-                            "verdict": _check_verdict(c),
-                            "message": ("the maneuver could not be analysed (see its section)"
-                                        if m.get("error") and c.get("message") == m.get("error")
-                                        else c.get("message") or ""),
-                        },
-                    })
-            if not ev_rows:
-                ev_rows.append({"req": None, "check": None, "empty": True})
-            ev_cell: dict[str, Any] = (
-                {
-                    "id": _s(ev.get("id")),
-                    "anchor": self.a("re", ev.get("id")),
-                    "title": ev.get("title"),
-                    "text": ev.get("text"),
-                    "status": _verdict(self.event_status(ev)),
-                }
+            event: dict[str, Any] = (
+                {"id": _s(ev.get("id")), "anchor": self.a("re", ev.get("id")), "title": ev.get("title"),
+                 "text": ev.get("text"), "status": _verdict(self.event_status(ev))}
                 if ev is not None
-                else {"id": None, "anchor": None, "title": "(no real event)", "text":
-                      "Requirements not derived from any real event of the document.",
+                else {"id": None, "anchor": None, "title": "(no real event)",
+                      "text": "Requirements not derived from any real event of the document.",
                       "status": _verdict("ERROR")}
             )
-            ev_cell["rowspan"] = len(ev_rows)
-            ev_rows[0]["event"] = ev_cell
-            for row in ev_rows[1:]:
-                row["event"] = None
-            rows += ev_rows
-        for row in rows:
-            row.setdefault("empty", False)
-        return rows
+            reqs = []
+            for r in rs:
+                rid = _s(r.get("id"))
+                status = self.req_status(r)
+                reqs.append({
+                    "link": self.req_link(rid), "title": r.get("title"), "status": _verdict(status),
+                    "anchor": None if rid in placed else self.a("trace", rid),
+                    "v": " ".join(self.req_tokens(r)), "waived": bool(r.get("waived")),
+                    "checks": [{"link": self.check_link(n), "crit": self.crit_link(self.checks[n][1].get("criterion")),
+                                "verdict": _verdict(self.checks[n][1].get("verdict")),
+                                "v": " ".join(self.check_tokens(self.checks[n][1]))}
+                               for n in self.req_checks.get(rid, [])],
+                })
+                placed.add(rid)
+            out.append({"event": event, "reqs": reqs})
+        return out
 
     # -- maneuvers -----------------------------------------------------------------------------
     def maneuver(self, m: Mapping) -> dict:
@@ -788,11 +766,10 @@ class _View:
                 "id": rid, "title": r.get("title"), "href": "#" + self.a("req", rid),
                 "status": _verdict(status, r.get("warnings")), "reason": reason,
                 "v": " ".join(self.req_tokens(r)),
-                "q": " ".join([rid, _s(r.get("title")), *nodes]).lower(),
                 "failing": [dict(self.check_link(n), verdict=_check_verdict(self.checks[n][1]),
                                  what=_what(self.checks[n][1], self.checks[n][0].get("type"))) for n in bad],
                 "maneuvers": [{"id": mid, "href": "#" + self.a("man", mid)} for mid in mans],
-                "n": len(nodes),
+                "n": len(nodes), "trace": "#" + self.a("trace", rid),
             })
         return out
 
