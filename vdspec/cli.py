@@ -14,6 +14,8 @@
     vdspec init DIR [--maneuver TYPE]       a small project that checks and runs, to start from
     vdspec maneuvers [--markdown]           the maneuver catalog: implemented (a plug-in) or planned
     vdspec schema [-o FILE]                 the JSON Schema of the document (editor completion)
+    vdspec segment LOG --type TYPE          the runs the type's detector finds in a long record
+        [--spec SPEC | --channels MAP]        (detect: auto), to review before committing them
 """
 
 from __future__ import annotations
@@ -174,6 +176,80 @@ def _schema(args) -> int:
     return 0
 
 
+def _channel_map(text: str):
+    """``--channels time=t:s,steering_wheel_angle=SWA:deg`` as channel maps (signal=column:unit)."""
+    from vdspec.errors import Location
+    from vdspec.spec.model import ChannelMap
+    from vdspec.units import SIGNAL_DIMENSIONS, UnitSyntaxError, parse_unit
+
+    example = "e.g. --channels time=t:s,steering_wheel_angle=SWA:deg,speed=vx:km/h"
+    out = {}
+    for item in (i.strip() for i in text.split(",") if i.strip()):
+        signal, _, rest = item.partition("=")
+        column, _, unit = rest.rpartition(":")
+        signal, column, unit = signal.strip(), column.strip(), unit.strip()
+        if not signal or not column or not unit:
+            raise SpecError([Problem(None, f"--channels: expected signal=column:unit, got {item!r}", example)])
+        if signal not in SIGNAL_DIMENSIONS:
+            raise SpecError([Problem(None, f"--channels: unknown signal {signal!r}",
+                                     f"signals: {', '.join(SIGNAL_DIMENSIONS)}")])
+        try:
+            parsed = parse_unit(unit)
+        except UnitSyntaxError as exc:
+            raise SpecError([Problem(None, f"--channels: {signal}: {exc}", example)]) from None
+        if parsed.dimension != SIGNAL_DIMENSIONS[signal]:
+            raise SpecError([Problem(None, f"--channels: {unit!r} is not a unit of {signal}", example)])
+        out[signal] = ChannelMap(signal, column, unit, None, float(parsed.scale), float(parsed.offset),
+                                 Location("--channels"))
+    if "time" not in out:
+        raise SpecError([Problem(None, "--channels: map the time column too", example)])
+    return out
+
+
+def _segment(args) -> int:
+    """`vdspec segment`: the windows ``detect: auto`` would cut from a long record, with what marks
+    each (docs/data.md, "Finding the runs"); the settings of the spec's first maneuver of the type,
+    or the catalog's defaults and ``--channels``."""
+    from vdspec.catalog import load_catalog
+    from vdspec.data.runs import load_run
+    from vdspec.plugins import registered
+    from vdspec.spec.model import PLAIN
+
+    plugins = registered()
+    if args.type not in plugins:
+        from vdspec.spec.checks import did_you_mean
+
+        raise SpecError([Problem(None, f"--type: no maneuver plug-in implements {args.type!r}",
+                                 did_you_mean(args.type, list(plugins), "types"))])
+    if args.spec:
+        from vdspec.spec.loader import maneuver_settings
+
+        m = maneuver_settings(Path(args.spec), args.type)
+        channels, analysis, layout = dict(m.channels), dict(m.analysis), m.csv
+        source = f"the settings of maneuver {m.id} in {args.spec}"
+    else:
+        if not args.channels:
+            raise SpecError([Problem(None, "segment needs the channel mapping: --spec SPEC (its first maneuver of "
+                                           f"type {args.type}) or --channels",
+                                     "e.g. --channels time=t:s,steering_wheel_angle=SWA:deg,speed=vx:km/h")])
+        channels, layout = _channel_map(args.channels), PLAIN
+        import copy
+
+        analysis = copy.deepcopy(dict(load_catalog()[args.type].defaults))
+        source = "the catalog's default settings"
+    record = load_run(Path(args.log), channels, float(analysis["sample_time"]), layout)
+    found = plugins[args.type].detect(record, analysis)
+    print(f"{args.log}: {len(found)} run{'s' * (len(found) != 1)} of type {args.type} in {record.t[-1]:.2f} s "
+          f"(s from the record's start; {source})")
+    width = len(str(len(found)))
+    for i, w in enumerate(found, 1):
+        marks = ", ".join(f"{k} {v}" for k, v in w.marks.items())
+        print(f"  {i:>{width}}  {w.start:9.2f} s - {w.end:9.2f} s  ({w.end - w.start:.2f} s)  {marks}")
+    listed = ", ".join(f"[{w.start:.6g} s, {w.end:.6g} s]" for w in found)
+    print(f"as explicit windows:  {{file: {args.log}, windows: [{listed}]}}")
+    return 0
+
+
 def _diff(args) -> int:
     from vdspec import diff
     from vdspec.files import write_atomic
@@ -258,6 +334,16 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("schema", help="print the JSON Schema (draft 2020-12) of the requirements document")
     p.add_argument("-o", "--output", metavar="FILE", help="write it to FILE instead")
     p.set_defaults(func=_schema)
+    p = sub.add_parser("segment", help="print the runs a maneuver type's detector finds in a long record "
+                                       "(detect: auto), to review them")
+    p.add_argument("log", help="the record (a measurement file)")
+    p.add_argument("--type", required=True, metavar="TYPE", help="the maneuver type (vdspec maneuvers lists them)")
+    p.add_argument("--spec", metavar="SPEC", help="take the channels and analysis settings of the first maneuver "
+                                                  "of the type in this document")
+    p.add_argument("--channels", metavar="MAP", help="without --spec: signal=column:unit, comma-separated, with "
+                                                     "the catalog's default settings "
+                                                     "(time=t:s,steering_wheel_angle=SWA:deg,speed=vx:km/h)")
+    p.set_defaults(func=_segment)
     p = sub.add_parser("diff", help="what changed between two results JSON files; exit 1 if a verdict got worse")
     p.add_argument("old", help="the earlier results JSON")
     p.add_argument("new", help="the later results JSON")

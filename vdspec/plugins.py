@@ -17,7 +17,7 @@ pipeline, scipy) belong inside the hooks.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -58,6 +58,22 @@ class Example:
     requirements: tuple[tuple[str, str], ...]
     analysis: str = ""
     runs: int = 5
+
+
+@dataclass(frozen=True)
+class Window:
+    """One run a plug-in's detector found in a long record (`ManeuverPlugin.detect`): from
+    ``start`` to ``end``, in s from the record's start (as ``windows:`` gives them), and what marks
+    it, label -> text (``{"ramp start": "12.30 s", "hold": "40.1 deg until 18.95 s"}``), which
+    ``vdspec segment`` prints. A plug-in may subclass it with numbers of its own."""
+
+    start: float
+    end: float
+    marks: Mapping[str, str] = field(default_factory=dict)
+
+
+#: The explicit alternative to a detector, in messages.
+WINDOWS_EXAMPLE = "runs: [{file: LOG, windows: [[12.0 s, 22.0 s], [40.5 s, 50.5 s]]}]"
 
 
 class ManeuverPlugin:
@@ -132,6 +148,19 @@ class ManeuverPlugin:
         """(label, value) rows of a failed check in the test output, like the seed's tables;
         None: the generic rows of its comparison."""
         return None
+
+    def detect(self, run, analysis: Mapping[str, Any]) -> list[Window]:
+        """Every run of the type in one long record (``runs: [{file: LOG, detect: auto}]``, issue 10):
+        ``run`` is the whole record (a ``vdspec.data.Run`` read with the maneuver's channels and
+        sample time), ``analysis`` the maneuver's merged settings; the windows in time order, not
+        overlapping, each holding what the type's analysis needs. Raises ``VdspecError`` (a message
+        naming the file and the thresholds) when the record holds none. The default: the type has
+        no detector."""
+        from vdspec.errors import VdspecError
+
+        raise VdspecError(f"maneuver type {self.type!r} has no run detector yet: detect: auto cannot find its "
+                          f"runs in {getattr(run, 'path', 'the record')}",
+                          hint=f"give the windows explicitly: {WINDOWS_EXAMPLE}")
 
     def example(self) -> Example | None:
         """The example project of ``vdspec init`` (None: the type has none)."""

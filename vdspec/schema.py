@@ -129,7 +129,9 @@ def document_schema() -> dict:
             {"type": "string"},
             _closed({"file": TEXT, "windows": {"type": "array", "minItems": 1, "items": {
                 "type": "array", "minItems": 2, "maxItems": 2, "items": QUANTITY}}},
-                ("file", "windows"), loader.RUN_WINDOW_KEYS)]}}]},
+                ("file", "windows"), loader.RUN_WINDOW_KEYS),
+            _closed({"file": TEXT, "detect": {"enum": list(loader.DETECT_MODES)}},
+                    ("file", "detect"), loader.RUN_WINDOW_KEYS)]}}]},
         "channels": {"type": ["object", "null"], "propertyNames": {"enum": list(SIGNALS)},
                      "additionalProperties": channel},
         "analysis": {"type": ["object", "null"]},

@@ -168,6 +168,32 @@ def check_spec(path: str | os.PathLike) -> list[Problem]:
     return ctx.sorted_problems()
 
 
+def maneuver_settings(path: str | os.PathLike, maneuver_type: str) -> Maneuver:
+    """The first maneuver of a type in a document, for ``vdspec segment --spec``: its channels,
+    ``csv:`` layout and merged analysis settings. ``SpecError`` with the problems of the document
+    that make them unreliable (its own errors, or the document's when it cannot be read), or when it
+    has no maneuver of the type; errors elsewhere (runs, criteria, model) do not matter here."""
+    spec, ctx = _load(path)
+    problems = ctx.sorted_problems()
+    if spec is None:
+        raise SpecError([p for p in problems if p.severity == "error"] or problems)
+    for m in spec.maneuvers:
+        if m.type != maneuver_type:
+            continue
+        mpath = ctx.path_of(m)
+        keys = [join(mpath, k) for k in ("channels", "analysis", "csv", "type")] + ["options"]
+        bad = [p for p in problems if p.severity == "error" and p.path is not None
+               and any(p.path == k or p.path.startswith(k + ".") or p.path.startswith(k + "[") for k in keys)]
+        if bad:
+            raise SpecError(bad)
+        return m
+    types = sorted({m.type for m in spec.maneuvers})
+    raise SpecError([Problem(Location(os.fspath(path)), f"the document has no maneuver of type {maneuver_type!r}"
+                             f" (its types: {', '.join(types) or 'none'})",
+                             "give --type one of them, or segment without --spec: --channels time=t:s,"
+                             "steering_wheel_angle=SWA:deg")])
+
+
 # --------------------------------------------------------------------------------------------
 # reading values
 
@@ -492,15 +518,41 @@ def _project(ctx: Context, top: _View) -> Project:
 
 
 RUN_WINDOW_KEYS = {"file": "file: ../data/session_2026-05-12.csv",
-                   "windows": "windows: [[12.0 s, 22.0 s], [40.5 s, 50.5 s]]"}
+                   "windows": "windows: [[12.0 s, 22.0 s], [40.5 s, 50.5 s]]",
+                   "detect": "detect: auto"}
+#: The values of ``detect:``: ``auto`` = the maneuver type's detector (``ManeuverPlugin.detect``).
+DETECT_MODES = ("auto",)
 
 
-def _windowed_run(ctx: Context, view: _View) -> tuple[str, str, tuple[tuple[float, float], ...]] | None:
+def _windowed_run(ctx: Context, view: _View) -> tuple[str, str, tuple[tuple[float, float], ...] | None] | None:
     """``{file: PATH, windows: [[start, end], ...]}``: runs cut from one long record, the times in
     s from the record's start; windows must be increasing and must not overlap (an overlap would
-    count the same samples twice as independent repeats). Returns (file, key path, windows)."""
-    view.check_keys(RUN_WINDOW_KEYS, ("file", "windows"))
+    count the same samples twice as independent repeats). ``{file: PATH, detect: auto}``: the
+    windows are found by the type's detector (`_detect_windows`). Returns (file, key path,
+    windows, or None for ``detect: auto``)."""
+    view.check_keys(RUN_WINDOW_KEYS, ("file",))
     file = view.text("file", example=RUN_WINDOW_KEYS["file"])
+    if "windows" in view and "detect" in view:
+        ctx.error(view.p("detect"), "a run entry takes windows: or detect: auto, not both",
+                  f"e.g. {{file: LOG, {RUN_WINDOW_KEYS['detect']}}} or {{file: LOG, {RUN_WINDOW_KEYS['windows']}}}")
+        return None
+    if "detect" in view:
+        mode = view.get("detect")
+        if not isinstance(mode, str) or mode.strip() not in DETECT_MODES:
+            ctx.error(view.p("detect"), f"expected detect: auto (find the runs of the maneuver's type in the "
+                      f"record), got {_what(mode)}", "e.g. detect: auto; or give windows: [[12.0 s, 22.0 s], ...]")
+            return None
+        if not file:
+            return None
+        if glob.has_magic(file):
+            ctx.error(view.p("file"), f"detect: auto cuts one record: {file!r} is a pattern", "name one file")
+            return None
+        return file, view.p("file"), None
+    if "windows" not in view:
+        if file:
+            ctx.error(view.path, f"the run entry for {file!r} needs windows: or detect: auto",
+                      f"e.g. {RUN_WINDOW_KEYS['windows']}, or {RUN_WINDOW_KEYS['detect']}", key=True)
+        return None
     value = view.get("windows")
     example = "e.g. " + RUN_WINDOW_KEYS["windows"]
     if not file or value is None:
@@ -891,7 +943,7 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
 
     # runs
     patterns: list[tuple[str, str]] = []
-    windowed: list[tuple[str, str, tuple[tuple[float, float], ...]]] = []
+    windowed: list[tuple[str, str, tuple[tuple[float, float], ...] | None]] = []
     runs_value = view.get("runs")
     if "runs" in view:
         if isinstance(runs_value, str):
@@ -912,12 +964,15 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
                       f"e.g. {MANEUVER_KEYS['runs']}")
     plain = checks.resolve_runs(ctx, patterns)
     windows: dict[Path, tuple[tuple[float, float], ...]] = {}
+    detected: list[tuple[Path, str]] = []  # detect: auto, the file and its key's path
     for file, key, spans in windowed:
         for path in checks.resolve_runs(ctx, [(file, key)]):  # a missing file is reported here
             if path in windows or path in plain:
                 ctx.error(key, f"{file!r} is given twice among the runs (once with windows)",
                           "give each file once: with windows, or as a whole run")
-            windows[path] = spans
+            windows[path] = spans if spans is not None else ()
+            if spans is None:
+                detected.append((path, key.rsplit(".", 1)[0] + ".detect"))
     runs = tuple(sorted(set(plain) | set(windows)))
     if any(ctx.is_bad(p) for _, p in patterns) or any(ctx.is_bad(p) for _, p, _ in windowed):
         ctx.bad.add(view.p("runs"))
@@ -932,6 +987,8 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
         plugin.check_settings(ctx, view.p("analysis"), analysis, channels, view.p("channels"))
         input_override = plugin.input_signal(analysis)
         averages_only = plugin.averages_only(analysis)
+    if detected:
+        _detect_windows(ctx, view, entry, plugin, channels, layout, analysis, detected, windows)
     criteria = tuple(_criterion(ctx, cv, mid, entry, plugin, registry, input_override, averages_only)
                      for cv in view.items_list("criteria", MANEUVER_KEYS["criteria"]))
     if plugin is not None:
@@ -952,6 +1009,49 @@ def _maneuver(ctx: Context, view: _View, catalog: Mapping[str, Any], options: Ma
         loc=view.data.loc,
         csv=layout,
     ), view.path)
+
+
+def _detect_windows(ctx: Context, view: _View, entry, plugin, channels: Mapping[str, ChannelMap],
+                    layout: TextFormat, analysis: Mapping[str, Any], detected: list[tuple[Path, str]],
+                    windows: dict[Path, tuple[tuple[float, float], ...]]) -> None:
+    """``detect: auto``: read each record with the maneuver's channels and sample time and fill its
+    windows with what the type's plug-in finds (``ManeuverPlugin.detect``). A record where nothing
+    is found, a type without a detector, an unreadable record: one error at the entry's
+    ``detect`` key. Skipped, and the runs marked as checked, while the type, the channels or the
+    sample time have an error of their own (reported there)."""
+    runs_key = view.p("runs")
+    sample_time = analysis.get("sample_time") if analysis else None
+    required = tuple(getattr(entry, "required_signals", ())) if entry is not None else ()
+    if (plugin is None or not analysis or ctx.is_bad(view.p("channels")) or ctx.is_bad(view.p("analysis"))
+            or ctx.is_bad("options.sample_time") or not isinstance(sample_time, float) or not sample_time > 0
+            or any(s not in channels for s in required)):
+        ctx.bad.add(runs_key)
+        return
+    from vdspec.data.runs import hand_on
+    from vdspec.errors import VdspecError
+
+    for path, key in detected:
+        shown = checks._shown(ctx, path)
+        try:  # kept for the run checks, which cut the windows from it (the record read once)
+            record = hand_on(path, channels, sample_time, layout)
+        except VdspecError as exc:
+            ctx.error(key, f"{shown}: {exc.message}", exc.hint, loc=exc.location or Location(str(path)))
+            continue
+        except (OSError, ValueError) as exc:
+            ctx.error(key, f"cannot read {shown}: {exc}")
+            continue
+        try:
+            found = plugin.detect(record, analysis)
+        except VdspecError as exc:
+            ctx.error(key, exc.message, exc.hint)
+            continue
+        if not found:
+            ctx.error(key, f"no run of type {plugin.type} found in {shown}",
+                      "give the windows explicitly: {file: LOG, windows: [[12.0 s, 22.0 s], ...]}")
+            continue
+        windows[path] = tuple((float(w.start), float(w.end)) for w in found)
+    if any(ctx.is_bad(key) for _, key in detected):
+        ctx.bad.add(runs_key)
 
 
 def _csv_layout(ctx: Context, man: _View) -> TextFormat:

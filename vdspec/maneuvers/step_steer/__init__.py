@@ -134,6 +134,12 @@ class StepSteer(ManeuverPlugin):
                 ctx.error(runs_key, f"{exc.message}; {remain} of {len(loaded)} runs remain and an interval "
                           "needs at least 2", exc.hint, loc=Location(str(run.path)))
 
+    def detect(self, run, analysis):
+        """The step steers of one long record (``detect.py``: the rules and thresholds; seed 4.3.1)."""
+        from vdspec.maneuvers.step_steer.detect import detect
+
+        return detect(run, analysis)
+
     def example(self):
         return Example(
             title="Step steer 30 deg at 80 km/h",
