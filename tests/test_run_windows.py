@@ -64,6 +64,9 @@ def test_windows_of_a_session_log_give_the_per_file_results(tmp_path):
     assert [r["name"] for r in runs_b] == [f"session@{w[0]:g}s" for w in windows]
     assert [r["window"] for r in runs_b] == [list(w) for w in windows]
     assert all(r["window"] is None for r in a["maneuvers"][0]["runs"])
+    # provenance: where each run's t = 0 is on the file's own clock (issue 10, item 3)
+    assert [r["clock_start"] for r in a["maneuvers"][0]["runs"]] == [0.0] * 5
+    assert [r["clock_start"] for r in runs_b] == pytest.approx([EPOCH + w[0] for w in windows], abs=1e-5)
     for ra, rb in zip(a["maneuvers"][0]["runs"], runs_b, strict=True):
         # the same samples (the log's clock printed to 1e-5 s, exact on the 0.01 s grid after
         # re-zeroing): per-run metrics agree to float64 rounding of the epoch's time stamps

@@ -431,6 +431,7 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
         docs.append({
             "name": r.name,
             "path": r.path,
+            "clock_start": r.clock_start,
             "points": _points_doc(preps[k]) if k is not None else None,
             "left_out": {s: gone[s][i].message for s in signals if i in gone[s]},
             "metrics": {src: {s: ({m: json_num(v) for m, v in per_run[k][src][s].items()} if k is not None else {})

@@ -475,6 +475,7 @@ def frequency_results(maneuver: Maneuver, confidence: float, registry, runs: Seq
         docs.append({
             "name": run.name,
             "path": run.path,
+            "clock_start": run.clock_start,
             **(({"span": None} if cu is None else run_extra(cu)) if run_extra else {}),
             "usable_band": bands,
             "left_out": reasons,

@@ -444,7 +444,8 @@ def analyse(spec, maneuver, simulator) -> dict:
     kept = dict(zip(idx, range(len(idx)), strict=True))
     for j, run in enumerate(runs):
         if j not in kept:  # left out: named, with its reason, and no numbers
-            runs_doc.append({"name": run.name, "path": run.path, "reference_time": None, "levels": {},
+            runs_doc.append({"name": run.name, "path": run.path, "clock_start": run.clock_start,
+                             "reference_time": None, "levels": {},
                              "amplitude": None, "scalar": None, "events": None, "zeroing": None,
                              "speed_at_bos": None, "metrics": metric_values(outputs), "regulation": {},
                              "left_out": {s: left_out[j].message for s in outputs}})
@@ -456,7 +457,8 @@ def analyse(spec, maneuver, simulator) -> dict:
         regulation = {src: {LIMITS[m][2]: _regulation(m, per_run[i][src][SIGNAL_OF[m]][m], g.level, limits)
                             for m in metrics if m in LIMITS} for src in SOURCES}
         runs_doc.append({
-            "name": prep.run.name, "path": prep.run.path, "reference_time": prep.events.bos, "levels": {},
+            "name": prep.run.name, "path": prep.run.path, "clock_start": prep.run.clock_start,
+            "reference_time": prep.events.bos, "levels": {},
             "amplitude": g.label, "scalar": prep.events.amplitude / A,
             "events": prep.events.as_dict(),
             "zeroing": {"range": [prep.zeroing.start, prep.zeroing.end],

@@ -407,14 +407,16 @@ def analyse(spec, maneuver, simulator, registry) -> dict:
     for i, r in enumerate(runs):
         at = kept.get(i)
         if at is None:  # left out: named, with its reason, and no numbers
-            docs.append({"name": r.name, "path": r.path, "reference_time": None, "levels": {},
+            docs.append({"name": r.name, "path": r.path, "clock_start": r.clock_start, "reference_time": None,
+                         "levels": {},
                          "metrics": metric_values(signals), "direction": None, "offsets": {},
                          "quasi_steady": None, "points": None,
                          "left_out": {s: left_out[i].message for s in signals}})
             continue
         p = preps[at]
         docs.append({
-            "name": p.raw.name, "path": p.raw.path, "reference_time": None, "levels": {},
+            "name": p.raw.name, "path": p.raw.path, "clock_start": p.raw.clock_start, "reference_time": None,
+            "levels": {},
             "metrics": per_run[at],
             "direction": "positive" if p.direction > 0 else "negative (mirrored)",
             "offsets": {s: json_num(v) for s, v in p.offsets.items()},

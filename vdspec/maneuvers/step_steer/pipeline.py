@@ -344,7 +344,7 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
     docs, kept = [], iter(enumerate(preps))
     for i, r in enumerate(runs):
         if i in left_out:  # left out of everything: no levels, no metrics, the reason per signal
-            doc = {"name": r.name, "path": r.path, "reference_time": None,
+            doc = {"name": r.name, "path": r.path, "clock_start": r.clock_start, "reference_time": None,
                    "levels": {"initial": None, "final": None}, "metrics": metric_values(signals),
                    "left_out": {s: left_out[i].message for s in signals}}
             if i in rejected:
@@ -352,7 +352,8 @@ def analyse(spec: Spec, maneuver: Maneuver, simulator: Simulator) -> dict:
             docs.append(doc)
             continue
         k, p = next(kept)
-        docs.append({"name": p.run.name, "path": p.run.path, "reference_time": p.reference_time,
+        docs.append({"name": p.run.name, "path": p.run.path, "clock_start": p.run.clock_start,
+                     "reference_time": p.reference_time,
                      "levels": {"initial": p.initial_level, "final": p.final_level}, "metrics": per_run[k]})
     return {
         "runs": docs,
