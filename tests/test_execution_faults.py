@@ -156,9 +156,12 @@ def _interrupt(tmp_path: Path, sig: int) -> tuple[int, str, Path]:
     spec = python_project(tmp_path / "p", "hang", timeout="5 min")
     report = tmp_path / "r.html"
     report.write_text("the previous report")
+    # SIGINT as a terminal delivers it, whatever this run inherited: a shell's background job
+    # (`cmd &` without job control) ignores SIGINT, and Python keeps an ignored SIGINT ignored
     proc = subprocess.Popen([sys.executable, "-m", "vdspec.cli", "run", str(spec), "--html", str(report),
                              "--json", str(tmp_path / "r.json"), "--no-cache"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 60
     while len(workers_of(proc.pid)) < 2 and time.monotonic() < deadline:
         time.sleep(0.1)
