@@ -35,47 +35,11 @@ from pathlib import Path
 from unittest import mock
 
 import numpy as np
+from analysis_inputs import Precomputed, cpu_times, example_inputs
 
 ROOT = Path(__file__).resolve().parents[1]
-SPEC = ROOT / "requirements" / "compact_car.yaml"
 MANEUVER = "DLC-60"
 TARGET = 3e6
-
-
-class Simulations:
-    """Stands in for the `Simulator`: the precomputed outputs of each run, by the run's id."""
-
-    def __init__(self, sims: dict[int, dict]):
-        self.sims = sims
-
-    def submit_run(self, run):
-        return None
-
-    def simulate_runs(self, runs):
-        return [self.sims[id(r)] for r in runs]
-
-
-def _inputs():
-    """The spec, the maneuver, its runs as read and their simulations (computed once here)."""
-    from vdspec.execution import ExecutionSettings, Simulator
-    from vdspec.maneuvers import load_analysed_runs
-    from vdspec.spec import load_spec
-
-    spec = load_spec(SPEC)
-    maneuver = next(m for m in spec.maneuvers if m.id == MANEUVER)
-    runs = load_analysed_runs(maneuver, float(maneuver.analysis["sample_time"]))
-    with Simulator(spec, ExecutionSettings.resolve(spec, executor="serial")) as simulator:
-        sims = simulator.simulate_runs(runs)
-    return spec, maneuver, runs, sims
-
-
-def _timed(fn, repeat: int) -> list[float]:
-    out = []
-    for _ in range(repeat):
-        start = time.process_time()
-        fn()
-        out.append(time.process_time() - start)
-    return out
 
 
 def _figure(name: str, samples: int, cpu: list[float], anchor: list[float], extra: str = "") -> dict:
@@ -92,19 +56,19 @@ def measure(repeat: int = 3) -> list[dict]:
     """The lane-change figures (module doc): the example's runs, and 10x the runs."""
     from vdspec.maneuvers.lane_change import pipeline
 
-    spec, maneuver, runs, sims = _inputs()
+    spec, maneuver, runs, sims = example_inputs(MANEUVER)
     channels = len(maneuver.channels)
     figures = []
     times = {}
     for factor in (1, 10):
         copies = [dataclasses.replace(r) for _ in range(factor) for r in runs]
-        by_id = {id(c): s for k, c in enumerate(copies) for s in [sims[k % len(runs)]]}
+        simulator = Precomputed(copies, sims * factor)
         samples = sum(c.t.size for c in copies) * channels
         arrays = [a for c in copies for a in (c.t, *c.signals.values())]
 
-        def analysis(copies=copies, by_id=by_id):
+        def analysis(copies=copies, simulator=simulator):
             with mock.patch.object(pipeline, "load_analysed_runs", lambda *_a, **_k: copies):
-                return pipeline.analyse(spec, maneuver, Simulations(by_id))
+                return pipeline.analyse(spec, maneuver, simulator)
 
         def anchor(arrays=arrays):
             for x in arrays:
@@ -112,10 +76,10 @@ def measure(repeat: int = 3) -> list[dict]:
 
         doc = analysis()  # warm-up, and the check that the analysis works
         assert len(doc["runs"]) == len(copies) and doc["checks"], "the analysis failed"
-        cpu = _timed(analysis, repeat)
+        cpu = cpu_times(analysis, repeat)
         times[factor] = min(cpu)
         what = f"lane-change analysis ({MANEUVER}, {len(copies)} runs x {channels} channels)"
-        figures.append(_figure(what, samples, cpu, _timed(anchor, max(repeat, 20))))
+        figures.append(_figure(what, samples, cpu, cpu_times(anchor, max(repeat, 20))))
     scale = times[10] / times[1]
     figures.append({"figure": f"lane-change analysis, 10x the runs ({MANEUVER}): CPU time ratio",
                     "value": scale, "unit": "x", "anchor": "10x (linear)", "anchor_value": 10.0,

@@ -42,6 +42,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
+from analysis_inputs import Precomputed, cpu_times, example_inputs  # noqa: E402
 from test_spectral import (  # noqa: E402
     DT,
     closed_form,
@@ -61,7 +62,6 @@ from vdspec.signals.spectral import (  # noqa: E402
 )
 
 N_RUNS = 24
-SPEC = ROOT / "requirements" / "compact_car.yaml"
 MANEUVER = "SWEEP-80"
 TARGET = 10e6  # channel-samples/s/core
 
@@ -157,44 +157,6 @@ def accuracy() -> None:
                 errors(f, H, k, band=(0.1, 2.5)))
 
 
-class _Simulations:
-    """Stands in for the `Simulator`: the outputs simulated beforehand, one per run in order."""
-
-    def __init__(self, sims):
-        self.sims = sims
-
-    def submit_run(self, run):
-        return None
-
-    def simulate_runs(self, runs):
-        assert len(runs) == len(self.sims)
-        return self.sims
-
-
-def example():
-    """(spec, maneuver, runs, simulations) of SWEEP-80: its files read and its runs simulated once."""
-    from vdspec.execution import ExecutionSettings, Simulator
-    from vdspec.maneuvers import load_analysed_runs
-    from vdspec.spec import load_spec
-
-    spec = load_spec(SPEC)
-    maneuver = next(m for m in spec.maneuvers if m.id == MANEUVER)
-    signals = sorted({s for c in maneuver.criteria for s in c.signals})
-    runs = load_analysed_runs(maneuver, float(maneuver.analysis["sample_time"]), signals)
-    with Simulator(spec, ExecutionSettings.resolve(spec, workers=1)) as simulator:
-        sims = simulator.simulate_runs(runs)
-    return spec, maneuver, runs, sims
-
-
-def _cpu(fn, repeat: int) -> list[float]:
-    out = []
-    for _ in range(repeat):
-        start = time.process_time()
-        fn()
-        out.append(time.process_time() - start)
-    return out
-
-
 def measure(repeat: int = 3) -> list[dict]:
     """Issue 9's sine-sweep figure (module docstring) for the example's runs and 10x them."""
     from dataclasses import replace
@@ -202,7 +164,7 @@ def measure(repeat: int = 3) -> list[dict]:
 
     from vdspec.maneuvers.sine_sweep import pipeline
 
-    spec, maneuver, runs, sims = example()
+    spec, maneuver, runs, sims = example_inputs(MANEUVER)
     n_channels = len(maneuver.channels)
     out = []
     for times in (1, 10):
@@ -213,15 +175,15 @@ def measure(repeat: int = 3) -> list[dict]:
 
         def analysis(rs=rs, ss=ss):
             with mock.patch.object(pipeline, "load_analysed_runs", lambda *_a, **_k: rs):
-                pipeline.analyse(spec, maneuver, _Simulations(ss))
+                pipeline.analyse(spec, maneuver, Precomputed(rs, ss))
 
         def anchor(arrays=arrays):
             for a in arrays:
                 np.fft.rfft(a)
 
         analysis()  # warm: imports, first-call costs
-        cpu = _cpu(analysis, repeat)
-        base = _cpu(anchor, max(repeat, 5))
+        cpu = cpu_times(analysis, repeat)
+        base = cpu_times(anchor, max(repeat, 5))
         value = samples / min(cpu)
         anchor_value = samples / min(base)
         out.append({

@@ -21,42 +21,15 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
-import time
 from pathlib import Path
 from unittest import mock
 
+from analysis_inputs import Precomputed, cpu_times, example_inputs
+
 ROOT = Path(__file__).resolve().parents[1]
-SPEC = ROOT / "requirements" / "compact_car.yaml"
 MANEUVER = "STEP-70"
 CHANNELS = 6  # the issue's channel count of the example's step maneuver
 TARGET = 10e6
-
-
-class _Simulations:
-    """Stands in for the `Simulator`: the outputs of each run, computed beforehand."""
-
-    def __init__(self, sims: dict[int, dict]):
-        self.sims = sims
-
-    def submit_run(self, run):
-        return None
-
-    def simulate_runs(self, runs):
-        return [self.sims[id(r)] for r in runs]
-
-
-def _inputs():
-    """The spec, the maneuver, its runs (read once) and their simulations (computed once)."""
-    from vdspec.execution import ExecutionSettings, Simulator
-    from vdspec.maneuvers import load_analysed_runs
-    from vdspec.spec import load_spec
-
-    spec = load_spec(SPEC)
-    maneuver = next(m for m in spec.maneuvers if m.id == MANEUVER)
-    runs = load_analysed_runs(maneuver, float(maneuver.analysis["sample_time"]))
-    with Simulator(spec, ExecutionSettings.resolve(spec, executor="serial", cache=False)) as sim:
-        sims = sim.simulate_runs(runs)
-    return spec, maneuver, runs, sims
 
 
 def _replicated(runs, sims, times: int):
@@ -71,19 +44,10 @@ def _replicated(runs, sims, times: int):
     return out_runs, out_sims
 
 
-def _cpu(fn, repeat: int) -> list[float]:
-    times = []
-    for _ in range(repeat):
-        start = time.process_time()
-        fn()
-        times.append(time.process_time() - start)
-    return times
-
-
 def _analysis_seconds(spec, maneuver, runs, sims, repeat: int) -> list[float]:
     from vdspec.maneuvers.step_steer import pipeline
 
-    simulator = _Simulations({id(r): s for r, s in zip(runs, sims, strict=True)})
+    simulator = Precomputed(runs, sims)
 
     def run() -> None:
         with mock.patch.object(pipeline, "load_analysed_runs", lambda *_a, **_k: runs):
@@ -91,7 +55,7 @@ def _analysis_seconds(spec, maneuver, runs, sims, repeat: int) -> list[float]:
         assert part["checks"], "no checks"
 
     run()  # warm-up (imports, caches)
-    return _cpu(run, repeat)
+    return cpu_times(run, repeat)
 
 
 def _anchor_seconds(runs, sims, repeat: int) -> list[float]:
@@ -104,11 +68,11 @@ def _anchor_seconds(runs, sims, repeat: int) -> list[float]:
             np.abs(np.diff(x)).max()
 
     run()
-    return _cpu(run, repeat)
+    return cpu_times(run, repeat)
 
 
 def measure(repeat: int = 3) -> list[dict]:
-    spec, maneuver, runs, sims = _inputs()
+    spec, maneuver, runs, sims = example_inputs(MANEUVER)
     figures = []
     for times in (1, 10):
         rs, ss = _replicated(runs, sims, times) if times > 1 else (runs, sims)
