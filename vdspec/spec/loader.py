@@ -230,6 +230,11 @@ def quantity(value: Any, path: str | None = None, loc: Location | None = None,
     return q
 
 
+def _whole_number(value: Any, minimum: int) -> bool:
+    """Whether a YAML value is a whole number (not a boolean) of at least ``minimum``."""
+    return isinstance(value, int) and not isinstance(value, bool) and value >= minimum
+
+
 def _what(value: Any) -> str:
     if value is None:
         return "nothing (null)"
@@ -598,7 +603,7 @@ def _min_runs(ctx: Context, view: _View, default: int = 2) -> int:
     value = view.get("min_runs")
     if isinstance(value, str) and value.strip().isdigit():
         value = int(value.strip())
-    if isinstance(value, bool) or not isinstance(value, int) or value < 2:
+    if not _whole_number(value, 2):
         ctx.error(view.p("min_runs"), f"expected a whole number of runs >= 2, got {_what(value)}",
                   "e.g. min_runs: 3  (a confidence interval needs at least 2 runs)")
         return default
@@ -786,7 +791,7 @@ def _execution(ctx: Context, top: _View) -> ExecutionSpec:
             executor, address = "dask", text
     if "workers" in view:
         value = view.get("workers")
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        if not _whole_number(value, 1):
             ctx.error(view.p("workers"), f"expected a whole number of worker processes >= 1, got "
                       f"{_what(value)}", f"e.g. {EXECUTION_KEYS['workers']}")
         else:
@@ -1064,7 +1069,7 @@ def _csv_layout(ctx: Context, man: _View) -> TextFormat:
     header_line, comment = PLAIN.header_line, PLAIN.comment
     if "header_line" in view:
         value = view.get("header_line")
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        if not _whole_number(value, 1):
             ctx.error(view.p("header_line"), f"expected the number of the line that names the columns (1 = the "
                       f"first line), got {_what(value)}", f"e.g. {CSV_KEYS['header_line']}")
         else:
