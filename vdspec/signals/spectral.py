@@ -31,7 +31,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from vdspec.errors import AnalysisError
-from vdspec.signals.steady_state import UNIFORM_RTOL, check_record
+from vdspec.signals.steady_state import UNIFORM_RTOL, check_record, check_signal
 from vdspec.stats import t_quantile
 
 __all__ = [
@@ -110,15 +110,6 @@ def _sample_time(t) -> float:
     t = np.asarray(t, dtype=float)
     check_record(t, np.zeros_like(t), name="t")  # 1-D, finite, increasing, uniform
     return float((t[-1] - t[0]) / (t.size - 1))
-
-
-def _output(t: np.ndarray, y, name: str = "y") -> np.ndarray:
-    """``y`` as a float array, checked against the run's ``t`` that `check_record` has already
-    checked (1-D, ``t``'s length, finite); anything else fails with check_record's message."""
-    y = np.asarray(y, dtype=float)
-    if y.ndim == 1 and y.size == t.size and np.isfinite(y).all():
-        return y
-    return check_record(t, y, name=name)[1]
 
 
 def cut_run(t, span: tuple[float, float], *signals, margin: float = 1.0):
@@ -449,7 +440,7 @@ class InputSpectra:
         """``(f, H)`` of the output ``y`` (sampled on the run's t): ``H = Y / U`` on
         ``f = k / (n_fft dt)``, NaN where U is exactly 0."""
         t = self.t
-        y = _output(t, y)
+        y = check_signal(t, y)
         if self._fft is None:
             w = _window_values(self._window, t, self.u)
             U = np.fft.rfft(zero_pad(self.u * w, self.n))
@@ -507,7 +498,7 @@ class InputSpectra:
     def spectra(self, y) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(f, Pxx, Pyy, Pxy)`` of the output ``y`` (sampled on the run's t): Welch densities
         in signal unit^2 / Hz, Pxy complex."""
-        y = _output(self.t, y)
+        y = check_signal(self.t, y)
         U = self._input()
         Y = self._segments(y)
         return self.f, self.pxx, self._density(Y), self._density(U, Y)
